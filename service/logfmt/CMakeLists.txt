@@ -1,6 +1,7 @@
 # cubed_logfmt: the raw-log, estimate and truth CSV formats (writers and streaming readers).
 add_library(cubed_logfmt STATIC
   csv_row.cpp
+  drive_columns.cpp
   raw_log.cpp
   state_log.cpp
 )

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "logfmt/csv_row.hpp"
+#include "logfmt/format_error.hpp"
 
 namespace cubed::logfmt {
 
@@ -29,7 +30,7 @@ void RawLogWriter::write(const RawRow& r) {
 }
 
 RawLogReader::RawLogReader(std::istream& in, std::string source_name)
-    : csv_(std::make_unique<CsvReader>(in, std::move(source_name), kRawColumns)) {
+    : csv_(std::make_unique<CsvReader>(in, source_name, kRawColumns)), drive_(*csv_), source_(std::move(source_name)) {
   has_fresh_ = true;
   for (unsigned i = 0; i < 4; ++i) {
     fresh_column_[i] = csv_->column_index(kRawFreshColumns[i]);
@@ -57,7 +58,16 @@ bool RawLogReader::next(RawRow& r) {
       r.fresh[i / 2][i % 2] = csv_->integer(static_cast<std::size_t>(fresh_column_[i]), 0, 1) == 1;
     }
   }
+  r.drive = drive_.read(*csv_);
   return true;
+}
+
+bool RawLogReader::has_column(std::string_view name) const noexcept { return csv_->column_index(name) >= 0; }
+
+double RawLogReader::extra(std::string_view name) const {
+  const long column = csv_->column_index(name);
+  if (column < 0) throw FormatError(fmt::format("{}: no column '{}' in the header", source_, name));
+  return csv_->number(static_cast<std::size_t>(column));
 }
 
 }  // namespace cubed::logfmt

@@ -5,16 +5,20 @@
 // t_ns: the edge's CLOCK_MONOTONIC time, ns. The writer may add the extras
 // s1_a_fresh,s1_g_fresh,s2_a_fresh,s2_g_fresh (1 = the die had a new conversion since the
 // previous edge, 0 = its registers still held the previous one); the reader tolerates any
-// extras and reads these four when present.
+// extras and reads these four when present, and the motor driver's drive columns
+// (drive_columns.hpp) when present.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <istream>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
+
+#include "logfmt/drive_columns.hpp"
 
 namespace cubed::logfmt {
 
@@ -26,6 +30,9 @@ struct RawRow {
   // [sensor][0 = accel, 1 = gyro]
   std::array<std::array<bool, 2>, 2> fresh{};
   bool has_fresh = false;  // the file carried the fresh columns
+  // The motor driver's report (drive_columns.hpp), when the file carries it (cubestat
+  // --record, cube-sim); the replay hands it to the model-based estimator mode.
+  std::optional<DriveRow> drive;
 };
 
 inline constexpr std::array<std::string_view, 13> kRawColumns = {
@@ -54,11 +61,18 @@ class RawLogReader {
   ~RawLogReader();
   // False at end of file; throws FormatError naming file, line and column on a bad row.
   bool next(RawRow& row);
+  // The value of extra column `name` in the current row (e.g. cubestat --record's phi):
+  // throws FormatError naming the file if the column is absent, or file:line:column if the
+  // value is malformed.
+  [[nodiscard]] double extra(std::string_view name) const;
+  [[nodiscard]] bool has_column(std::string_view name) const noexcept;
 
  private:
   std::unique_ptr<CsvReader> csv_;
   std::array<long, 4> fresh_column_{};
   bool has_fresh_ = false;
+  DriveColumns drive_;
+  std::string source_;
 };
 
 }  // namespace cubed::logfmt

@@ -26,7 +26,9 @@ void StateLogWriter::write(const StateRow& r, std::span<const double> extra) {
 }
 
 StateLogReader::StateLogReader(std::istream& in, std::string source_name)
-    : csv_(std::make_unique<CsvReader>(in, source_name, kStateColumns)), source_(std::move(source_name)) {}
+    : csv_(std::make_unique<CsvReader>(in, source_name, kStateColumns)),
+      source_(std::move(source_name)),
+      drive_(std::make_unique<DriveColumns>(*csv_)) {}
 
 StateLogReader::~StateLogReader() = default;
 
@@ -49,5 +51,7 @@ double StateLogReader::extra(std::string_view name) const {
   }
   return csv_->number(static_cast<std::size_t>(column));
 }
+
+std::optional<DriveRow> StateLogReader::drive() const { return drive_->read(*csv_); }
 
 }  // namespace cubed::logfmt

@@ -1,18 +1,22 @@
 // Estimate and truth logs: one row per edge (keep exactly; other tools read it):
 //   t_ns,phi,phi_dot,phi_ddot,theta[,extras]
 // t_ns CLOCK_MONOTONIC ns; rad, rad/s, rad/s², rad. The truth log has the same columns
-// (cube-sim adds wheel_speed, rad/s, as an extra). Readers tolerate extra columns.
+// (cube-sim adds the motor driver's drive columns, drive_columns.hpp). Readers tolerate extra
+// columns.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <istream>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "logfmt/drive_columns.hpp"
 
 namespace cubed::logfmt {
 
@@ -50,10 +54,13 @@ class StateLogReader {
   // The value of extra column `name` in the current row (throws FormatError if the column
   // is absent or malformed).
   double extra(std::string_view name) const;
+  // The current row's motor-driver columns (drive_columns.hpp), or nullopt if the log has none.
+  std::optional<DriveRow> drive() const;
 
  private:
   std::unique_ptr<CsvReader> csv_;
   std::string source_;
+  std::unique_ptr<DriveColumns> drive_;
 };
 
 }  // namespace cubed::logfmt

@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 
+#include "logfmt/drive_columns.hpp"
 #include "logfmt/format_error.hpp"
 #include "logfmt/raw_log.hpp"
 #include "logfmt/state_log.hpp"
@@ -139,6 +141,56 @@ TEST(StateLog, EstimateWithoutExtrasReadsAndBadRowsAreNamed) {
   EXPECT_NE(msg.find("est.csv:1: column 4: expected header 'phi_ddot', got 'theta'"), std::string::npos) << msg;
   msg = error_of("t_ns,phi,phi_dot,phi_ddot,theta\n1.5,0,0,0,0\n", false);
   EXPECT_NE(msg.find("est.csv:2: column 1 (t_ns): expected an integer"), std::string::npos) << msg;
+}
+
+
+// The motor driver's columns (drive_columns.hpp) as cubestat --record appends them to a raw
+// row and cube-sim to its truth log: read back exactly, optional ones defaulted, bad ones named.
+TEST(DriveColumns, RoundTripInARawLogAndDefaultsInAnOlderTruthLog) {
+  const DriveRow d{-213.25, 0.1 + 0.2, true, false};
+  std::stringstream raw;
+  raw << kRawHeader << ",phi,wheel_speed,motor_torque_nm,brake,drive_fresh\n"
+      << "7,1,2,3,4,5,6,7,8,9,10,11,12,0.5" << format_drive(d) << "\n";
+  RawLogReader r(raw, "rec.csv");
+  RawRow row;
+  ASSERT_TRUE(r.next(row));
+  ASSERT_TRUE(row.drive.has_value());
+  EXPECT_EQ(row.drive->wheel_speed_rad_s, d.wheel_speed_rad_s);
+  EXPECT_EQ(row.drive->motor_torque_nm, d.motor_torque_nm);  // bit-exact
+  EXPECT_TRUE(row.drive->brake);
+  EXPECT_FALSE(row.drive->fresh);
+  EXPECT_EQ(r.extra("phi"), 0.5);
+  EXPECT_TRUE(r.has_column("drive_fresh"));
+  EXPECT_FALSE(r.has_column("theta"));
+  EXPECT_THROW((void)r.extra("theta"), FormatError);
+
+  std::istringstream truth("t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed,motor_torque_nm\n5,0,0,0,0,12.5,-0.04\n");
+  StateLogReader t(truth, "truth.csv");
+  StateRow s;
+  ASSERT_TRUE(t.next(s));
+  const std::optional<DriveRow> td = t.drive();
+  ASSERT_TRUE(td.has_value());
+  EXPECT_EQ(td->wheel_speed_rad_s, 12.5);
+  EXPECT_EQ(td->motor_torque_nm, -0.04);
+  EXPECT_FALSE(td->brake);  // no brake column: released
+  EXPECT_TRUE(td->fresh);   // no drive_fresh column: every row fresh
+
+  std::istringstream none("t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed\n5,0,0,0,0,12.5\n");
+  StateLogReader n(none, "est.csv");
+  ASSERT_TRUE(n.next(s));
+  EXPECT_FALSE(n.drive().has_value());  // a wheel speed alone is not a drive
+
+  std::istringstream bad("t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed,motor_torque_nm,brake\n5,0,0,0,0,1,0,2\n");
+  StateLogReader b(bad, "bad.csv");
+  ASSERT_TRUE(b.next(s));
+  try {
+    (void)b.drive();
+    ADD_FAILURE() << "brake = 2 accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:2: column 8 (brake): expected an integer in [0, 1]"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
