@@ -9,13 +9,15 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include <cubed/shm/clock.hpp>
 
 namespace cubed::balancer {
 
 HardwareActuator::HardwareActuator(const HardwareParams& p, std::unique_ptr<GpioOutput> enable,
-                                   std::unique_ptr<GpioOutput> brake, double max_torque_nm)
+                                   std::unique_ptr<GpioOutput> brake, double max_torque_nm, std::string motor_channel,
+                                   int64_t period_ns)
     : pwm_(p.pwm_chip, p.pwm_channel, p.pwm_period_ns),
       enable_(std::move(enable)),
       brake_(std::move(brake)),
@@ -23,7 +25,8 @@ HardwareActuator::HardwareActuator(const HardwareParams& p, std::unique_ptr<Gpio
       duty_per_nm_(p.duty_per_nm),
       max_nm_(max_torque_nm),
       speed_scale_(p.wheel_speed_scale),
-      speed_path_(p.wheel_speed_path) {
+      speed_path_(p.wheel_speed_path),
+      report_(shm::ChannelWriter<shm::MotorReport>::create(std::move(motor_channel), period_ns)) {
   speed_fd_ = ::open(speed_path_.c_str(), O_RDONLY | O_CLOEXEC);
   if (speed_fd_ < 0)
     throw std::runtime_error("wheel speed: cannot open " + speed_path_ + " for reading: " + std::strerror(errno));
@@ -31,6 +34,7 @@ HardwareActuator::HardwareActuator(const HardwareParams& p, std::unique_ptr<Gpio
   // a missing PWM as a fault on some models).
   if (!pwm_.set_duty_ns(duty_ns_for(0.0)) || !pwm_.set_enabled(true))
     throw std::runtime_error("PWM: cannot write " + pwm_.dir() + ": " + std::strerror(errno));
+  publish_report(false, 0.0, false);  // the driver powers up off
 }
 
 HardwareActuator::~HardwareActuator() {
@@ -38,8 +42,12 @@ HardwareActuator::~HardwareActuator() {
   if (speed_fd_ >= 0) ::close(speed_fd_);
 }
 
+double HardwareActuator::clamped_nm(double torque_nm) const noexcept {
+  return std::isfinite(torque_nm) ? std::clamp(torque_nm, -max_nm_, max_nm_) : 0.0;
+}
+
 int64_t HardwareActuator::duty_ns_for(double torque_nm) const noexcept {
-  const double t = std::isfinite(torque_nm) ? std::clamp(torque_nm, -max_nm_, max_nm_) : 0.0;
+  const double t = clamped_nm(torque_nm);
   const double duty = std::clamp(duty_at_zero_ + duty_per_nm_ * t, 0.0, 1.0);
   return std::llround(duty * static_cast<double>(pwm_.period_ns()));
 }
@@ -49,7 +57,10 @@ bool HardwareActuator::apply(const MotorOutput& out, Mode, FaultReason, int64_t 
     // Off first, then the neutral set value and the brake as asked.
     bool ok = enable_ == nullptr || enable_->set(false);
     ok = pwm_.set_duty_ns(duty_ns_for(0.0)) && ok;
-    ok = (brake_ == nullptr || brake_->set(out.brake)) && ok;
+    const bool brake_ok = brake_ == nullptr || brake_->set(out.brake);
+    ok = brake_ok && ok;
+    // Reported off whatever failed: the enable line went first, and the driver is off without it.
+    publish_report(false, 0.0, out.brake && brake_ok);
     if (!std::isfinite(out.torque_nm) && out.motor_enabled) return false;
     (void)now_ns;
     return ok;
@@ -58,7 +69,24 @@ bool HardwareActuator::apply(const MotorOutput& out, Mode, FaultReason, int64_t 
   bool ok = brake_ == nullptr || brake_->set(out.brake);
   ok = ok && pwm_.set_duty_ns(duty_ns_for(out.torque_nm));
   ok = ok && (enable_ == nullptr || enable_->set(true));
+  // A failed write leaves the device's state unknown: nothing is reported now, and the
+  // caller's disable() (it faults on false) publishes the motor off.
+  if (ok) publish_report(true, clamped_nm(out.torque_nm), out.brake);
   return ok;
+}
+
+void HardwareActuator::publish_report(bool enabled, double torque_nm, bool brake) noexcept {
+  shm::MotorReport r{};
+  r.seq = ++report_seq_;
+  // The speed's own measurement time: a failed read keeps the last good one, so the report
+  // ages (and cubed's freshness check sees it) rather than passing an old speed as new.
+  r.time_ns = last_wheel_.time_ns;
+  r.wheel_speed_rad_s = last_wheel_.speed_rad_s;
+  r.applied_torque_nm = enabled ? torque_nm : 0.0;
+  r.command_seq = 0;  // this process is the controller and the driver's interface at once
+  r.flags = (enabled ? shm::kReportMotorEnabled : 0U) | (brake ? shm::kReportBrakeOn : 0U);
+  r.watchdog = static_cast<uint32_t>(shm::DriverWatchdog::ok);
+  report_.publish(r);
 }
 
 WheelReading HardwareActuator::wheel_speed(int64_t now_ns) noexcept {
@@ -71,18 +99,20 @@ WheelReading HardwareActuator::wheel_speed(int64_t now_ns) noexcept {
   int64_t raw = 0;
   const auto [rest, ec] = std::from_chars(p, end, raw);
   if (ec != std::errc{} || (rest != end && *rest != '\n')) return {};
-  return {true, static_cast<double>(raw) * speed_scale_, now_ns};
+  last_wheel_ = {true, static_cast<double>(raw) * speed_scale_, now_ns};
+  return last_wheel_;
 }
 
 void HardwareActuator::disable(FaultReason reason, int64_t now_ns) noexcept {
   apply(MotorOutput{}, Mode::fault, reason, now_ns);
 }
 
-std::unique_ptr<Actuator> open_hardware_actuator(const BalancerConfig& c) {
+std::unique_ptr<Actuator> open_hardware_actuator(const BalancerConfig& c, int64_t period_ns) {
   const HardwareParams& p = c.hardware;
   auto enable = std::make_unique<GpioOutput>(p.enable_chip, p.enable_line, p.enable_active_low, "cube-balancer enable");
   auto brake = std::make_unique<GpioOutput>(p.brake_chip, p.brake_line, p.brake_active_low, "cube-balancer brake");
-  return std::make_unique<HardwareActuator>(p, std::move(enable), std::move(brake), c.limits.max_torque_nm);
+  return std::make_unique<HardwareActuator>(p, std::move(enable), std::move(brake), c.limits.max_torque_nm,
+                                            c.motor_channel(), period_ns);
 }
 
 }  // namespace cubed::balancer

@@ -6,7 +6,7 @@
 namespace cubed::balancer {
 
 std::unique_ptr<Actuator> make_actuator(const BalancerConfig& config, int64_t period_ns) {
-  if (config.actuator == BalancerConfig::ActuatorKind::hardware) return open_hardware_actuator(config);
+  if (config.actuator == BalancerConfig::ActuatorKind::hardware) return open_hardware_actuator(config, period_ns);
   return std::make_unique<SimActuator>(config.command_channel(), config.motor_channel(), period_ns);
 }
 

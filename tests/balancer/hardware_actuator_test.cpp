@@ -1,13 +1,18 @@
 // The hardware actuator against a fake sysfs tree in a temporary directory (the PWM chip path
-// and the speed attribute are configurable), and its GPIO lines where /dev/gpiochip* exists.
+// and the speed attribute are configurable), and its GPIO lines where /dev/gpiochip* exists;
+// the motor report it publishes for cubed, read back through a ChannelReader.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 
+#include <cubed/shm/channel.hpp>
 #include <cubed/shm/clock.hpp>
+#include <cubed/shm/motor_messages.hpp>
+#include <cubed/shm/segment_error.hpp>
 
 #include "balancer_config.hpp"
 #include "gpio_output.hpp"
@@ -42,20 +47,28 @@ class FakeSysfs : public ::testing::Test {
   }
   ~FakeSysfs() override { fs::remove_all(root_); }
   std::string pwm(const char* f) const { return slurp(root_ / "pwmchip0" / "pwm1" / f); }
+  balancer::HardwareActuator make() const { return {params_, nullptr, nullptr, 0.4, motor_, 5'000'000}; }
+  shm::MotorReport report() const {
+    auto r = shm::ChannelReader<shm::MotorReport>::open(motor_);
+    shm::MotorReport m{};
+    EXPECT_EQ(r.read(m), shm::ReadResult::ok);
+    return m;
+  }
 
   fs::path root_;
   balancer::HardwareParams params_;
+  std::string motor_ = "/cubed.hwtest." + std::to_string(::getpid()) + ".motor";
 };
 
 TEST_F(FakeSysfs, SetsThePeriodAndANeutralDutyAtStart) {
-  balancer::HardwareActuator a(params_, nullptr, nullptr, 0.4);
+  balancer::HardwareActuator a = make();
   EXPECT_EQ(pwm("period"), "50000");
   EXPECT_EQ(pwm("duty_cycle"), "25000");  // 50 % = 0 N m
   EXPECT_EQ(pwm("enable"), "1");
 }
 
 TEST_F(FakeSysfs, TorqueMapsToDutyAndIsClampedAtTheLimit) {
-  balancer::HardwareActuator a(params_, nullptr, nullptr, 0.4);
+  balancer::HardwareActuator a = make();
   const int64_t now = shm::monotonic_ns();
   ASSERT_TRUE(a.apply({true, 0.2, false}, balancer::Mode::balance, balancer::FaultReason::none, now));
   EXPECT_EQ(pwm("duty_cycle"), "35000");  // 0.5 + 0.2 -> 70 %
@@ -66,7 +79,7 @@ TEST_F(FakeSysfs, TorqueMapsToDutyAndIsClampedAtTheLimit) {
 }
 
 TEST_F(FakeSysfs, ReadsTheWheelSpeedAttributeEachTime) {
-  balancer::HardwareActuator a(params_, nullptr, nullptr, 0.4);
+  balancer::HardwareActuator a = make();
   const balancer::WheelReading w = a.wheel_speed(42);
   ASSERT_TRUE(w.ok);
   EXPECT_DOUBLE_EQ(w.speed_rad_s, -123.4);
@@ -79,7 +92,7 @@ TEST_F(FakeSysfs, ReadsTheWheelSpeedAttributeEachTime) {
 
 TEST_F(FakeSysfs, DestructionLeavesThePwmNeutralAndOff) {
   {
-    balancer::HardwareActuator a(params_, nullptr, nullptr, 0.4);
+    balancer::HardwareActuator a = make();
     ASSERT_TRUE(a.apply({true, 0.3, false}, balancer::Mode::balance, balancer::FaultReason::none, 1));
   }
   EXPECT_EQ(pwm("duty_cycle"), "25000");
@@ -89,12 +102,93 @@ TEST_F(FakeSysfs, DestructionLeavesThePwmNeutralAndOff) {
 TEST_F(FakeSysfs, AMissingChannelIsAClearError) {
   params_.pwm_channel = 7;
   try {
-    balancer::HardwareActuator a(params_, nullptr, nullptr, 0.4);
+    balancer::HardwareActuator a = make();
     FAIL() << "opened a PWM channel that does not exist";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("pwmchip0/pwm7/enable"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("exported"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(FakeSysfs, PublishesWhatItMeasuredAndSetAsTheMotorReport) {
+  balancer::HardwareActuator a = make();
+  auto reader = shm::ChannelReader<shm::MotorReport>::open(motor_);
+  EXPECT_TRUE(reader.mapped_read_only());
+  shm::MotorReport r{};
+  ASSERT_EQ(reader.read(r), shm::ReadResult::ok);
+  EXPECT_EQ(r.seq, 1U) << "the driver powers up off, and says so";
+  EXPECT_EQ(r.flags, 0U);
+  EXPECT_EQ(r.applied_torque_nm, 0.0);
+
+  const int64_t measured = shm::monotonic_ns();
+  ASSERT_TRUE(a.wheel_speed(measured).ok);
+  ASSERT_TRUE(a.apply({true, 0.2, false}, balancer::Mode::balance, balancer::FaultReason::none, measured + 1000));
+  ASSERT_EQ(reader.read(r), shm::ReadResult::ok);
+  EXPECT_EQ(r.seq, 2U);
+  EXPECT_EQ(r.time_ns, measured) << "the report's time is when the wheel speed was measured";
+  EXPECT_DOUBLE_EQ(r.wheel_speed_rad_s, -123.4);
+  EXPECT_DOUBLE_EQ(r.applied_torque_nm, 0.2);
+  EXPECT_EQ(r.flags, shm::kReportMotorEnabled);
+  EXPECT_EQ(r.watchdog, static_cast<uint32_t>(shm::DriverWatchdog::ok));
+  EXPECT_EQ(r.command_seq, 0U);
+
+  ASSERT_TRUE(a.apply({true, -3.0, false}, balancer::Mode::balance, balancer::FaultReason::none, measured + 2000));
+  ASSERT_EQ(reader.read(r), shm::ReadResult::ok);
+  EXPECT_DOUBLE_EQ(r.applied_torque_nm, -0.4) << "the clamped torque actually set, not the command";
+
+  ASSERT_TRUE(a.apply({false, 0.3, true}, balancer::Mode::brake, balancer::FaultReason::none, measured + 3000));
+  ASSERT_EQ(reader.read(r), shm::ReadResult::ok);
+  EXPECT_EQ(r.applied_torque_nm, 0.0) << "disabled: 0 N m applied";
+  EXPECT_EQ(r.flags, shm::kReportBrakeOn);
+
+  ASSERT_TRUE(a.apply({true, 0.1, false}, balancer::Mode::balance, balancer::FaultReason::none, measured + 4000));
+  a.disable(balancer::FaultReason::tilt_limit, measured + 5000);
+  ASSERT_EQ(reader.read(r), shm::ReadResult::ok);
+  EXPECT_EQ(r.seq, 6U);
+  EXPECT_EQ(r.flags, 0U) << "disable() publishes the motor off";
+  EXPECT_EQ(r.applied_torque_nm, 0.0);
+}
+
+TEST_F(FakeSysfs, AFailedSpeedReadLetsTheReportAgeInsteadOfLookingFresh) {
+  balancer::HardwareActuator a = make();
+  ASSERT_TRUE(a.wheel_speed(1'000).ok);
+  std::ofstream(root_ / "speed") << "garbage\n";
+  ASSERT_FALSE(a.wheel_speed(2'000).ok);
+  ASSERT_TRUE(a.apply({true, 0.1, false}, balancer::Mode::balance, balancer::FaultReason::none, 2'000));
+  const shm::MotorReport r = report();
+  EXPECT_EQ(r.time_ns, 1'000) << "the last good measurement's time, not the failed read's";
+  EXPECT_DOUBLE_EQ(r.wheel_speed_rad_s, -123.4);
+}
+
+TEST_F(FakeSysfs, TheReportChannelIsOneWritersAndGoesAwayWithIt) {
+  {
+    balancer::HardwareActuator a = make();
+    try {
+      balancer::HardwareActuator second = make();
+      FAIL() << "a second writer of the motor channel was allowed";
+    } catch (const shm::SegmentError& e) {
+      EXPECT_NE(std::string(e.what()).find(motor_), std::string::npos) << e.what();
+    }
+    auto reader = shm::ChannelReader<shm::MotorReport>::open(motor_);
+    ASSERT_TRUE(a.apply({true, 0.3, false}, balancer::Mode::balance, balancer::FaultReason::none, 1));
+    EXPECT_EQ(reader.writer_state(), shm::WriterState::running);
+  }
+  EXPECT_THROW((void)shm::ChannelReader<shm::MotorReport>::open(motor_), shm::SegmentError)
+      << "the channel must be unlinked with its writer";
+}
+
+TEST_F(FakeSysfs, OnDestructionTheLastReportIsMotorOffAndTheChannelStopped) {
+  std::optional<shm::ChannelReader<shm::MotorReport>> reader;
+  {
+    balancer::HardwareActuator a = make();
+    reader.emplace(shm::ChannelReader<shm::MotorReport>::open(motor_));
+    ASSERT_TRUE(a.apply({true, 0.3, false}, balancer::Mode::balance, balancer::FaultReason::none, 1));
+  }
+  shm::MotorReport r{};
+  ASSERT_EQ(reader->read(r), shm::ReadResult::ok);
+  EXPECT_EQ(r.flags, 0U);
+  EXPECT_EQ(r.applied_torque_nm, 0.0);
+  EXPECT_EQ(reader->writer_state(), shm::WriterState::stopped);
 }
 
 TEST(GpioLines, EnableAndBrakeLinesOnARealChip) {
