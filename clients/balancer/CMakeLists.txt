@@ -4,6 +4,7 @@ add_library(cubed_balancer STATIC
   balancer_config.cpp
   control_law.cpp
   safety.cpp
+  excitation.cpp
   mode_machine.cpp
   sim_actuator.cpp
   sysfs_pwm.cpp

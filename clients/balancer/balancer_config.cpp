@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/core.h>
 #include <toml++/toml.h>
 
 #include "config/config_error.hpp"
@@ -68,6 +69,35 @@ void read_jump_up(TableReader& root, JumpUp& j, const Limits& l) {
   t.finish();
 }
 
+void read_identify(TableReader& root, Identify& id, const Limits& l) {
+  TableReader t = root.table("identify");
+  t.number("step_nm", id.step_nm, {0, 1, true}, "N m");
+  t.number("step_interval_s", id.step_interval_s, {0.01, 10}, "seconds");
+  t.number("steps_s", id.steps_s, {0.01, 60}, "seconds");
+  t.number("settle_s", id.settle_s, {0, 60}, "seconds");
+  t.number("fall_deg", id.fall_deg, {0, 45, true, true}, "degrees");
+  t.number("fall_max_s", id.fall_max_s, {0, 10, true}, "seconds");
+  t.number("fall_start_phi_deg", id.fall_start_phi_deg, {0, 5, true}, "degrees");
+  t.number("fall_start_phi_dot_rad_s", id.fall_start_phi_dot_rad_s, {0, 5, true}, "rad/s");
+  t.number("duration_s", id.duration_s, {0, 86400}, "seconds");
+  // Cross-key rules: the steps ride on the LQR command and must leave it room; a fall must
+  // end (and the LQR catch it) before the tilt limit faults; a fall must start inside it.
+  if (id.step_nm >= l.max_torque_nm)
+    t.fail("step_nm", fmt::format("{:g}", id.step_nm),
+           "expected less than limits.max_torque_nm = " + fmt::format("{:g}", l.max_torque_nm));
+  if (id.steps_s < id.step_interval_s)
+    t.fail("steps_s", fmt::format("{:g}", id.steps_s),
+           "expected at least identify.step_interval_s = " + fmt::format("{:g}", id.step_interval_s));
+  if (id.fall_deg >= l.max_balance_phi_deg)
+    t.fail("fall_deg", fmt::format("{:g}", id.fall_deg),
+           "expected less than limits.max_balance_phi_deg = " + fmt::format("{:g}", l.max_balance_phi_deg) +
+               " (the fall must end before the tilt limit faults)");
+  if (id.fall_start_phi_deg >= id.fall_deg)
+    t.fail("fall_start_phi_deg", fmt::format("{:g}", id.fall_start_phi_deg),
+           "expected less than identify.fall_deg = " + fmt::format("{:g}", id.fall_deg));
+  t.finish();
+}
+
 void read_hardware(TableReader& actuator, HardwareParams& h, bool required) {
   TableReader t = actuator.table("hardware");
   if (required) t.require("wheel_speed_path", "the sysfs attribute with the motor driver's wheel speed");
@@ -97,6 +127,7 @@ BalancerConfig read(const toml::table& root_table, const std::string& name) {
   read_gains(root, c.gains);
   read_limits(root, c.limits);
   read_jump_up(root, c.jump_up, c.limits);
+  read_identify(root, c.identify, c.limits);
   TableReader actuator = root.table("actuator");
   actuator.choice("kind", c.actuator,
                   {{"simulator", BalancerConfig::ActuatorKind::simulator}, {"hardware", BalancerConfig::ActuatorKind::hardware}});

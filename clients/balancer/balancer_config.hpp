@@ -41,6 +41,20 @@ struct JumpUp {                  // [jump_up]
   double brake_timeout_s = 1.0;          // no catch within this after braking: fault, (0, 10]
 };
 
+// [identify]: the identification experiment (excitation.hpp; docs/calibration.md §2, "The
+// experiment that makes the parameters identifiable"). Off unless cube-balancer --identify.
+struct Identify {
+  double step_nm = 0.04;           // torque step added to the LQR command, (0, 1], < limits.max_torque_nm
+  double step_interval_s = 0.25;   // a new step sign this often, [0.01, 10]
+  double steps_s = 2.5;            // length of one burst of steps, [step_interval_s, 60]
+  double settle_s = 1.0;           // plain balancing before each burst and each fall, [0, 60]
+  double fall_deg = 4.0;           // a fall ends (the LQR catches) at this |phi|, (0, 45), < limits.max_balance_phi_deg
+  double fall_max_s = 1.0;         // ... or after this long, (0, 10]
+  double fall_start_phi_deg = 0.5;        // a fall starts only below this |phi|, (0, 5], < fall_deg
+  double fall_start_phi_dot_rad_s = 0.1;  // ... and below this |phi_dot|, (0, 5]
+  double duration_s = 60.0;        // the experiment's length, [0, 86400], 0 = until stopped
+};
+
 struct HardwareParams {          // [actuator.hardware]
   std::string pwm_chip = "/sys/class/pwm/pwmchip0";  // sysfs PWM chip directory
   uint32_t pwm_channel = 0;                          // pwmM under it (must be exported)
@@ -62,6 +76,7 @@ struct BalancerConfig {
   Gains gains;
   Limits limits;
   JumpUp jump_up;
+  Identify identify;
   enum class ActuatorKind : uint8_t { simulator, hardware };
   ActuatorKind actuator = ActuatorKind::simulator;  // [actuator] kind = "simulator" | "hardware"
   HardwareParams hardware;

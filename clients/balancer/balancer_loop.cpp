@@ -58,7 +58,10 @@ bool BalancerLoop::cycle() noexcept {
     }
   }
 
+  if (requests_.identify.exchange(false, std::memory_order_relaxed)) machine_.request_identification();
+
   const Mode before = machine_.mode();
+  const ExcitationPhase phase_before = machine_.excitation().phase();
   Observation obs;
   obs.now_ns = now_ns;
   obs.period_ns = period_ns;
@@ -81,10 +84,28 @@ bool BalancerLoop::cycle() noexcept {
       log_->log(rt::Severity::warning, now_ns, "fault on sample {}: status {:#x} (shm::Status bits), phi_dot {:.4f} rad/s, fresh {}",
                 last_.sample_seq, last_.status, last_.phi_dot, fresh ? 1 : 0);
   }
+  if (machine_.excitation().phase() != phase_before) log_excitation(phase_before, now_ns);
   if (!fresh || !obs.wheel.ok) {
     if (after == Mode::idle || after == Mode::fault) recover_inputs(now_ns);
   }
   return !requests_.terminate.load(std::memory_order_relaxed);
+}
+
+void BalancerLoop::log_excitation(ExcitationPhase before, int64_t now_ns) noexcept {
+  if (log_ == nullptr) return;
+  const Excitation& e = machine_.excitation();
+  const auto phase = static_cast<uint32_t>(e.phase());
+  if (e.phase() != ExcitationPhase::ended) {
+    log_->log(rt::Severity::info, now_ns,
+              "identify: phase {} -> {} (0 off, 1 settle, 2 steps, 3 fall, 4 ended), phi {:.4f} rad, phi_dot {:.4f} rad/s",
+              static_cast<uint32_t>(before), phase, last_.phi, last_.phi_dot);
+    return;
+  }
+  const double elapsed_s = static_cast<double>(now_ns - e.started_ns()) * 1e-9;
+  log_->log(e.ended_by() == ExcitationEnd::duration ? rt::Severity::notice : rt::Severity::warning, now_ns,
+            "identify: experiment ended ({} = 1 duration_s passed, 2 fault, 3 stop) after {:.1f} s: {} falls, {} "
+            "torque steps; balancing goes on unless it faulted",
+            static_cast<uint32_t>(e.ended_by()), elapsed_s, e.falls(), e.steps());
 }
 
 void BalancerLoop::run(uint64_t max_cycles) noexcept {

@@ -4,7 +4,8 @@
 // A timeout is a stale state: the motor goes off within 2 periods of the last sample (kill -9
 // of cubed included). Requests (start/stop/terminate) come from signal handlers as atomics.
 // Per cycle: no allocation, no syscall but the wait's sleep phase and the actuator's own I/O
-// (none for the simulator's channels). Transitions are logged through the lock-free queue.
+// (none for the simulator's channels). Transitions, and the identification experiment's
+// phases, are logged through the lock-free queue.
 #pragma once
 
 #include <atomic>
@@ -23,6 +24,7 @@ struct Requests {
   std::atomic<bool> start{false};      // SIGUSR1 or --auto-start
   std::atomic<bool> stop{false};       // SIGUSR2: motor off, idle
   std::atomic<bool> terminate{false};  // SIGTERM / SIGINT: motor off, exit
+  std::atomic<bool> identify{false};   // --identify: the experiment, once balancing (excitation.hpp)
 };
 
 class BalancerLoop {
@@ -43,9 +45,11 @@ class BalancerLoop {
   [[nodiscard]] Mode mode() const noexcept { return machine_.mode(); }
   [[nodiscard]] FaultReason reason() const noexcept { return machine_.reason(); }
   [[nodiscard]] uint64_t cycles() const noexcept { return cycles_; }
+  [[nodiscard]] const Excitation& excitation() const noexcept { return machine_.excitation(); }
 
  private:
   void recover_inputs(int64_t now_ns) noexcept;
+  void log_excitation(ExcitationPhase before, int64_t now_ns) noexcept;
 
   shm::SegmentReader& state_;
   Actuator& actuator_;

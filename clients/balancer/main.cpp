@@ -78,6 +78,8 @@ int main(int argc, char** argv) {
       "LQR gains from [gains] (cube-balancer-lqr computes them), saturated at [limits].\n\n"
       "Modes: idle -> spin-up (wheel to [jump_up] wheel_speed_rad_s, cube pressed onto its face)\n"
       "-> brake (the wheel's momentum lifts the cube) -> balance (below catch_deg) ; fault.\n"
+      "With --identify, the balancer runs the identification experiment ([identify]) while\n"
+      "balancing: torque steps and free falls of a few degrees, for cubeid fit.\n"
       "Starting: SIGUSR1 (`systemctl kill -s USR1 cube-balancer`) or --auto-start. A start\n"
       "lying on a face jumps up; upright and still it balances; anything else is refused.\n"
       "SIGUSR2 turns the motor off (idle). SIGTERM/SIGINT turn it off and exit.\n\n"
@@ -97,6 +99,7 @@ int main(int argc, char** argv) {
   std::string check_path;
   std::string shm_name;
   bool auto_start = false;
+  bool identify = false;
   uint64_t cycles = 0;
   double wait_s = 10.0;
   app.add_option("-c,--config", config_path, "Configuration file (TOML, see config/balancer.toml)")->capture_default_str();
@@ -104,6 +107,18 @@ int main(int argc, char** argv) {
   app.add_option("--shm", shm_name,
                  "State segment name, overriding [channels] state (the derived command/motor channel names follow)");
   app.add_flag("--auto-start", auto_start, "Start once at launch (as SIGUSR1), at cubed's first valid sample");
+  app.add_flag("--identify", identify,
+               "Run the identification experiment once balancing (after the jump-up), for `cubeid fit`\n"
+               "(docs/calibration.md section 2). In cycles: balance settle_s; torque steps of +-step_nm,\n"
+               "a new pseudo-random sign every step_interval_s for steps_s, added to the balancing\n"
+               "command; balance settle_s; then, once near upright and slow, a FREE FALL with the motor\n"
+               "enabled at exactly 0 N m until |phi| reaches fall_deg (or fall_max_s passes), caught\n"
+               "again by the balancer. THE CUBE WILL FALL A FEW DEGREES, REPEATEDLY: keep hands and\n"
+               "objects clear. Every safety check stays on; a fault or SIGUSR2 ends the experiment,\n"
+               "after duration_s ([identify], 0 = until stopped) it just keeps balancing. Phases are\n"
+               "logged. Record at the same time, then fit:\n"
+               "  cubestat --record FILE     (phi, phi_ddot, wheel speed and torque per sample)\n"
+               "  cubeid fit --in FILE       (J, m l, C_b, C_w; see cubeid --help)");
   app.add_option("--cycles", cycles, "Exit after N cycles (tests); 0 = run until SIGTERM")->capture_default_str();
   app.add_option("--wait-s", wait_s, "Wait up to S seconds for cubed's state segment to appear")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -144,8 +159,13 @@ int main(int argc, char** argv) {
     auto drain = std::make_unique<rt::LogDrain<rt::LoopLogQueue>>(log);
     block_signals(false);
     if (auto_start) g_requests.start.store(true);
+    if (identify) g_requests.identify.store(true);
     balancer::BalancerLoop loop(cfg, state, *actuator, g_requests, &log);
     say(auto_start ? "running; starting at the first valid sample" : "running, motor off; start with SIGUSR1");
+    if (identify)
+      say(fmt::format("identification experiment once balancing: steps of {} N m for {} s, falls to {} deg, for {} s "
+                      "(0 = until stopped); record with cubestat --record",
+                      cfg.identify.step_nm, cfg.identify.steps_s, cfg.identify.fall_deg, cfg.identify.duration_s));
     loop.run(cycles);
     drain.reset();  // flush the transitions
     say(fmt::format("stopped after {} cycles, motor off (last mode {}, reason: {})", loop.cycles(),

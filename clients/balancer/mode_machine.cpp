@@ -27,6 +27,7 @@ ModeMachine::ModeMachine(const BalancerConfig& c) noexcept
     : limits_(c.limits),
       jump_(c.jump_up),
       law_(c.gains, c.limits.max_torque_nm),
+      excitation_(c.identify),
       floor_rad_(c.jump_up.floor_angle_deg * kDegToRad),
       face_tol_rad_(c.jump_up.face_tolerance_deg * kDegToRad),
       catch_rad_(c.jump_up.catch_deg * kDegToRad),
@@ -35,6 +36,7 @@ ModeMachine::ModeMachine(const BalancerConfig& c) noexcept
 void ModeMachine::enter_fault(FaultReason r) noexcept {
   mode_ = Mode::fault;
   reason_ = r;
+  excitation_.end(ExcitationEnd::fault);
 }
 
 bool ModeMachine::on_face(const shm::State& s) const noexcept {
@@ -64,6 +66,7 @@ MotorOutput ModeMachine::step(const Observation& obs, Request request) noexcept 
   if (request == Request::stop) {
     mode_ = Mode::idle;
     reason_ = FaultReason::stopped;
+    excitation_.end(ExcitationEnd::stopped);
     return off;
   }
   const FaultReason state_verdict =
@@ -131,7 +134,10 @@ MotorOutput ModeMachine::step(const Observation& obs, Request request) noexcept 
     enter_fault(FaultReason::tilt_limit);
     return off;
   }
-  return {true, law_.torque_nm(s.phi, s.phi_dot, w), false};
+  const double lqr_nm = law_.torque_nm(s.phi, s.phi_dot, w);
+  const ExcitationCommand e = excitation_.step(obs.now_ns, s.phi, s.phi_dot);
+  if (e.zero_torque) return {true, 0.0, false};  // a fall: T_M exactly 0, motor still enabled
+  return {true, std::clamp(lqr_nm + e.add_nm, -limits_.max_torque_nm, limits_.max_torque_nm), false};
 }
 
 }  // namespace cubed::balancer

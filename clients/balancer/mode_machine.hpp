@@ -12,6 +12,8 @@
 // The motor is on only in spin_up and balance, and only while every check passes; fault and
 // idle keep it off until the next start command (no automatic re-enable). Pure logic over
 // the cycle's inputs: no clock, no I/O, so every transition is unit-tested.
+// In balance, an armed identification experiment (excitation.hpp) may add torque steps or
+// command T_M = 0 for a fall, always after every check above; a fault or a stop ends it.
 #pragma once
 
 #include <cstdint>
@@ -20,6 +22,7 @@
 
 #include "balancer_config.hpp"
 #include "control_law.hpp"
+#include "excitation.hpp"
 #include "safety.hpp"
 
 namespace cubed::balancer {
@@ -50,9 +53,12 @@ class ModeMachine {
   MotorOutput step(const Observation& obs, Request request) noexcept;
   // The actuator failed to take the last output: fault (motor off).
   void actuator_failed() noexcept { enter_fault(FaultReason::actuator_error); }
+  // --identify: run the identification experiment once balancing (after a jump-up).
+  void request_identification() noexcept { excitation_.arm(); }
 
   [[nodiscard]] Mode mode() const noexcept { return mode_; }
   [[nodiscard]] FaultReason reason() const noexcept { return reason_; }
+  [[nodiscard]] const Excitation& excitation() const noexcept { return excitation_; }
 
  private:
   void enter_fault(FaultReason r) noexcept;
@@ -62,6 +68,7 @@ class ModeMachine {
   Limits limits_;
   JumpUp jump_;
   ControlLaw law_;
+  Excitation excitation_;
   double floor_rad_, face_tol_rad_, catch_rad_, max_phi_rad_;
   Mode mode_ = Mode::idle;
   FaultReason reason_ = FaultReason::none;

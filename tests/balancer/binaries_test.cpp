@@ -97,6 +97,22 @@ TEST(Binaries, ShippedConfigPassesCheckConfigAndABadOneNamesTheKey) {
       << slurp(log);
 }
 
+TEST(Binaries, IdentifyIsDocumentedInHelpAndItsConfigIsChecked) {
+  const std::string log = work_dir() + "/help.log";
+  ASSERT_EQ(wait_exit(spawn({CUBE_BALANCER_EXE, "--help"}, log)), 0) << slurp(log);
+  const std::string help = slurp(log);
+  for (const char* must : {"--identify", "cubestat --record FILE", "cubeid fit --in FILE", "THE CUBE WILL FALL",
+                           "fall_deg", "duration_s"})
+    EXPECT_NE(help.find(must), std::string::npos) << "--help lacks \"" << must << "\":\n" << help;
+  const std::string bad = work_dir() + "/bad_identify.toml";
+  std::ofstream(bad) << "[limits]\nmax_balance_phi_deg = 10\n[identify]\nfall_deg = 10\n";
+  EXPECT_EQ(wait_exit(spawn({CUBE_BALANCER_EXE, "--check-config", bad}, log)), 2);
+  EXPECT_NE(slurp(log).find("bad_identify.toml:4:1: identify.fall_deg = 10: expected less than "
+                            "limits.max_balance_phi_deg = 10"),
+            std::string::npos)
+      << slurp(log);
+}
+
 TEST(Binaries, BesideCubedASecondBalancerIsRefusedAndKillMinus9TripsTheDriversWatchdog) {
   const std::string shm = "/cubed.balbin." + std::to_string(::getpid());
   const std::string cfg = source_dir() + "/config/balancer.toml";
