@@ -1,5 +1,6 @@
 #include "sim/cube_sim.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -84,6 +85,13 @@ void CubeSimulator::advance_to(int64_t now_ns) noexcept {
       plant_.apply_impulse(impulse);
     }
     last_inputs_ = command.inputs;
+    // The torque Plant::derivative applies (the same enable and clamp), held over the sub-step.
+    const double max_nm = plant_.params().motor_max_torque_nm;
+    const double applied_nm =
+        command.inputs.motor_enabled ? std::clamp(command.inputs.motor_torque_nm, -max_nm, max_nm) : 0.0;
+    ++drive_totals_.substeps;
+    drive_totals_.motor_torque_sum_nm += applied_nm;
+    drive_totals_.braked_substeps += command.inputs.brake ? 1 : 0;
     plant_.step(command.inputs);
     plant_t_ns_ += step_ns_;
     record();

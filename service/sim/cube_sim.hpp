@@ -16,6 +16,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <utility>
 
 #include "lsm9ds0/sample_source.hpp"
 #include "sim/die_clock.hpp"
@@ -33,6 +34,16 @@ struct Truth {
   double phi_ddot = 0.0;     // rad/s²
   double theta = 0.0;        // rad
   double wheel_speed = 0.0;  // rad/s, wheel relative to the body
+};
+
+// What the motor driver applied, summed over the plant sub-steps of one interval: taken at each
+// edge, it gives the interval's mean torque and whether the brake acted in it (cube-sim's drive
+// columns, logfmt/drive_columns.hpp).
+struct DriveTotals {
+  uint64_t substeps = 0;            // plant sub-steps taken
+  double motor_torque_sum_nm = 0.0;  // Σ T_M the plant received per sub-step: 0 with the motor
+                                     // disabled, clamped to motor_max_torque_nm (plant.cpp)
+  uint64_t braked_substeps = 0;     // sub-steps with the brake engaged
 };
 
 class CubeSimulator final : public lsm9ds0::SampleSource {
@@ -61,6 +72,10 @@ class CubeSimulator final : public lsm9ds0::SampleSource {
   // A tap on the body: angular impulse about the pivot, applied at the next sub-step. N m s.
   void apply_impulse(double angular_impulse_nms) noexcept;
 
+  // The totals since the previous call (or t = 0) up to the plant's current time, then starts
+  // the next interval: advance_to the edge first. Per interval, so long runs lose no precision.
+  DriveTotals take_drive_totals() noexcept { return std::exchange(drive_totals_, DriveTotals{}); }
+
   const Plant& plant() const noexcept { return plant_; }
   const SensorModel& sensor_model() const noexcept { return sensors_; }
   bool anchored() const noexcept { return anchored_; }
@@ -84,6 +99,7 @@ class CubeSimulator final : public lsm9ds0::SampleSource {
   int64_t step_ns_;
   int64_t plant_t_ns_ = 0;  // scenario time of the plant's state
   PlantInputs last_inputs_;
+  DriveTotals drive_totals_;
   std::array<DieSlot, 4> dies_;
   bool anchored_ = false;
   int64_t anchor_ns_ = 0;

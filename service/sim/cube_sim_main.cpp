@@ -1,5 +1,6 @@
 // cube-sim: runs the cube simulator in virtual time and writes what the service would have
-// read at each data-ready edge (the raw log) and the plant's true state at that edge.
+// read at each data-ready edge (the raw log, with the motor driver's report) and the plant's
+// true state and inputs at that edge.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -8,9 +9,14 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "config/config.hpp"
+#include "logfmt/csv_row.hpp"
+#include "logfmt/drive_columns.hpp"
 #include "logfmt/raw_log.hpp"
 #include "logfmt/state_log.hpp"
 #include "sim/cube_sim.hpp"
@@ -23,6 +29,33 @@ namespace {
 constexpr double kGyroOdrHz = 190.0;
 // Virtual CLOCK_MONOTONIC at t = 0: past 2³² ns on purpose, so 32-bit time bugs show.
 constexpr int64_t kStartNs = 10'000'000'000;
+
+// The raw log with the motor driver's columns after the fresh flags. The raw columns come from
+// logfmt's RawLogWriter (into a scratch line, so their format exists once, as cubestat --record
+// does it) and format_drive appends the drive columns (logfmt/drive_columns.hpp).
+class RawDriveLogWriter {
+ public:
+  explicit RawDriveLogWriter(std::ostream& out) : out_(out), raw_(scratch_) {
+    std::vector<std::string_view> columns(cubed::logfmt::kRawColumns.begin(), cubed::logfmt::kRawColumns.end());
+    columns.insert(columns.end(), cubed::logfmt::kRawFreshColumns.begin(), cubed::logfmt::kRawFreshColumns.end());
+    columns.insert(columns.end(), cubed::logfmt::kDriveColumns.begin(), cubed::logfmt::kDriveColumns.end());
+    cubed::logfmt::write_header(out_, columns);
+  }
+  void write(const cubed::logfmt::RawRow& row, const cubed::logfmt::DriveRow& drive) {
+    scratch_.str({});
+    raw_.write(row);
+    std::string line = scratch_.str();
+    if (!line.empty() && line.back() == '\n') line.pop_back();
+    line += cubed::logfmt::format_drive(drive);
+    line.push_back('\n');
+    out_.write(line.data(), static_cast<std::streamsize>(line.size()));
+  }
+
+ private:
+  std::ostream& out_;
+  std::ostringstream scratch_;
+  cubed::logfmt::RawLogWriter raw_;  // writes its header into scratch_ once, then one row per write
+};
 
 std::ofstream open_out(const std::string& path) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -55,8 +88,16 @@ int main(int argc, char** argv) {
       "Scenarios (--scenario):\n" +
       std::string(sim::scenario_help()) +
       "\nOutput formats:\n"
-      "  raw:   t_ns,s1_ax,s1_ay,s1_az,s1_gx,s1_gy,s1_gz,s2_ax,...,s2_gz,s1_a_fresh,s1_g_fresh,s2_a_fresh,s2_g_fresh\n"
-      "  truth: t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed   (rad, rad/s, rad/s^2, rad, rad/s)\n\n"
+      "  raw:   t_ns,s1_ax,s1_ay,s1_az,s1_gx,s1_gy,s1_gz,s2_ax,...,s2_gz,s1_a_fresh,s1_g_fresh,s2_a_fresh,s2_g_fresh,\n"
+      "         wheel_speed,motor_torque_nm,brake,drive_fresh\n"
+      "  truth: t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed,motor_torque_nm,brake\n"
+      "         (rad, rad/s, rad/s^2, rad, rad/s, N m, 0/1)\n"
+      "  The drive columns are the motor driver's report at each edge, as cubestat --record writes\n"
+      "  it on the cube: wheel_speed = the wheel relative to the body at the edge, motor_torque_nm =\n"
+      "  the mean torque the motor applied over the period that ended at the edge (0 with the motor\n"
+      "  off, clamped to sim.plant.motor_max_torque_nm), brake = 1 if the brake was engaged at any\n"
+      "  time in that period, drive_fresh = 1 (the simulated driver reports every period).\n"
+      "  cube-replay and accuracy hand them to the model estimator mode; cubeid fit reads the truth.\n\n"
       "Exit status: 0 on success, 1 on a runtime error, 2 on bad arguments.",
       "cube-sim"};
   std::string config_path;
@@ -126,8 +167,8 @@ int main(int argc, char** argv) {
 
     std::ofstream raw_file = open_out(raw_path);
     std::ofstream truth_file = open_out(truth_path);
-    logfmt::RawLogWriter raw(raw_file);
-    static constexpr std::string_view kTruthExtra[] = {"wheel_speed"};
+    RawDriveLogWriter raw(raw_file);
+    static constexpr std::string_view kTruthExtra[] = {"wheel_speed", "motor_torque_nm", "brake"};
     logfmt::StateLogWriter truth(truth_file, kTruthExtra);
 
     const auto edges = static_cast<int64_t>(std::floor(duration_s * 1e9 / static_cast<double>(period_ns)));
@@ -147,9 +188,18 @@ int main(int argc, char** argv) {
         row.fresh[s][1] = g.sample_index != last_index[s][1];
         last_index[s] = {a.sample_index, g.sample_index};
       }
-      raw.write(row);
+      // latest() advanced the plant to this edge: the totals are the sub-steps since the previous
+      // edge, exactly (k−1, k] when the sub-step divides the period (sim.toml: 0.25 ms into 5 ms).
       const sim::Truth t = sim.truth_at(edge_ns);
-      const double extra[] = {t.wheel_speed};
+      const sim::DriveTotals interval = sim.take_drive_totals();
+      logfmt::DriveRow drive;
+      drive.wheel_speed_rad_s = t.wheel_speed;
+      // substeps ≥ 1: the period (≥ 1 ms) is never shorter than a sub-step (≤ 1 ms).
+      drive.motor_torque_nm = interval.motor_torque_sum_nm / static_cast<double>(interval.substeps);
+      drive.brake = interval.braked_substeps > 0;
+      drive.fresh = true;
+      raw.write(row, drive);
+      const double extra[] = {t.wheel_speed, drive.motor_torque_nm, drive.brake ? 1.0 : 0.0};
       truth.write({t.t_ns, t.phi, t.phi_dot, t.phi_ddot, t.theta}, extra);
     }
     raw_file.flush();
