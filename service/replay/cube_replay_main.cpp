@@ -25,19 +25,25 @@ int main(int argc, char** argv) {
       "Reads a raw log as cubed's ring, cube-sim --out or a recording on the cube writes it and feeds\n"
       "every row through exactly the code the service loop runs each cycle: the LSM9DS0 driver's\n"
       "decode (datasheet sensitivity, saturation flag), the loop's estimator input, the Estimator\n"
-      "(calibration, plausibility checks, fused or seed mode) and the published status bits. The\n"
-      "geometry ([geometry]), filter tuning ([estimator]), calibration ([calibration.*]) and\n"
-      "period (service.period_ms) come from --config, so replaying a log recorded by the service\n"
-      "with the service's configuration reproduces what it published.\n\n"
+      "(calibration, plausibility checks, fused, seed or model mode) and the published status bits.\n"
+      "The geometry ([geometry]), filter tuning ([estimator], [estimator.model]), calibration\n"
+      "([calibration.*]) and period (service.period_ms) come from --config, so replaying a log\n"
+      "recorded by the service with the service's configuration reproduces what it published.\n\n"
       "Input (--in), one row per data-ready edge, int16 register values in chip axes:\n"
       "  t_ns,s1_ax,s1_ay,s1_az,s1_gx,s1_gy,s1_gz,s2_ax,...,s2_gz[,s1_a_fresh,s1_g_fresh,s2_a_fresh,s2_g_fresh]\n"
       "  Without the four fresh columns every sample counts as a new conversion.\n"
+      "  Optional drive columns (the motor driver's report; cube-sim and cubestat --record write them):\n"
+      "  wheel_speed,motor_torque_nm[,brake,drive_fresh]  (rad/s wheel vs body, N m over the period\n"
+      "  ending at the row, 0/1, 0/1). Only --mode model uses them, as its inputs on rows with\n"
+      "  drive_fresh = 1 and brake = 0 (under the brake the body equation does not hold); without\n"
+      "  them the model mode has no inputs and publishes no valid sample. Seed and fused ignore them.\n"
       "Output (--out):\n"
       "  t_ns,phi,phi_dot,phi_ddot,theta,status   (rad, rad/s, rad/s^2, rad; status = the shared\n"
       "  segment's status bits, bit 0 = valid; see shm/include/cubed/shm/layout.hpp)\n\n"
       "Example:\n"
       "  cube-sim --config config/sim.toml --scenario balance --duration 10 --out raw.csv --truth truth.csv\n"
-      "  cube-replay --config config/sim.toml --in raw.csv --out est.csv --mode seed\n\n"
+      "  cube-replay --config config/sim.toml --in raw.csv --out est.csv --mode seed\n"
+      "  cube-replay --config config/sim.toml --in raw.csv --out est.csv --mode model\n\n"
       "Exit status: 0 on success, 1 on a malformed log or an I/O error (the message names file,\n"
       "line and column), 2 on bad arguments or a bad configuration.",
       "cube-replay"};
@@ -49,10 +55,11 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--in", in_path, "Raw log CSV to read")->required();
   app.add_option("--out", out_path, "Estimate CSV to write (replaced)")->required();
-  app.add_option("--mode", mode, "Estimator mode: fused (Kalman filter) or seed (the commissioning report's "
-                                 "formulas); default: the file's estimator.mode")
-      ->check(CLI::IsMember({"fused", "seed"}))
-      ->type_name("fused|seed");
+  app.add_option("--mode", mode, "Estimator mode: fused (Kalman filter), seed (the commissioning report's "
+                                 "formulas) or model (EKF on [estimator.model]'s dynamics, needs the drive "
+                                 "columns); default: the file's estimator.mode")
+      ->check(CLI::IsMember({"fused", "seed", "model"}))
+      ->type_name("fused|seed|model");
   app.add_flag_callback("--version", [] {
     std::cout << "cube-replay (cubed)\n";
     throw CLI::Success();
@@ -71,7 +78,9 @@ int main(int argc, char** argv) {
     std::cerr << "cube-replay: " << e.what() << '\n';
     return config::kConfigErrorExitStatus;
   }
-  if (!mode.empty()) cfg.estimator.mode = mode == "seed" ? estimator::Mode::seed : estimator::Mode::fused;
+  if (mode == "seed") cfg.estimator.mode = estimator::Mode::seed;
+  if (mode == "fused") cfg.estimator.mode = estimator::Mode::fused;
+  if (mode == "model") cfg.estimator.mode = estimator::Mode::model;
 
   std::ifstream in(in_path, std::ios::binary);
   if (!in) {
@@ -87,8 +96,12 @@ int main(int argc, char** argv) {
     const replay::ReplaySummary summary = replay::replay_log(in, in_path, out, cfg.estimator, cfg.calibration);
     out.flush();
     if (!out) throw std::runtime_error(fmt::format("{}: writing failed", out_path));
-    std::cerr << fmt::format("cube-replay: {} samples, {} valid{}\n", summary.rows, summary.valid,
-                             summary.had_fresh_flags ? "" : " (no fresh columns: all taken as fresh)");
+    std::cerr << fmt::format("cube-replay: {} samples, {} valid{}{}\n", summary.rows, summary.valid,
+                             summary.had_fresh_flags ? "" : " (no fresh columns: all taken as fresh)",
+                             summary.had_drive ? fmt::format(", {} with a valid drive input", summary.drive_valid)
+                             : cfg.estimator.mode == estimator::Mode::model
+                                 ? " (no drive columns: the model mode has no inputs, so nothing is valid)"
+                                 : "");
   } catch (const std::invalid_argument& e) {
     std::cerr << fmt::format("cube-replay: {}: {}\n", config_path, e.what());
     return kUsageExitStatus;

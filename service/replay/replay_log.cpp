@@ -5,6 +5,7 @@
 #include "estimator/estimator.hpp"
 #include "logfmt/raw_log.hpp"
 #include "logfmt/state_log.hpp"
+#include "replay/drive_input.hpp"
 #include "replay/replay_sample.hpp"
 
 namespace cubed::replay {
@@ -33,12 +34,15 @@ ReplaySummary replay_log(std::istream& raw, const std::string& raw_name, std::os
         flags.gyro_fresh[s] = row.fresh[su][1];
       }
     }
-    const ReplayedSample out = replay_sample(estimator, registers, flags, row.t_ns);
+    const estimator::DriveInput drive = drive_input(row.drive);
+    const ReplayedSample out = replay_sample(estimator, registers, flags, row.t_ns, drive);
     const double extra[] = {static_cast<double>(out.status)};
     writer.write({row.t_ns, out.estimate.phi, out.estimate.phi_dot, out.estimate.phi_ddot, out.estimate.theta}, extra);
     ++summary.rows;
     if (out.status & shm::kValid) ++summary.valid;
     summary.had_fresh_flags = row.has_fresh;
+    summary.had_drive = row.drive.has_value();
+    if (drive.valid) ++summary.drive_valid;
   }
   return summary;
 }

@@ -1,6 +1,7 @@
 // One raw sample → the estimate and the status the service would publish for it. The replay
 // tools call this per row of a raw log; it is pipeline::burst_from_raw (the driver's decode) →
-// pipeline::estimator_input (the loop's glue) → Estimator::update → pipeline::state_status,
+// pipeline::estimator_input (the loop's glue) → Estimator::update(input, drive) →
+// pipeline::state_status,
 // i.e. exactly the service loop's path from register values to the published State.
 #pragma once
 
@@ -18,9 +19,12 @@ struct ReplayedSample {
 
 // Real-time safe like the loop's own call: no allocation, no exception, no system call.
 // raw: [sensor][ax ay az gx gy gz] register values; flags: per-die ZYXDA / ZYXOR of the log;
-// edge_time_ns: the data-ready edge (CLOCK_MONOTONIC). A replayed log has no edge or deadline
-// misses to report (the raw log does not record them), so those status bits stay clear.
+// edge_time_ns: the data-ready edge (CLOCK_MONOTONIC); drive: the motor driver's values for this
+// edge (replay/drive_input.hpp; only Mode::model reads them, seed and fused ignore them). A
+// replayed log has no edge or deadline misses to report (the raw log does not record them), so
+// those status bits stay clear.
 [[nodiscard]] ReplayedSample replay_sample(estimator::Estimator& estimator, const pipeline::RawRegisters& raw,
-                                           const pipeline::RawFreshness& flags, int64_t edge_time_ns) noexcept;
+                                           const pipeline::RawFreshness& flags, int64_t edge_time_ns,
+                                           const estimator::DriveInput& drive) noexcept;
 
 }  // namespace cubed::replay

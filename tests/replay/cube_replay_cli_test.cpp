@@ -80,6 +80,43 @@ TEST_F(CubeReplayCli, SimulatedLogReplaysRowForRowWithValidOutput) {
   EXPECT_NE(r.output.find("400 samples"), std::string::npos) << r.output;
 }
 
+// Valid rows of an estimate log.
+std::size_t count_valid(const std::string& est_path) {
+  std::ifstream in(est_path);
+  cubed::logfmt::StateLogReader est(in, est_path);
+  cubed::logfmt::StateRow e;
+  std::size_t valid = 0;
+  while (est.next(e)) valid += (static_cast<uint32_t>(est.extra("status")) & cubed::shm::kValid) != 0;
+  return valid;
+}
+
+TEST_F(CubeReplayCli, ModelModeUsesTheDriveColumnsCubeSimWrites) {
+  const ToolRun s = run(sim() + " --config " + config_ + " --scenario balance --duration 2 --out " + path("raw.csv") +
+                        " --truth " + path("truth.csv"));
+  ASSERT_EQ(s.status, 0) << s.output;
+  const ToolRun r = run(replay() + " --config " + config_ + " --in " + path("raw.csv") + " --out " + path("est.csv") +
+                        " --mode model");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(count_valid(path("est.csv")), 300u);
+  EXPECT_NE(r.output.find("400 with a valid drive input"), std::string::npos) << r.output;
+
+  // The same log without its last four (drive) columns: the model mode has no inputs.
+  {
+    std::ifstream in(path("raw.csv"));
+    std::ofstream out(path("raw_no_drive.csv"));
+    std::string line;
+    while (std::getline(in, line)) {
+      for (int i = 0; i < 4; ++i) line.erase(line.rfind(','));
+      out << line << '\n';
+    }
+  }
+  const ToolRun bare = run(replay() + " --config " + config_ + " --in " + path("raw_no_drive.csv") + " --out " +
+                           path("est_no_drive.csv") + " --mode model");
+  ASSERT_EQ(bare.status, 0) << bare.output;
+  EXPECT_EQ(count_valid(path("est_no_drive.csv")), 0u);
+  EXPECT_NE(bare.output.find("no drive columns"), std::string::npos) << bare.output;
+}
+
 TEST_F(CubeReplayCli, MissingLogIsARuntimeErrorNamingTheFile) {
   const ToolRun r = run(replay() + " --config " + config_ + " --in " + path("absent.csv") + " --out " + path("est.csv"));
   EXPECT_EQ(r.status, 1);

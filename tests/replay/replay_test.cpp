@@ -2,7 +2,10 @@
 // Estimator called by hand. The logs are made in-process by the simulator library, exactly as
 // cube-sim makes them (sensor 1's accelerometer converts at the edges, every other die on its
 // own clock with the datasheet-level noise), with config/sim.toml's chips and their errors, so
-// the estimator runs with config/sim.toml's calibration, which was fitted to those chips.
+// the estimator runs with config/sim.toml's calibration, which was fitted to those chips. The
+// model mode gets the motor driver's columns as cube-sim writes them (the interval's mean applied
+// torque, the wheel speed at the edge, the brake) and config/sim.toml's [estimator.model], the
+// simulated plant's values.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,6 +23,8 @@
 #include "logfmt/raw_log.hpp"
 #include "logfmt/state_log.hpp"
 #include "lsm9ds0/decode.hpp"
+#include "logfmt/drive_columns.hpp"
+#include "replay/drive_input.hpp"
 #include "replay/replay_log.hpp"
 #include "replay/replay_sample.hpp"
 #include "sim/cube_sim.hpp"
@@ -38,7 +43,24 @@ config::Config sim_config() {
 
 struct Logs {
   std::string raw, truth;
+  std::string raw_with_drive;  // raw + the drive columns (logfmt/drive_columns.hpp), as cube-sim
+  std::vector<logfmt::DriveRow> drive;
 };
+
+// Appends the drive columns to every line of a raw log (header included).
+std::string with_drive_columns(const std::string& raw, const std::vector<logfmt::DriveRow>& drive) {
+  std::istringstream in(raw);
+  std::string out, line;
+  std::getline(in, line);
+  out += line;
+  for (std::string_view c : logfmt::kDriveColumns) (out += ',') += c;
+  out += '\n';
+  for (const logfmt::DriveRow& d : drive) {
+    EXPECT_TRUE(std::getline(in, line));
+    out += line + logfmt::format_drive(d) + '\n';
+  }
+  return out;
+}
 
 Logs simulate(const std::string& scenario, double seconds) {
   const config::Config cfg = sim_config();
@@ -52,6 +74,7 @@ Logs simulate(const std::string& scenario, double seconds) {
   logfmt::RawLogWriter raw(raw_out);
   logfmt::StateLogWriter truth(truth_out);
   std::array<std::array<uint64_t, 2>, 2> last{};
+  std::vector<logfmt::DriveRow> drive;
   const auto edges = static_cast<int64_t>(seconds * 1e9 / kPeriodNs);
   for (int64_t k = 1; k <= edges; ++k) {
     const int64_t edge_ns = kStartNs + k * kPeriodNs;
@@ -70,8 +93,11 @@ Logs simulate(const std::string& scenario, double seconds) {
     raw.write(row);
     const sim::Truth t = sim.truth_at(edge_ns);
     truth.write({t.t_ns, t.phi, t.phi_dot, t.phi_ddot, t.theta});
+    const sim::DriveTotals interval = sim.take_drive_totals();
+    drive.push_back({t.wheel_speed, interval.motor_torque_sum_nm / static_cast<double>(interval.substeps),
+                     interval.braked_substeps > 0, true});
   }
-  return {raw_out.str(), truth_out.str()};
+  return {raw_out.str(), truth_out.str(), with_drive_columns(raw_out.str(), drive), drive};
 }
 
 std::string replay(const std::string& raw, estimator::Mode mode, replay::ReplaySummary* summary = nullptr) {
@@ -146,12 +172,15 @@ TEST(Replay, SameLogTwiceGivesByteIdenticalOutput) {
   EXPECT_GT(first.size(), 400u * 20u);
 }
 
-TEST(Replay, GlueEqualsDecodeAndEstimatorByHand) {
+class ReplayGlue : public ::testing::TestWithParam<estimator::Mode> {};
+
+TEST_P(ReplayGlue, EqualsDecodeAndEstimatorByHand) {
   const Logs logs = simulate("balance", 2.0);
-  const config::Config cfg = sim_config();
+  config::Config cfg = sim_config();
+  cfg.estimator.mode = GetParam();
   estimator::Estimator through_glue(cfg.estimator, cfg.calibration);
   estimator::Estimator by_hand(cfg.estimator, cfg.calibration);
-  std::istringstream in(logs.raw);
+  std::istringstream in(logs.raw_with_drive);
   logfmt::RawLogReader reader(in, "sim.raw.csv");
   logfmt::RawRow row;
   std::size_t rows = 0, valid = 0;
@@ -174,8 +203,10 @@ TEST(Replay, GlueEqualsDecodeAndEstimatorByHand) {
       si.saturated = lsm9ds0::is_saturated(row.accel[su]) || lsm9ds0::is_saturated(row.gyro[su]);
       si.ok = true;
     }
-    const replay::ReplayedSample glue = replay::replay_sample(through_glue, raw, flags, row.t_ns);
-    const estimator::Output hand = by_hand.update(input);
+    ASSERT_TRUE(row.drive.has_value());
+    const estimator::DriveInput drive{true, logs.drive[rows].wheel_speed_rad_s, logs.drive[rows].motor_torque_nm};
+    const replay::ReplayedSample glue = replay::replay_sample(through_glue, raw, flags, row.t_ns, replay::drive_input(row.drive));
+    const estimator::Output hand = by_hand.update(input, drive);
     ASSERT_EQ(glue.estimate.phi, hand.phi) << "row " << rows;
     ASSERT_EQ(glue.estimate.phi_dot, hand.phi_dot);
     ASSERT_EQ(glue.estimate.phi_ddot, hand.phi_ddot);
@@ -187,6 +218,98 @@ TEST(Replay, GlueEqualsDecodeAndEstimatorByHand) {
   }
   EXPECT_EQ(rows, 400u);
   EXPECT_GT(valid, 300u);  // the comparison covered converged output, not only warm-up zeros
+}
+
+INSTANTIATE_TEST_SUITE_P(AllModes, ReplayGlue,
+                         ::testing::Values(estimator::Mode::seed, estimator::Mode::fused, estimator::Mode::model));
+
+// --- The model mode and the drive columns.
+
+TEST(ReplayDrive, RowToDriveInput) {
+  EXPECT_FALSE(replay::drive_input(std::nullopt).valid) << "no drive columns: no inputs";
+  const estimator::DriveInput d = replay::drive_input(logfmt::DriveRow{12.5, -0.25, false, true});
+  EXPECT_TRUE(d.valid);
+  EXPECT_EQ(d.wheel_speed_rad_s, 12.5);
+  EXPECT_EQ(d.motor_torque_nm, -0.25);
+  EXPECT_FALSE(replay::drive_input(logfmt::DriveRow{12.5, -0.25, false, false}).valid) << "not fresh";
+  EXPECT_FALSE(replay::drive_input(logfmt::DriveRow{12.5, 0.0, true, true}).valid) << "brake: no body equation";
+}
+
+TEST(ReplayDrive, ModelModeWithDriveColumnsIsValidAndPredictsPhiDdot) {
+  const Logs logs = simulate("balance", 4.0);
+  replay::ReplaySummary summary;
+  const std::string model = replay(logs.raw_with_drive, estimator::Mode::model, &summary);
+  EXPECT_TRUE(summary.had_drive);
+  EXPECT_EQ(summary.drive_valid, 800u) << "balance never brakes";
+  EXPECT_EQ(model, replay(logs.raw_with_drive, estimator::Mode::model)) << "deterministic";
+  const Errors m = compare(model, logs.truth);
+  const Errors f = compare(replay(logs.raw_with_drive, estimator::Mode::fused), logs.truth);
+  std::printf("model, 4 s balance: %zu/%zu valid, phi rms %.3f deg, phi_dot rms %.2f deg/s, phi_ddot rms %.2f rad/s^2"
+              " (fused %.2f)\n", m.valid, m.rows, m.phi_rms, m.phi_dot_rms, m.phi_ddot_rms, f.phi_ddot_rms);
+  EXPECT_GT(m.valid, 700u);  // all but the warm-up and the odd gated sample after a tap
+  // Bounds with margin over what it reaches now (0.05°, 0.42 °/s, 0.20 rad/s² against the fused mode's 0.48). phi_ddot is what the
+  // inputs buy: the model predicts the torque steps the fused mode's white-snap prior lags, so it
+  // must beat the fused mode there; a wrong sign or a sample's shift of T_M breaks that.
+  EXPECT_LT(m.phi_rms, 0.4) << "deg";
+  EXPECT_LT(m.phi_dot_rms, 5.0) << "deg/s";
+  EXPECT_LT(m.phi_ddot_rms, 0.8 * f.phi_ddot_rms) << "rad/s^2";
+}
+
+TEST(ReplayDrive, ModelModeWithoutDriveColumnsIsNeverValid) {
+  const Logs logs = simulate("balance", 2.0);
+  replay::ReplaySummary summary;
+  const std::string model = replay(logs.raw, estimator::Mode::model, &summary);
+  EXPECT_FALSE(summary.had_drive);
+  EXPECT_EQ(summary.drive_valid, 0u);
+  EXPECT_EQ(summary.valid, 0u) << "estimator.hpp: without the drive inputs the model mode is never valid";
+  std::istringstream in(model);
+  logfmt::StateLogReader reader(in, "est");
+  logfmt::StateRow row;
+  std::size_t rows = 0;
+  while (reader.next(row)) {
+    const auto status = static_cast<uint32_t>(reader.extra("status"));
+    EXPECT_FALSE(status & shm::kValid) << "row " << rows;
+    EXPECT_TRUE(status & shm::kStale) << "row " << rows;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 400u);
+}
+
+TEST(ReplayDrive, SeedAndFusedIgnoreTheDriveColumns) {
+  const Logs logs = simulate("jumpup", 3.0);  // torque steps and the brake
+  for (estimator::Mode mode : {estimator::Mode::seed, estimator::Mode::fused}) {
+    const std::string without = replay(logs.raw, mode);
+    EXPECT_EQ(without, replay(logs.raw_with_drive, mode)) << "mode " << static_cast<int>(mode);
+  }
+}
+
+TEST(ReplayDrive, ModelModeIsNotValidUnderTheBrake) {
+  const Logs logs = simulate("jumpup", 3.0);
+  std::size_t braked = 0;
+  for (const logfmt::DriveRow& d : logs.drive) braked += d.brake;
+  ASSERT_GT(braked, 5u) << "the jump-up brakes for tens of ms";
+  replay::ReplaySummary summary;
+  const std::string model = replay(logs.raw_with_drive, estimator::Mode::model, &summary);
+  EXPECT_EQ(summary.drive_valid, logs.drive.size() - braked);
+  std::istringstream in(model);
+  logfmt::StateLogReader reader(in, "est");
+  logfmt::StateRow row;
+  std::size_t i = 0, valid_after_brake = 0;
+  bool braked_before = false;
+  while (reader.next(row)) {
+    const auto status = static_cast<uint32_t>(reader.extra("status"));
+    if (logs.drive[i].brake) {
+      EXPECT_FALSE(status & shm::kValid) << "row " << i << " is under the brake";
+      EXPECT_TRUE(status & shm::kStale) << "row " << i;
+      braked_before = true;
+    } else if (braked_before && (status & shm::kValid)) {
+      ++valid_after_brake;
+    }
+    ++i;
+  }
+  EXPECT_EQ(i, logs.drive.size());
+  // Caught upright after the brake: the model mode is valid again while the law balances.
+  EXPECT_GT(valid_after_brake, 200u);
 }
 
 TEST(Replay, MalformedLogNamesFileLineAndColumn) {
