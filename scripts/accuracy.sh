@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # make accuracy: runs every simulator scenario through cube-sim (config/sim.toml's plant and
-# datasheet-level sensor noise, its default seed), then `accuracy` replays each raw log in both
-# estimator modes through the service's own path and prints the error table.
+# datasheet-level sensor noise, its default seed), then `accuracy` replays each raw log in the
+# three estimator modes (seed, fused, model; the model mode's inputs are the drive columns cube-sim
+# writes into the raw log) through the service's own path and prints the error table.
 # Usage: scripts/accuracy.sh BUILD_DIR [OUT_DIR]   (OUT_DIR default BUILD_DIR/accuracy)
 set -euo pipefail
 

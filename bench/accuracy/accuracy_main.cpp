@@ -1,13 +1,16 @@
 // accuracy: the estimator against the simulator's truth. For each scenario that
 // scripts/accuracy.sh ran through cube-sim (DIR/<name>.raw.csv, DIR/<name>.truth.csv) it replays
-// the raw log in both modes through the service's own path (replay/replay_log.hpp), with the
-// calibration the seed's method fits from the static poses (replay/pose_calibration.hpp), and
-// prints RMS / max error and delay per output, writes the table as JSON and SVG plots.
+// the raw log in the three estimator modes through the service's own path
+// (replay/replay_log.hpp; the model mode takes the log's drive columns as its inputs and
+// [estimator.model]'s parameters, for sim.toml the simulated plant's), with the calibration the
+// seed's method fits from the static poses (replay/pose_calibration.hpp), and prints RMS / max
+// error and delay per output, writes the table as JSON and SVG plots.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -79,8 +82,18 @@ const Quantity kQuantities[] = {{"phi", "deg", kDeg, &Track::phi},
                                 {"phi_ddot", "rad/s^2", 1.0, &Track::phi_ddot},
                                 {"theta", "deg", kDeg, &Track::theta}};
 
+struct ModeRun {
+  const char* name;   // table, JSON key, DIR/NAME.<name>.csv
+  estimator::Mode mode;
+  const char* color;  // its line in the plots (ColorBrewer Dark2)
+};
+const ModeRun kModes[] = {{"seed", estimator::Mode::seed, "#d95f02"},
+                          {"fused", estimator::Mode::fused, "#1b9e77"},
+                          {"model", estimator::Mode::model, "#7570b3"}};
+constexpr std::size_t kModeCount = std::size(kModes);
+
 void plot(const std::string& dir, const std::string& scenario, const Quantity& q, const Track& truth,
-          const Track& seed, const Track& fused) {
+          const Track (&tracks)[kModeCount]) {
   accuracy::Plot p;
   p.title = fmt::format("{}: {} estimate vs truth (invalid samples left out)", scenario, q.key);
   p.x_label = "time since the first edge, s";
@@ -92,7 +105,8 @@ void plot(const std::string& dir, const std::string& scenario, const Quantity& q
     }
     return s;
   };
-  p.series = {series("truth", "#000000", truth), series("seed", "#d95f02", seed), series("fused", "#1b9e77", fused)};
+  p.series = {series("truth", "#000000", truth)};
+  for (std::size_t m = 0; m < kModeCount; ++m) p.series.push_back(series(kModes[m].name, kModes[m].color, tracks[m]));
   accuracy::write_svg(p, fmt::format("{}/{}.{}.svg", dir, file_name(scenario), q.key));
 }
 
@@ -105,8 +119,11 @@ int main(int argc, char** argv) {
       "(':' in NAME written as '_'). Fits the calibration from the --pose scenarios (static:DEG,\n"
       "angle taken from their truth) the way the seed did (least-squares line per in-plane\n"
       "accelerometer axis, gyro offsets at rest; z and gyro scales keep the config's), replays every\n"
-      "raw log in seed and fused mode through the service's own estimator path, and writes\n"
+      "raw log in seed, fused and model mode through the service's own estimator path, and writes\n"
       "DIR/NAME.MODE.csv, DIR/NAME.QUANTITY.svg and the table (stdout and --json).\n"
+      "The model mode takes the config's [estimator.model] (sim.toml: the simulated plant's values)\n"
+      "and the raw log's drive columns (cube-sim writes them) as its inputs; it is not valid on\n"
+      "rows under the brake or without them (a log without drive columns: 0% valid).\n"
       "Errors are over the samples the estimator marked valid; the delay is the shift of the\n"
       "estimate against the truth that minimises the RMS error (positive = late; nan where the\n"
       "truth hardly moves). A second table leaves out 0.5 s after every step of the true phi_dot\n"
@@ -167,22 +184,23 @@ int main(int argc, char** argv) {
     // the error is counted as its transient in the second table.
     constexpr double kTransientS = 0.5;
     std::string quiet_table;
+    std::string no_drive;  // scenarios with rows the model mode had no valid input for
     for (const std::string& scenario : scenarios) {
       const std::string base = fmt::format("{}/{}", dir, file_name(scenario));
       const Track truth = read_track(base + ".truth.csv", false);
       const std::vector<bool> transient = accuracy::transient_mask(truth.t_s, truth.phi_dot, truth.phi_ddot, kTransientS);
       std::size_t transient_count = 0;
       for (bool b : transient) transient_count += b;
-      Track tracks[2];
-      const char* mode_names[2] = {"seed", "fused"};
-      for (int m = 0; m < 2; ++m) {
+      Track tracks[kModeCount];
+      for (std::size_t m = 0; m < kModeCount; ++m) {
+        const char* mode_name = kModes[m].name;
         estimator::Params params = cfg.estimator;
-        params.mode = m == 0 ? estimator::Mode::seed : estimator::Mode::fused;
-        const std::string raw_path = base + ".raw.csv", est_path = fmt::format("{}.{}.csv", base, mode_names[m]);
+        params.mode = kModes[m].mode;
+        const std::string raw_path = base + ".raw.csv", est_path = fmt::format("{}.{}.csv", base, mode_name);
         std::ifstream raw(raw_path, std::ios::binary);
         if (!raw) throw std::runtime_error(fmt::format("{}: cannot open for reading", raw_path));
         std::ofstream est(est_path, std::ios::binary | std::ios::trunc);
-        replay::replay_log(raw, raw_path, est, params, calibration);
+        const replay::ReplaySummary summary = replay::replay_log(raw, raw_path, est, params, calibration);
         est.close();
         tracks[m] = read_track(est_path, true);
         if (tracks[m].t_s.size() != truth.t_s.size()) {
@@ -191,10 +209,16 @@ int main(int argc, char** argv) {
         }
         std::size_t valid = 0;
         for (bool v : tracks[m].valid) valid += v;
-        nlohmann::json& row = report["scenarios"][scenario][mode_names[m]];
+        nlohmann::json& row = report["scenarios"][scenario][mode_name];
         row["samples"] = truth.t_s.size();
         row["valid"] = valid;
-        std::string line = fmt::format("{:<12} {:<5} {:>5.1f}%", scenario, mode_names[m],
+        if (kModes[m].mode == estimator::Mode::model) {
+          row["drive_valid"] = summary.drive_valid;
+          if (summary.drive_valid < summary.rows) {
+            no_drive += fmt::format(" {} {}/{}", scenario, summary.rows - summary.drive_valid, summary.rows);
+          }
+        }
+        std::string line = fmt::format("{:<12} {:<5} {:>5.1f}%", scenario, mode_name,
                                        100.0 * static_cast<double>(valid) / static_cast<double>(truth.t_s.size()));
         for (const Quantity& q : kQuantities) {
           std::vector<double> e = tracks[m].*q.member, t = truth.*q.member;
@@ -213,7 +237,7 @@ int main(int argc, char** argv) {
         if (transient_count > 0) {
           std::vector<bool> quiet = tracks[m].valid;
           for (std::size_t i = 0; i < quiet.size(); ++i) quiet[i] = quiet[i] && !transient[i];
-          std::string qline = fmt::format("{:<12} {:<5} {:>5.1f}%", scenario, mode_names[m],
+          std::string qline = fmt::format("{:<12} {:<5} {:>5.1f}%", scenario, mode_name,
                                           100.0 * static_cast<double>(transient_count) / static_cast<double>(quiet.size()));
           for (const Quantity& q : kQuantities) {
             std::vector<double> e = tracks[m].*q.member, t = truth.*q.member;
@@ -229,9 +253,14 @@ int main(int argc, char** argv) {
         }
       }
       for (const Quantity& q : kQuantities) {
-        if (q.member != &Track::theta) plot(dir, scenario, q, truth, tracks[0], tracks[1]);
+        if (q.member != &Track::theta) plot(dir, scenario, q, truth, tracks);
       }
     }
+    // The model mode's valid share is lower where the drive could not be its input (the brake:
+    // replay/drive_input.hpp); its errors are over its own valid samples, as for the others.
+    std::cout << fmt::format("\nmodel: [estimator.model] of {}, inputs from the raw logs' drive columns;\n"
+                             "  rows without a valid drive input (brake, stale, absent):{}\n",
+                             config_path, no_drive.empty() ? " none" : no_drive);
     if (!quiet_table.empty()) {
       std::cout << fmt::format("\nOutside transients (leaving out {} s after each step of the true phi_dot: taps, "
                                "impacts; 'left out' = share of samples):\n", kTransientS);
