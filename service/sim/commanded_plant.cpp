@@ -1,14 +1,8 @@
 #include "sim/commanded_plant.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
-#include <mutex>
 #include <utility>
 
 #include <cubed/shm/segment_error.hpp>
@@ -18,17 +12,14 @@ namespace cubed::sim {
 CommandedPlant::CommandedPlant(CubeSimulator& simulator, CommandedPlantParams params)
     : sim_(simulator),
       params_(std::move(params)),
-      report_(shm::ChannelWriter<shm::MotorReport>::create(params_.motor_channel, params_.period_ns)) {
+      report_(shm::ChannelWriter<shm::MotorReport>::create(params_.motor_channel, params_.period_ns)),
+      command_(params_.command_channel, [](const std::string& event) {
+        std::fprintf(stderr, "cubed: motor driver: commands: %s\n", event.c_str());
+      }) {
   // Off until a controller commands otherwise (a real driver powers up disabled).
   sim_.set_motor_enabled(false);
   sim_.set_motor_torque(0.0);
   sim_.set_brake(false);
-  helper_ = std::jthread([this](std::stop_token stop) { helper(std::move(stop)); });
-}
-
-CommandedPlant::~CommandedPlant() {
-  helper_.request_stop();
-  if (helper_.joinable()) helper_.join();
 }
 
 lsm9ds0::DieReading CommandedPlant::latest(unsigned sensor, lsm9ds0::Die die, int64_t now_ns, double odr_hz) noexcept {
@@ -39,10 +30,12 @@ lsm9ds0::DieReading CommandedPlant::latest(unsigned sensor, lsm9ds0::Die die, in
 
 shm::DriverWatchdog CommandedPlant::judge(int64_t now_ns, shm::MotorCommand& cmd) noexcept {
   using shm::DriverWatchdog;
-  if (owner_.load(std::memory_order_acquire) != kLoopOwns || !command_) return DriverWatchdog::absent;
-  if (command_->writer_state() == shm::WriterState::stopped) return DriverWatchdog::absent;
-  // A few attempts only: a live writer's store takes ~100 ns, a dead one's never ends.
-  if (command_->read(cmd, 64) != shm::ReadResult::ok) return DriverWatchdog::busy;
+  switch (command_.read(cmd)) {
+    case shm::FollowResult::ok: break;
+    case shm::FollowResult::busy: return DriverWatchdog::busy;
+    case shm::FollowResult::absent:
+    case shm::FollowResult::stopped: return DriverWatchdog::absent;
+  }
   if (cmd.seq == 0) return DriverWatchdog::never;
   const int64_t age_ns = now_ns - cmd.time_ns;
   // Older than 2 periods, or from the future (a corrupt time): the controller is not alive.
@@ -60,12 +53,11 @@ void CommandedPlant::update(int64_t now_ns) noexcept {
   } else {
     if (!bad_) bad_since_ns_ = now_ns;
     bad_ = true;
-    // Hand the reader to the helper to look for a (new) channel: at once if there is none,
-    // after kReopenAfterNs if the one we have went quiet (a restarted balancer is a new segment).
-    const bool mine = owner_.load(std::memory_order_relaxed) == kLoopOwns;
-    if (mine && (!command_ || watchdog_ == shm::DriverWatchdog::absent || now_ns - bad_since_ns_ >= kReopenAfterNs)) {
+    // An absent channel the follower looks for by itself; one that went quiet may be a
+    // restarted balancer's old segment: look for a new one after kReopenAfterNs.
+    if (watchdog_ != shm::DriverWatchdog::absent && now_ns - bad_since_ns_ >= kReopenAfterNs) {
       bad_since_ns_ = now_ns;
-      owner_.store(kHelperOwns, std::memory_order_release);
+      command_.reopen();
     }
   }
 
@@ -94,39 +86,6 @@ void CommandedPlant::update(int64_t now_ns) noexcept {
                  (ok ? 0U : shm::kReportWatchdog);
   report.watchdog = static_cast<uint32_t>(watchdog_);
   report_.publish(report);
-}
-
-void CommandedPlant::helper(std::stop_token stop) noexcept {
-  // Created from the (possibly SCHED_FIFO) loop's set-up: this thread does slow work only.
-  const sched_param normal{0};
-  pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
-  std::mutex m;
-  std::condition_variable_any wake;
-  bool connected = false;
-  while (!stop.stop_requested()) {
-    if (owner_.load(std::memory_order_acquire) == kHelperOwns) {
-      try {
-        if (!command_ || command_->writer_state() == shm::WriterState::stopped || command_->generation_changed()) {
-          command_.reset();
-          command_.emplace(shm::ChannelReader<shm::MotorCommand>::open(params_.command_channel));
-          std::fprintf(stderr, "cubed: motor driver: following commands on %s (writer pid %lld)\n",
-                       params_.command_channel.c_str(), static_cast<long long>(command_->header().writer_pid));
-          connected = true;
-        }
-      } catch (const std::exception&) {
-        // Absent or not (yet) valid: the motor stays off; try again at the next hand-over.
-        if (connected) {
-          std::fprintf(stderr, "cubed: motor driver: command channel %s gone, motor off\n",
-                       params_.command_channel.c_str());
-          connected = false;
-        }
-        command_.reset();
-      }
-      owner_.store(kLoopOwns, std::memory_order_release);
-    }
-    std::unique_lock lock(m);
-    wake.wait_for(lock, stop, std::chrono::nanoseconds(kHelperPollNs), [] { return false; });
-  }
 }
 
 }  // namespace cubed::sim

@@ -12,18 +12,15 @@
 // than 2 periods old. Turning the motor back on needs a fresh command with kMotorEnable.
 //
 // (Re)opening the command channel (shm_open, mmap, allocation) happens on a helper thread at
-// SCHED_OTHER, handed over lock-free: when the loop finds the channel absent or stale for
-// kReopenAfterNs it gives the reader to the helper, which opens the name again (a restarted
-// balancer has a new generation) and hands it back.
+// SCHED_OTHER (shm::ChannelFollower): when the loop finds the channel stale or busy for
+// kReopenAfterNs it lets the helper look for a restarted balancer (a new generation).
 #pragma once
 
-#include <atomic>
 #include <cstdint>
-#include <optional>
 #include <string>
-#include <thread>
 
 #include <cubed/shm/channel.hpp>
+#include <cubed/shm/channel_follower.hpp>
 #include <cubed/shm/motor_messages.hpp>
 
 #include "lsm9ds0/sample_source.hpp"
@@ -41,14 +38,10 @@ class CommandedPlant final : public lsm9ds0::SampleSource {
  public:
   // How long a bad command channel is tolerated before the helper reopens it.
   static constexpr int64_t kReopenAfterNs = 100'000'000;
-  // How often the helper looks for a hand-over.
-  static constexpr int64_t kHelperPollNs = 20'000'000;
 
   // Creates the motor channel (throws shm::SegmentError, e.g. another cubed holds it) and
-  // starts the helper thread, which tries to open the command channel at once. The simulator
-  // must outlive this object.
+  // starts following the command channel. The simulator must outlive this object.
   CommandedPlant(CubeSimulator& simulator, CommandedPlantParams params);
-  ~CommandedPlant() override;
   CommandedPlant(const CommandedPlant&) = delete;
   CommandedPlant& operator=(const CommandedPlant&) = delete;
 
@@ -64,16 +57,12 @@ class CommandedPlant final : public lsm9ds0::SampleSource {
   [[nodiscard]] bool motor_enabled() const noexcept { return motor_enabled_; }
 
  private:
-  enum Owner : uint32_t { kLoopOwns = 0, kHelperOwns = 1 };
   shm::DriverWatchdog judge(int64_t now_ns, shm::MotorCommand& cmd) noexcept;
-  void helper(std::stop_token stop) noexcept;
 
   CubeSimulator& sim_;
   CommandedPlantParams params_;
   shm::ChannelWriter<shm::MotorReport> report_;
-  // Owned by whoever `owner_` names; the release/acquire hand-over orders every access.
-  std::optional<shm::ChannelReader<shm::MotorCommand>> command_;
-  std::atomic<uint32_t> owner_{kHelperOwns};
+  shm::ChannelFollower<shm::MotorCommand> command_;
   // Loop thread only.
   shm::DriverWatchdog watchdog_ = shm::DriverWatchdog::absent;
   bool motor_enabled_ = false;
@@ -81,7 +70,6 @@ class CommandedPlant final : public lsm9ds0::SampleSource {
   int64_t bad_since_ns_ = 0;
   int64_t last_update_ns_ = 0;  // not INT64_MIN: now - INT64_MIN would overflow
   uint64_t report_seq_ = 0;
-  std::jthread helper_;  // last: started after everything it touches exists, joined first
 };
 
 }  // namespace cubed::sim

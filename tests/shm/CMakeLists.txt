@@ -14,3 +14,7 @@ if(CUBED_SANITIZER STREQUAL "")
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
   set_tests_properties(shm_install_test PROPERTIES TIMEOUT 300)
 endif()
+
+# The real-time side of a channel that a helper thread (re)opens.
+cubed_add_gtest(NAME shm_channel_follower_test SOURCES channel_follower_test.cpp LIBS cubed::shm
+                LABELS concurrency TIMEOUT 60)
