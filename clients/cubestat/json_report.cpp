@@ -50,6 +50,9 @@ nlohmann::ordered_json json_report(const shm::SegmentReader& reader, const Snaps
   j["phi_dot_rad_s"] = value(s.phi_dot);
   j["phi_ddot_rad_s2"] = value(s.phi_ddot);
   j["theta_rad"] = value(s.theta);
+  j["wheel_speed_rad_s"] = value(s.wheel_speed_rad_s);
+  j["motor_torque_nm"] = value(s.motor_torque_nm);
+  j["drive_fresh"] = have_sample && (s.status & shm::kDriveFresh) != 0;
   j["status"] = have_sample ? nlohmann::ordered_json(s.status) : nlohmann::ordered_json(nullptr);
   j["status_hex"] = have_sample ? nlohmann::ordered_json(fmt::format("0x{:04x}", s.status)) : nlohmann::ordered_json(nullptr);
   j["status_letters"] = have_sample ? nlohmann::ordered_json(status_letters(s.status)) : nlohmann::ordered_json(nullptr);

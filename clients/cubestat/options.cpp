@@ -48,10 +48,11 @@ COLUMNS (default and --once)
 STATUS LETTERS (a '.' in a position means the bit is clear)
 )";
   for (const StatusLetter& l : kStatusLetters) m += fmt::format("  {}  0x{:04x}  {}\n", l.letter, l.bit, l.meaning);
-  m += R"(  A healthy sample reads "V12........."; the hex mask shows bits without a letter too.
+  m += R"(  A healthy sample reads "V12..........." (plus M when a motor driver reports); the hex mask shows bits without a letter too.
 
 JSON (--json, one object per line; --once --json prints exactly one)
-  seq, rate_hz, phi_rad, phi_dot_rad_s, phi_ddot_rad_s2, theta_rad, status (the mask),
+  seq, rate_hz, phi_rad, phi_dot_rad_s, phi_ddot_rad_s2, theta_rad, wheel_speed_rad_s,
+  motor_torque_nm, drive_fresh (the motor driver's report, M), status (the mask),
   status_hex, status_letters, valid, stale (true when no new sample is coming: stale,
   busy, stopped or starting), verdict (the state column), healthy, liveness, age_ns,
   edge_time_ns, publish_time_ns, missed_edges, writer {state, pid, generation,
@@ -72,7 +73,10 @@ RECORDING (--record FILE)
   Writes every sample published from now on, each exactly once, in the raw-log CSV
   format (t_ns = data-ready edge time, CLOCK_MONOTONIC ns; s1_ax..s2_gz = raw register
   values) with the estimate as extra columns phi,phi_dot,phi_ddot,theta (rad, rad/s,
-  rad/s^2, rad), status, seq. It reads the segment's ring of )";
+  rad/s^2, rad), status, seq, then the motor driver's report as the estimator took it:
+  wheel_speed (rad/s), motor_torque_nm, brake, drive_fresh (0/1). The file is what
+  cube-replay replays and what `cubeid fit --in FILE` identifies the dynamics from.
+  It reads the segment's ring of )";
   m += fmt::format("{} samples ({:.2f} s at 200 Hz)", shm::kRingCapacity, shm::kRingCapacity / 200.0);
   m += R"(
   every --poll seconds; samples overwritten before it read them are reported on stderr

@@ -14,6 +14,7 @@
 #include <cubed/shm/clock.hpp>
 
 #include "logfmt/csv_row.hpp"
+#include "logfmt/drive_columns.hpp"
 #include "logfmt/raw_log.hpp"
 #include "stop_signal.hpp"
 
@@ -30,6 +31,7 @@ class RecordFile {
     if (!out_) throw std::runtime_error(fmt::format("cannot create {}: {}", path_, std::strerror(errno)));
     std::vector<std::string_view> columns(logfmt::kRawColumns.begin(), logfmt::kRawColumns.end());
     columns.insert(columns.end(), kRecordExtraColumns.begin(), kRecordExtraColumns.end());
+    columns.insert(columns.end(), logfmt::kDriveColumns.begin(), logfmt::kDriveColumns.end());
     logfmt::write_header(out_, columns);
   }
 
@@ -46,8 +48,11 @@ class RecordFile {
     std::string line = scratch_.str();
     if (!line.empty() && line.back() == '\n') line.pop_back();
     // {} is fmt's shortest representation that reads back to the same double.
-    fmt::format_to(std::back_inserter(line), ",{},{},{},{},{},{}\n", s.phi, s.phi_dot, s.phi_ddot, s.theta, s.status,
+    fmt::format_to(std::back_inserter(line), ",{},{},{},{},{},{}", s.phi, s.phi_dot, s.phi_ddot, s.theta, s.status,
                    s.sample_seq);
+    line += logfmt::format_drive({s.wheel_speed_rad_s, s.motor_torque_nm, (s.status & shm::kBrakeHolding) != 0,
+                                  (s.status & shm::kDriveFresh) != 0});
+    line.push_back('\n');
     out_.write(line.data(), static_cast<std::streamsize>(line.size()));
   }
 

@@ -2,7 +2,9 @@
 // --record FILE: every published sample, in order, exactly once, through the segment's ring
 // cursor (RingCursor), written in the raw-log CSV format of service/logfmt (t_ns = edge
 // time, the twelve raw register values) with the estimate as extra columns
-// phi,phi_dot,phi_ddot,theta,status,seq. The ring holds kRingCapacity samples (10.24 s at
+// phi,phi_dot,phi_ddot,theta,status,seq and then the motor driver's report as the estimator
+// took it, wheel_speed,motor_torque_nm,brake,drive_fresh (logfmt/drive_columns.hpp): a
+// recording replays through cube-replay and identifies through cubeid fit as it is. The ring holds kRingCapacity samples (10.24 s at
 // 200 Hz): a recorder that polls less often than that loses samples, and says exactly
 // how many, per event and at the end.
 #include <array>

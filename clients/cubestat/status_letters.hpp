@@ -17,7 +17,7 @@ struct StatusLetter {
   const char* meaning;  // for --help
 };
 
-inline constexpr std::array<StatusLetter, 12> kStatusLetters = {{
+inline constexpr std::array<StatusLetter, 14> kStatusLetters = {{
     {shm::kValid, 'V', "valid", "valid: all outputs trustworthy, a controller may act on them"},
     {shm::kSensor1Ok, '1', "sensor1", "sensor 1 (radius r1) delivered a good sample"},
     {shm::kSensor2Ok, '2', "sensor2", "sensor 2 (radius r2) delivered a good sample"},
@@ -30,6 +30,8 @@ inline constexpr std::array<StatusLetter, 12> kStatusLetters = {{
     {shm::kEdgeMissed, 'E', "edge_missed", "edge missed: no data-ready edge, the sensors were polled"},
     {shm::kWarmingUp, 'W', "warming_up", "warming up: filters have not converged yet"},
     {shm::kDeadlineMissed, 'D', "deadline_missed", "deadline missed: published after the configured deadline"},
+    {shm::kDriveFresh, 'M', "motor_report", "motor report fresh: the driver's wheel speed and torque are current"},
+    {shm::kBrakeHolding, 'H', "brake", "brake: the motor driver reported the wheel brake holding"},
 }};
 
 // Every bit the segment defines has a letter (keep in step with layout.hpp).
@@ -38,11 +40,11 @@ inline constexpr uint32_t kLetteredBits = [] {
   for (const StatusLetter& l : kStatusLetters) m |= l.bit;
   return m;
 }();
-static_assert(kLetteredBits == (shm::kDeadlineMissed << 1) - 1);
+static_assert(kLetteredBits == (shm::kBrakeHolding << 1) - 1);
 
-// e.g. "V12........." for kValid|kSensor1Ok|kSensor2Ok.
+// e.g. "V12..........." for kValid|kSensor1Ok|kSensor2Ok.
 [[nodiscard]] std::string status_letters(uint32_t status);
-// e.g. "V12......... 0x0007": the letters and the whole mask (bits without a letter too).
+// e.g. "V12........... 0x0007": the letters and the whole mask (bits without a letter too).
 [[nodiscard]] std::string status_column(uint32_t status);
 
 }  // namespace cubed::cubestat

@@ -21,7 +21,7 @@ std::string micros(int64_t ns, uint64_t count) {
 }  // namespace
 
 std::string table_header(const TableOptions& opt) {
-  std::string h = fmt::format("{:>9} {:>7} {:>8} {:>9} {:>9} {:>9} {:<19} {:<8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7}",
+  std::string h = fmt::format("{:>9} {:>7} {:>8} {:>9} {:>9} {:>9} {:<21} {:<8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>7}",
                               "seq", "rate_Hz", "phi_deg", "dphi_dps", "ddphi_rs2", "theta_deg", "status", "state",
                               "wk99_us", "wkmax_us", "pr99_us", "prmax_us", "dl_miss", "bus_err");
   if (opt.window_columns)
@@ -38,10 +38,10 @@ std::string table_row(const Snapshot& snap, std::optional<double> rate_hz, const
   const std::string rate = rate_hz ? fmt::format("{:.2f}", *rate_hz) : std::string("-");
   std::string line;
   if (snap.state_ok && s.sample_seq != 0) {
-    line = fmt::format("{:>9} {:>7} {:>8.3f} {:>9.2f} {:>9.2f} {:>9.3f} {:<19}", s.sample_seq, rate, s.phi * kDegPerRad,
+    line = fmt::format("{:>9} {:>7} {:>8.3f} {:>9.2f} {:>9.2f} {:>9.3f} {:<21}", s.sample_seq, rate, s.phi * kDegPerRad,
                        s.phi_dot * kDegPerRad, s.phi_ddot, s.theta * kDegPerRad, status_column(s.status));
   } else {
-    line = fmt::format("{:>9} {:>7} {:>8} {:>9} {:>9} {:>9} {:<19}", snap.state_ok ? "0" : "-", rate, "-", "-", "-", "-",
+    line = fmt::format("{:>9} {:>7} {:>8} {:>9} {:>9} {:>9} {:<21}", snap.state_ok ? "0" : "-", rate, "-", "-", "-", "-",
                        "-");
   }
   line += fmt::format(" {:<8}", verdict_name(snap.verdict));

@@ -61,9 +61,12 @@ std::string frame_text(const shm::SegmentReader& reader, const Snapshot& snap, c
   if (snap.state_ok && s.sample_seq != 0) {
     line(f, fmt::format("phi {:9.3f} deg   phi_dot {:9.2f} deg/s   phi_ddot {:9.2f} rad/s^2   theta {:8.3f} deg",
                         s.phi * kDegPerRad, s.phi_dot * kDegPerRad, s.phi_ddot, s.theta * kDegPerRad));
+    line(f, fmt::format("wheel {:9.1f} rad/s   motor torque {:8.4f} N m   ({})", s.wheel_speed_rad_s,
+                        s.motor_torque_nm, (s.status & shm::kDriveFresh) ? "motor report fresh" : "no fresh motor report"));
     line(f, fmt::format("status {}  {}", status_column(s.status), status_words(s.status)));
   } else {
     line(f, "no sample yet");
+    line(f, "");
     line(f, "");
   }
   line(f, "");

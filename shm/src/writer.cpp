@@ -159,6 +159,8 @@ void SegmentWriter::publish(const State& state, const int16_t (&raw)[kSensors][k
   r.phi_dot = state.phi_dot;
   r.phi_ddot = state.phi_ddot;
   r.theta = state.theta;
+  r.wheel_speed_rad_s = state.wheel_speed_rad_s;
+  r.motor_torque_nm = state.motor_torque_nm;
   r.status = state.status;
   std::memcpy(r.raw, raw, sizeof r.raw);
   seg_->ring[state.sample_seq % kRingCapacity].store(r);

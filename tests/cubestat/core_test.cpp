@@ -52,11 +52,12 @@ TEST(CubestatCore, RateWindowStaysInsideTheRing) {
 }
 
 TEST(CubestatCore, StatusLettersOnePositionPerBit) {
-  EXPECT_EQ(status_letters(0), "............");
-  EXPECT_EQ(status_column(kHealthy), "V12......... 0x0007");
-  EXPECT_EQ(status_column(shm::kBusError | shm::kEdgeMissed | shm::kDeadlineMissed), ".......B.E.D 0x0a80");
-  EXPECT_EQ(status_letters(0xfff), "V12SOXIBREWD");
-  EXPECT_EQ(status_column(0x1000), "............ 0x1000") << "a bit without a letter still shows in the mask";
+  EXPECT_EQ(status_letters(0), "..............");
+  EXPECT_EQ(status_column(kHealthy), "V12........... 0x0007");
+  EXPECT_EQ(status_column(shm::kBusError | shm::kEdgeMissed | shm::kDeadlineMissed), ".......B.E.D.. 0x0a80");
+  EXPECT_EQ(status_letters(0x3fff), "V12SOXIBREWDMH");
+  EXPECT_EQ(status_column(shm::kValid | shm::kDriveFresh | shm::kBrakeHolding), "V...........MH 0x3001");
+  EXPECT_EQ(status_column(0x4000), ".............. 0x4000") << "a bit without a letter still shows in the mask";
 }
 
 TEST(CubestatCore, SparklineMapsMinToLowestAndMaxToHighestBlock) {

@@ -47,10 +47,19 @@ TEST(CubestatEndToEnd, ReadsAndRecordsTheRealService) {
   std::string line;
   std::getline(in, line);
   EXPECT_EQ(line.substr(0, 5), "t_ns,");
+  // The seq column by name: the drive columns follow it.
+  std::size_t seq_column = 0;
+  for (std::size_t p = 0; p < line.find(",seq,"); p = line.find(',', p) + 1) ++seq_column;
+  ASSERT_NE(line.find(",seq,"), std::string::npos) << line;
+  const auto field = [](const std::string& row, std::size_t column) {
+    std::size_t p = 0;
+    for (std::size_t c = 0; c < column; ++c) p = row.find(',', p) + 1;
+    return row.substr(p, row.find(',', p) - p);
+  };
   uint64_t expected = 0, rows = 0;
   int64_t last_t = 0;
   while (std::getline(in, line)) {
-    const uint64_t seq = std::stoull(line.substr(line.rfind(',') + 1));
+    const uint64_t seq = std::stoull(field(line, seq_column));
     const int64_t t = std::stoll(line.substr(0, line.find(',')));
     if (rows > 0) {
       EXPECT_EQ(seq, expected) << "consecutive sample_seq";

@@ -61,7 +61,7 @@ TEST(CubestatExit, FaultedStateIsOne) {
   const FixedSegment seg("faulted", kHour, 400, shm::kSensor1Ok | shm::kImplausible);  // not kValid
   const Output o = run({"--shm", seg.name, "--once"});
   EXPECT_EQ(o.exit_status, 1) << o.out << o.err;
-  EXPECT_TRUE(contains(o.out, ".1....I..... 0x0042 INVALID")) << o.out;
+  EXPECT_TRUE(contains(o.out, ".1....I....... 0x0042 INVALID")) << o.out;
 }
 
 TEST(CubestatExit, StoppedWriterIsOne) {
@@ -96,7 +96,7 @@ TEST(CubestatExit, AbiMismatchIsTwo) {
   EXPECT_EQ(o.exit_status, 2) << o.out << o.err;
   EXPECT_EQ(o.out, "");
   EXPECT_TRUE(contains(o.err, seg.name)) << o.err;
-  EXPECT_TRUE(contains(o.err, "ABI version is 99, expected 1")) << o.err;
+  EXPECT_TRUE(contains(o.err, "ABI version is 99, expected " + std::to_string(shm::kAbiVersion))) << o.err;
   EXPECT_TRUE(contains(o.err, "install matching versions")) << o.err;
 }
 

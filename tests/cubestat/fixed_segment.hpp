@@ -25,9 +25,9 @@ inline constexpr int64_t kGrid = 5'000'000;                                   //
 inline constexpr uint32_t kHealthy = shm::kValid | shm::kSensor1Ok | shm::kSensor2Ok;  // 0x0007
 
 // The latest sample's values (phi 0.1 rad = 5.730 deg, phi_dot -0.2 rad/s = -11.46 deg/s,
-// theta 0.01 rad = 0.573 deg).
+// theta 0.01 rad = 0.573 deg, wheel 150.25 rad/s, torque -0.0125 N m).
 inline shm::State fixed_state(uint64_t seq, int64_t edge_ns, uint32_t status = kHealthy) {
-  return shm::State{seq, edge_ns, edge_ns + 200'000, 0.1, -0.2, 1.5, 0.01, status, 1};
+  return shm::State{seq, edge_ns, edge_ns + 200'000, 0.1, -0.2, 1.5, 0.01, status, 1, 150.25, -0.0125};
 }
 
 // Summary of metric m, window w (0 since start, 1 last second): every field distinct.
@@ -60,6 +60,9 @@ inline void publish_sample(shm::SegmentWriter& w, uint64_t seq, int64_t edge_ns,
     for (int a = 0; a < shm::kAxes; ++a) raw[s][a] = fixed_raw(seq, s, a);
   shm::State st = fixed_state(seq, edge_ns, status);
   st.phi = 1e-4 * static_cast<double>(seq);  // distinct per sample, for the recorder tests
+  st.motor_torque_nm = -1e-5 * static_cast<double>(seq);
+  if (seq % 2 == 0) st.status |= shm::kDriveFresh;
+  if (seq % 3 == 0) st.status |= shm::kBrakeHolding;
   w.publish(st, raw);
 }
 

@@ -68,8 +68,8 @@ TEST(CubestatGolden, HeaderRepeatsEveryTwentyLinesOnATerminal) {
   const std::string header = golden("once.txt").substr(0, golden("once.txt").find('\n'));
   std::size_t headers = 0, rows = 0;
   for (std::size_t p = o.out.find(header); p != std::string::npos; p = o.out.find(header, p + 1)) ++headers;
-  for (std::size_t p = o.out.find(" V12......... 0x0007 ok "); p != std::string::npos;
-       p = o.out.find(" V12......... 0x0007 ok ", p + 1))
+  for (std::size_t p = o.out.find(" V12........... 0x0007 ok "); p != std::string::npos;
+       p = o.out.find(" V12........... 0x0007 ok ", p + 1))
     ++rows;
   EXPECT_EQ(headers, 3U) << "before lines 1, 21 and 41";
   EXPECT_EQ(rows, 45U);

@@ -27,7 +27,7 @@ TEST(CubestatJson, OnceJsonIsExactlyOneObjectWithTheSegmentsValues) {
   EXPECT_DOUBLE_EQ(j.at("phi_ddot_rad_s2").get<double>(), 1.5);
   EXPECT_DOUBLE_EQ(j.at("theta_rad").get<double>(), 0.01);
   EXPECT_EQ(j.at("status"), 7);
-  EXPECT_EQ(j.at("status_letters"), "V12.........");
+  EXPECT_EQ(j.at("status_letters"), "V12...........");
   EXPECT_EQ(j.at("stale"), false);
   EXPECT_EQ(j.at("healthy"), true);
   EXPECT_EQ(j.at("verdict"), "ok");

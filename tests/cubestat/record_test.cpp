@@ -37,7 +37,7 @@ Recorded read_record(const std::string& path) {
   std::getline(again, header);
   EXPECT_EQ(header,
             "t_ns,s1_ax,s1_ay,s1_az,s1_gx,s1_gy,s1_gz,s2_ax,s2_ay,s2_az,s2_gx,s2_gy,s2_gz,"
-            "phi,phi_dot,phi_ddot,theta,status,seq");
+            "phi,phi_dot,phi_ddot,theta,status,seq,wheel_speed,motor_torque_nm,brake,drive_fresh");
   logfmt::RawRow row;
   std::string line;
   while (reader.next(row)) {
@@ -47,8 +47,8 @@ Recorded read_record(const std::string& path) {
     for (std::size_t c = line.find(','); c != std::string::npos; c = line.find(',', start = c + 1) )
       f.push_back(line.substr(start, c - start));
     f.push_back(line.substr(start));
-    EXPECT_EQ(f.size(), 19U) << line;
-    if (f.size() != 19U) break;
+    EXPECT_EQ(f.size(), 23U) << line;
+    if (f.size() != 23U) break;
     r.raw.push_back(row);
     r.phi.push_back(std::stod(f[13]));
     r.seq.push_back(std::stoull(f[18]));
@@ -60,6 +60,12 @@ void expect_sample_content(const Recorded& r, std::size_t i, int64_t first_edge_
   const uint64_t seq = r.seq[i];
   EXPECT_EQ(r.raw[i].t_ns, first_edge_ns + static_cast<int64_t>(seq - 1) * kGrid);
   EXPECT_EQ(r.phi[i], 1e-4 * static_cast<double>(seq));  // shortest round-trip form: exact
+  // The motor driver's columns, read back by logfmt's own drive reader.
+  ASSERT_TRUE(r.raw[i].drive.has_value());
+  EXPECT_EQ(r.raw[i].drive->wheel_speed_rad_s, 150.25);
+  EXPECT_EQ(r.raw[i].drive->motor_torque_nm, -1e-5 * static_cast<double>(seq));
+  EXPECT_EQ(r.raw[i].drive->fresh, seq % 2 == 0);
+  EXPECT_EQ(r.raw[i].drive->brake, seq % 3 == 0);
   for (int s = 0; s < 2; ++s)
     for (int a = 0; a < 3; ++a) {
       EXPECT_EQ(r.raw[i].accel[static_cast<std::size_t>(s)][static_cast<std::size_t>(a)], fixed_raw(seq, s, a));

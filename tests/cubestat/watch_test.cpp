@@ -21,7 +21,7 @@ void expect_restored(const Output& o) {
   EXPECT_EQ(o.out.substr(0, kEnter.size()), kEnter);
   EXPECT_EQ(o.out.substr(o.out.size() - kRestore.size()), kRestore) << "ends with the restore sequence";
   EXPECT_NE(o.out.find("phi over the last"), std::string::npos);
-  EXPECT_NE(o.out.find("V12......... 0x0007"), std::string::npos);
+  EXPECT_NE(o.out.find("V12........... 0x0007"), std::string::npos);
   // At 10 Hz for ~1 s: several frames, each starting at the home position.
   std::size_t frames = 0;
   for (std::size_t p = o.out.find("\x1b[H"); p != std::string::npos; p = o.out.find("\x1b[H", p + 1)) ++frames;

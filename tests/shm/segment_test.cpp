@@ -108,7 +108,7 @@ TEST(ShmSegment, OtherAbiVersionOrLayoutIsRefused) {
   ASSERT_NE(raw.mem, nullptr);
   EXPECT_NO_THROW((void)SegmentReader::open(seg.name));
   raw.poke<uint32_t>(offsetof(Header, abi_version), 99);
-  EXPECT_THAT(open_error(seg.name), HasSubstr("ABI version is 99, expected 1"));
+  EXPECT_THAT(open_error(seg.name), HasSubstr("ABI version is 99, expected " + std::to_string(kAbiVersion)));
   raw.poke<uint32_t>(offsetof(Header, abi_version), kAbiVersion);
   raw.poke<uint32_t>(offsetof(Header, state_block_size), 64);
   EXPECT_THAT(open_error(seg.name), HasSubstr("State block size is 64, expected 128"));

@@ -14,7 +14,7 @@
 namespace cubed::shm {
 
 inline constexpr uint64_t kMagic = 0x4d48534445425543ULL;  // "CUBEDSHM" in little-endian bytes
-inline constexpr uint32_t kAbiVersion = 1;
+inline constexpr uint32_t kAbiVersion = 2;  // 2: State and RingSample carry the drive
 inline constexpr const char* kDefaultSegmentName = "/cubed.state";
 
 // ---- The hot block: one sample of the estimator, what a controller reads every cycle.
@@ -32,6 +32,8 @@ enum Status : uint32_t {
   kEdgeMissed = 1U << 9,      // no data-ready edge arrived: the sensors were polled
   kWarmingUp = 1U << 10,      // filters have not converged yet
   kDeadlineMissed = 1U << 11, // this sample was published after the configured deadline
+  kDriveFresh = 1U << 12,     // the motor driver's report (wheel speed, torque) was fresh
+  kBrakeHolding = 1U << 13,       // the motor driver reported the wheel brake engaged
 };
 
 struct State {
@@ -44,9 +46,14 @@ struct State {
   double theta;              // tilt towards the sensor z axis, rad
   uint32_t status;           // Status bits
   uint32_t missed_edges;     // data-ready edges missed since the writer started
+  // The motor driver's report as the estimator took it this cycle (kDriveFresh; otherwise the
+  // last known values, 0 before any): what the model-based mode used, and what a recording needs
+  // to identify the dynamics (cubeid) in one row with the estimate.
+  double wheel_speed_rad_s;  // the wheel relative to the body (ψ̇)
+  double motor_torque_nm;    // T_M applied over the interval that ended at this edge
 };
 static_assert(std::is_trivially_copyable_v<State> && std::is_standard_layout_v<State>);
-static_assert(sizeof(State) == 64);
+static_assert(sizeof(State) == 80);
 static_assert(sizeof(Seqlock<State>) == 128, "hot block: at most two cache lines");
 
 // ---- The statistics block.
@@ -127,11 +134,12 @@ struct RingSample {
   int64_t edge_time_ns;
   int64_t publish_time_ns;
   double phi, phi_dot, phi_ddot, theta;
+  double wheel_speed_rad_s, motor_torque_nm;
   uint32_t status;
   int16_t raw[kSensors][kAxes];
 };
 static_assert(std::is_trivially_copyable_v<RingSample> && std::is_standard_layout_v<RingSample>);
-static_assert(sizeof(RingSample) == 88);
+static_assert(sizeof(RingSample) == 104);
 static_assert(sizeof(Seqlock<RingSample>) == 128);
 
 inline constexpr uint32_t kRingCapacity = 2048;  // 10.24 s at 200 Hz
