@@ -43,6 +43,9 @@ void read_service(TableReader& root, Config& config) {
   TableReader shm = root.table("shm");
   shm.string("name", config.shm.name, valid_shm_name,
              "a POSIX shared-memory name: \"/\" and 1 to 254 characters without another \"/\"");
+  shm.string("motor_channel", config.shm.motor_channel,
+             [](const std::string& n) { return n.empty() || valid_shm_name(n); },
+             "\"\" or a POSIX shared-memory name: \"/\" and 1 to 254 characters without another \"/\"");
   shm.finish();
 
   TableReader bus = root.table("bus");

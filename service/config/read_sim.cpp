@@ -85,7 +85,6 @@ void read_sim(TableReader& root, Config& config) {
              "a scenario: \"balance\", \"external:DEG\", \"static:DEG\", \"fall:DEG\" or \"jumpup\"");
   const char* channel = "\"\" or a POSIX shm name: \"/\" then 1..254 characters without another \"/\"";
   sim.string("command_channel", config.sim.command_channel, valid_channel_name, channel);
-  sim.string("motor_channel", config.sim.motor_channel, valid_channel_name, channel);
   read_plant(sim, config.plant);
   read_sensor_model(sim, config.sensors);
   sim.finish();

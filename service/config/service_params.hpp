@@ -22,6 +22,12 @@ struct ServiceParams {
 struct ShmParams {
   // POSIX shm name, "/" then 1..254 characters, no further "/". Default "/cubed.state".
   std::string name = "/cubed.state";
+  // The motor driver's report (shm::MotorReport: wheel speed, applied torque, brake), read every
+  // cycle as the estimator's drive input and published with each sample. Written by whoever
+  // drives the motor: cube-balancer's hardware actuator on the cube, the simulated motor driver
+  // on the simulated cube. A POSIX shm name; "" (the default) = name + ".motor".
+  std::string motor_channel;
+  [[nodiscard]] std::string motor_channel_name() const { return motor_channel.empty() ? name + ".motor" : motor_channel; }
 };
 
 struct BusParams {
@@ -45,12 +51,11 @@ struct SimParams {
   // taps), "external:-45" (lying on a face; only a controller such as cube-balancer moves it
   // through the command segment), "static:DEG", "fall:DEG", "jumpup". Default "balance".
   std::string scenario = "balance";
-  // The simulated motor driver's channels (sim/commanded_plant.hpp): it reads the controller's
-  // MotorCommand from command_channel and reports the wheel speed on motor_channel. POSIX shm
-  // names; empty (the default) = the state segment's name + ".command" / ".motor", so every
-  // `cubed --shm NAME` instance has its own pair.
+  // The simulated motor driver (sim/commanded_plant.hpp) reads the controller's MotorCommand
+  // from command_channel and reports on [shm] motor_channel. A POSIX shm name; empty (the
+  // default) = the state segment's name + ".command", so every `cubed --shm NAME` instance has
+  // its own pair.
   std::string command_channel;
-  std::string motor_channel;
 };
 
 }  // namespace cubed::config

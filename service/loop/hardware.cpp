@@ -27,7 +27,7 @@ Hardware open_hardware(const config::Config& config) {
     hw.simulator->anchor(now - now % period_ns);
     sim::CommandedPlantParams driver;
     driver.command_channel = config.sim.command_channel.empty() ? config.shm.name + ".command" : config.sim.command_channel;
-    driver.motor_channel = config.sim.motor_channel.empty() ? config.shm.name + ".motor" : config.sim.motor_channel;
+    driver.motor_channel = config.shm.motor_channel_name();
     driver.period_ns = period_ns;
     hw.motor_driver = std::make_unique<sim::CommandedPlant>(*hw.simulator, driver);
     hw.bus = std::make_unique<lsm9ds0::FakeLsm9ds0Bus>(*hw.motor_driver, *hw.clock, config.lsm9ds0,

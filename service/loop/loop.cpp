@@ -26,7 +26,7 @@ void sleep_until(int64_t t_ns) noexcept {
 
 Loop::Loop(const LoopParams& params, hw::DataReady& data_ready, lsm9ds0::Lsm9ds0Pair& sensors,
            estimator::Estimator& estimator, const estimator::Calibration& calibration,
-           shm::SegmentWriter& segment, rt::LoopLogQueue& log) noexcept
+           shm::SegmentWriter& segment, rt::LoopLogQueue& log, MotorReportFollower* motor_report) noexcept
     : params_(params),
       data_ready_(data_ready),
       sensors_(sensors),
@@ -34,6 +34,7 @@ Loop::Loop(const LoopParams& params, hw::DataReady& data_ready, lsm9ds0::Lsm9ds0
       calibration_(calibration),
       segment_(segment),
       log_(log),
+      motor_report_(motor_report),
       jitter_(rt::JitterParams{params.period_ns, params.deadline_ns, shm::kNsPerSecond}) {
   stats_.deadline_ns = params.deadline_ns;
 }
@@ -67,9 +68,10 @@ void Loop::cycle() noexcept {
   const lsm9ds0::BurstResult burst = sensors_.read_burst();
   const int64_t bus_end_ns = shm::monotonic_ns();
 
-  // 4. Estimate.
+  // 4. Estimate, with the motor driver's latest report (wheel speed, applied torque).
+  read_drive(edge_time_ns);
   const estimator::Input input = pipeline::estimator_input(burst, edge_time_ns);
-  const estimator::Output estimate = estimator_.update(input);
+  const estimator::Output estimate = estimator_.update(input, pipeline::drive_input(drive_));
 
   // 5. Publish.
   shm::State state{};
@@ -79,13 +81,16 @@ void Loop::cycle() noexcept {
   state.phi_dot = estimate.phi_dot;
   state.phi_ddot = estimate.phi_ddot;
   state.theta = estimate.theta;
+  state.wheel_speed_rad_s = drive_.wheel_speed_rad_s;
+  state.motor_torque_nm = drive_.motor_torque_nm;
   state.missed_edges = static_cast<uint32_t>(jitter_.counters().missed_edges + edge_timeouts_);
   pipeline::RawRegisters raw;
   pipeline::raw_registers(burst, raw);
   const int64_t publish_ns = shm::monotonic_ns();
   state.publish_time_ns = publish_ns;
   state.status = pipeline::state_status(estimate, burst,
-                                        {edge_missed, publish_ns - edge_time_ns > params_.deadline_ns});
+                                        {edge_missed, publish_ns - edge_time_ns > params_.deadline_ns}) |
+                 pipeline::drive_status(drive_);
   segment_.publish(state, raw);
   published_.store(sample_seq_, std::memory_order_relaxed);
 
@@ -113,6 +118,22 @@ void Loop::cycle() noexcept {
   }
   publish_stats(verdict.window_rolled);
   log_faults(burst, verdict, edge_missed, publish_ns);
+}
+
+void Loop::read_drive(int64_t edge_time_ns) noexcept {
+  // A seqlock read of the driver's channel (no syscall); the follower's helper thread opens it.
+  shm::MotorReport report{};
+  if (motor_report_ != nullptr && motor_report_->read(report) == shm::FollowResult::ok) {
+    drive_ = pipeline::drive_from_report(report, edge_time_ns, shm::monotonic_ns(), params_.period_ns);
+    // A channel that stays stale may be a restarted driver's old segment: look for a new one
+    // (the helper, not this thread, opens it; at most once per second).
+    if (!drive_.fresh && edge_time_ns - last_drive_reopen_ns_ >= shm::kNsPerSecond) {
+      last_drive_reopen_ns_ = edge_time_ns;
+      motor_report_->reopen();
+    }
+  } else {
+    drive_.fresh = false;  // keep the last values: the published State says "last known"
+  }
 }
 
 void Loop::publish_stats(bool window_rolled) noexcept {

@@ -1,6 +1,6 @@
 // The real-time loop of cubed, and nothing else runs on its thread:
-//   wait for the data-ready edge → one I²C burst → decode → estimate → seqlock publish
-//   → account the timing → wait again.
+//   wait for the data-ready edge → one I²C burst → decode → (the motor driver's report: a
+//   seqlock read) → estimate → seqlock publish → account the timing → wait again.
 // In the steady state a cycle makes no heap allocation, takes no page fault, and makes no
 // syscall other than the edge wait (ppoll + read), the burst's one ioctl, and clock reads
 // (vDSO). Logging goes through a lock-free queue to a non-real-time thread.
@@ -9,12 +9,15 @@
 #include <atomic>
 #include <cstdint>
 
+#include <cubed/shm/channel_follower.hpp>
 #include <cubed/shm/layout.hpp>
+#include <cubed/shm/motor_messages.hpp>
 #include <cubed/shm/writer.hpp>
 
 #include "estimator/estimator.hpp"
 #include "hw/data_ready.hpp"
 #include "lsm9ds0/driver.hpp"
+#include "pipeline/drive_input.hpp"
 #include "rt/jitter.hpp"
 #include "rt/log_queue.hpp"
 
@@ -27,11 +30,15 @@ struct LoopParams {
   uint64_t max_cycles = 0;       // 0 = run until stopped (tests and benchmarks set a count)
 };
 
+using MotorReportFollower = shm::ChannelFollower<shm::MotorReport>;
+
 class Loop {
  public:
+  // motor_report: the motor driver's report channel, read every cycle for the estimator's drive
+  // input (the model mode needs it) and published with each sample; null = none.
   Loop(const LoopParams& params, hw::DataReady& data_ready, lsm9ds0::Lsm9ds0Pair& sensors,
        estimator::Estimator& estimator, const estimator::Calibration& calibration,
-       shm::SegmentWriter& segment, rt::LoopLogQueue& log) noexcept;
+       shm::SegmentWriter& segment, rt::LoopLogQueue& log, MotorReportFollower* motor_report = nullptr) noexcept;
 
   // Runs cycles until `stop` is set (checked every cycle, and a signal interrupts the wait)
   // or max_cycles have been published.
@@ -44,6 +51,7 @@ class Loop {
   uint64_t published() const noexcept { return published_.load(std::memory_order_relaxed); }
 
  private:
+  void read_drive(int64_t edge_time_ns) noexcept;
   void publish_stats(bool window_rolled) noexcept;
   void log_faults(const lsm9ds0::BurstResult& burst, const rt::CycleVerdict& verdict, bool edge_missed,
                   int64_t now_ns) noexcept;
@@ -55,7 +63,9 @@ class Loop {
   const estimator::Calibration& calibration_;  // for the calibrated values in Stats
   shm::SegmentWriter& segment_;
   rt::LoopLogQueue& log_;
+  MotorReportFollower* motor_report_;
   rt::JitterAccounting jitter_;
+  pipeline::Drive drive_{};  // the last report; fresh only in the cycle that read a current one
 
   shm::Stats stats_{};       // built up in place, published every cycle
   uint64_t sample_seq_ = 0;
@@ -66,6 +76,7 @@ class Loop {
   uint64_t implausible_samples_ = 0;
   uint64_t invalid_published_ = 0;
   int64_t last_fault_log_ns_ = 0;
+  int64_t last_drive_reopen_ns_ = 0;
   std::atomic<uint64_t> published_{0};
 };
 

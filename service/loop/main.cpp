@@ -163,11 +163,15 @@ int main(int argc, char** argv) {
     sensors.start();
     log_line(fmt::format("LSM9DS0 pair on {} ready; data-ready {}", hardware.bus->name(), hardware.data_ready->name()));
     estimator::Estimator estimator(cfg.estimator, cfg.calibration);
+    // The motor driver's report: opened (and reopened) by the follower's own SCHED_OTHER
+    // thread; the loop only reads it. Absent is not an error (no controller running yet).
+    service::MotorReportFollower motor_report(cfg.shm.motor_channel_name(),
+                                              [](const std::string& event) { log_line("motor report: " + event); });
 
     // 6. The loop.
     service::LoopParams loop_params{period_ns, deadline_ns, cfg.data_ready.timeout_periods, max_cycles};
     auto loop = std::make_unique<service::Loop>(loop_params, *hardware.data_ready, sensors, estimator, cfg.calibration,
-                                           segment, *log_queue);
+                                                segment, *log_queue, &motor_report);
     segment.set_running();
     log_line(fmt::format("publishing to {} every {} ms", cfg.shm.name, cfg.service.period_ms));
     running_loop.store(loop.get(), std::memory_order_release);

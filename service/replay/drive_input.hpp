@@ -1,33 +1,25 @@
 // The motor driver's columns of a log row (logfmt/drive_columns.hpp) as the estimator's
-// DriveInput (estimator/model_mode.hpp), which only Mode::model uses.
-//
-// valid = the row has drive columns && drive_fresh && !brake:
-//  - absent: a log without them (cube-sim before the drive columns, the service's ring) has no
-//    inputs; the model mode then predicts with T_M = 0 and reports stale, never valid (by design).
-//  - drive_fresh = 0: the values are the driver's last known ones, not the torque applied over
-//    this interval, so the prediction would use a wrong input: treated as absent.
-//  - brake = 1: the brake's torque between wheel and body (up to sim.plant.brake_max_torque_nm,
-//    20 times the motor's) is in the body equation but in no column, so J·φ̈ = m l·g·sin φ −
-//    C_b·φ̇ − T_M + C_w·ψ̇ does not hold. Passing the row as valid would publish as valid a state
-//    predicted without that torque; invalid, the filter keeps running on the accelerometers and
-//    gyros (its disturbance state absorbs the brake) and its output is marked stale for the
-//    brake's cycles, which is what the model can honestly say.
+// DriveInput, judged by the same rule as the service loop's (pipeline/drive_input.hpp: valid
+// only when fresh and the brake released), so a recording replays as the service ran it.
+//  - no columns (an older log): no inputs; the model mode then predicts with T_M = 0 and
+//    reports stale, never valid (by design).
+//  - drive_fresh = 0: the values are the driver's last known ones, not this interval's.
+//  - brake = 1: the brake's torque between wheel and body (up to sim.plant.brake_max_torque_nm)
+//    is in no column, so the body equation does not hold; the filter keeps running on the
+//    sensors (its disturbance state absorbs the brake) and marks those cycles stale.
 #pragma once
 
 #include <optional>
 
 #include "estimator/model_mode.hpp"
 #include "logfmt/drive_columns.hpp"
+#include "pipeline/drive_input.hpp"
 
 namespace cubed::replay {
 
 [[nodiscard]] inline estimator::DriveInput drive_input(const std::optional<logfmt::DriveRow>& row) noexcept {
-  estimator::DriveInput d;
-  if (!row) return d;
-  d.valid = row->fresh && !row->brake;
-  d.wheel_speed_rad_s = row->wheel_speed_rad_s;
-  d.motor_torque_nm = row->motor_torque_nm;
-  return d;
+  if (!row) return {};
+  return pipeline::drive_input(pipeline::Drive{row->fresh, row->brake, row->wheel_speed_rad_s, row->motor_torque_nm});
 }
 
 }  // namespace cubed::replay

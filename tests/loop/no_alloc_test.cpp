@@ -58,6 +58,7 @@ struct Measurement {
 // A second thread of the test reads the ring the whole measured window, as a recorder would.
 struct RingCheck {
   uint64_t first_seq = 0, last_seq = 0, samples = 0, lost = 0;
+  uint64_t drive_fresh = 0;  // samples that carried a fresh motor-driver report
   bool contiguous = true;
 };
 
@@ -100,9 +101,12 @@ TEST(LoopSteadyState, NoAllocationNoPageFaultOverTenThousandCycles) {
       lsm9ds0::Lsm9ds0Pair sensors(*hardware.bus, cfg.lsm9ds0);
       sensors.start();
       estimator::Estimator estimator(cfg.estimator, cfg.calibration);
+      // The simulated motor driver's report, read every cycle as in main.cpp: the drive path
+      // is part of what is measured.
+      service::MotorReportFollower motor_report(cfg.shm.motor_channel_name());
       service::LoopParams params{period_ns, period_ns, cfg.data_ready.timeout_periods, 0};
       auto loop = std::make_unique<service::Loop>(params, *hardware.data_ready, sensors, estimator,
-                                                  cfg.calibration, segment, *log_queue);
+                                                  cfg.calibration, segment, *log_queue, &motor_report);
       segment.set_running();
       for (uint64_t c = 0; c < kWarmupCycles; ++c) loop->cycle();
 
@@ -151,6 +155,7 @@ TEST(LoopSteadyState, NoAllocationNoPageFaultOverTenThousandCycles) {
             expected = s.sample_seq + 1;
             ring.last_seq = s.sample_seq;
             ++ring.samples;
+            if (s.status & shm::kDriveFresh) ++ring.drive_fresh;
           } else if (n.status == shm::RingStatus::lost) {
             ring.lost += n.lost;
             ring.contiguous = false;
@@ -199,6 +204,9 @@ TEST(LoopSteadyState, NoAllocationNoPageFaultOverTenThousandCycles) {
   EXPECT_EQ(ring.lost, 0u);
   EXPECT_TRUE(ring.contiguous);
   EXPECT_EQ(ring.last_seq, ring.first_seq + kMeasuredCycles - 1);
+  // The follower found the simulated driver's channel during the warm-up: every measured
+  // sample carried a report taken in the same burst.
+  EXPECT_EQ(ring.drive_fresh, kMeasuredCycles);
 }
 
 }  // namespace

@@ -1,0 +1,37 @@
+// motor driver → estimator: what one cycle knows of the wheel speed and the applied torque, and
+// the estimator's DriveInput from it. Shared by the service loop (the MotorReport channel) and the
+// replay (a log's drive columns), so a recording replays exactly as the service judged it.
+#pragma once
+
+#include <cstdint>
+
+#include <cubed/shm/motor_messages.hpp>
+
+#include "estimator/model_mode.hpp"
+
+namespace cubed::pipeline {
+
+struct Drive {
+  bool fresh = false;             // a report current for this edge
+  bool brake = false;             // the driver reported the wheel brake holding
+  double wheel_speed_rad_s = 0;   // ψ̇, wheel relative to the body
+  double motor_torque_nm = 0;     // T_M applied over the interval that ended at the edge
+};
+
+// A report read at now_ns is current for the edge at edge_time_ns if it was measured at most
+// 2 periods before the edge (a real driver reports when the controller applied its command,
+// ~1 ms after the previous sample) and not more than 1 period after now_ns (the simulated
+// driver reports during the burst, at the fake bus's wire time, which without bus-time
+// emulation runs up to a burst ahead; later than that is a corrupt clock). Otherwise, or with a
+// non-finite value, it is not fresh; the values are kept as the last known.
+[[nodiscard]] Drive drive_from_report(const shm::MotorReport& report, int64_t edge_time_ns, int64_t now_ns,
+                                      int64_t period_ns) noexcept;
+
+// The model mode's input: valid only when fresh and the brake released. A holding brake adds
+// a torque nobody measures, so the body equation (model_mode.hpp) does not hold while it acts.
+[[nodiscard]] estimator::DriveInput drive_input(const Drive& drive) noexcept;
+
+// shm::kDriveFresh and shm::kBrakeHolding for the published State.
+[[nodiscard]] uint32_t drive_status(const Drive& drive) noexcept;
+
+}  // namespace cubed::pipeline

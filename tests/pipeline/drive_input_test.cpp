@@ -1,0 +1,77 @@
+// The motor driver's report → the estimator's drive input: when a report counts as current for
+// an edge, and that the model mode never gets a drive it cannot use (stale, non-finite, brake).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include <cubed/shm/layout.hpp>
+
+#include "pipeline/drive_input.hpp"
+
+namespace cubed::pipeline {
+namespace {
+
+constexpr int64_t kPeriod = 5'000'000;
+constexpr int64_t kEdge = 1'000'000'000;
+
+shm::MotorReport report_at(int64_t time_ns) {
+  shm::MotorReport r{};
+  r.seq = 42;
+  r.time_ns = time_ns;
+  r.wheel_speed_rad_s = 120.5;
+  r.applied_torque_nm = -0.03;
+  r.flags = shm::kReportMotorEnabled;
+  return r;
+}
+
+TEST(DriveInput, AReportFromTheLastTwoPeriodsOrDuringTheBurstIsFresh) {
+  const int64_t now = kEdge + 1'200'000;  // after the burst
+  for (const int64_t t : {kEdge - 2 * kPeriod, kEdge - 4'000'000, kEdge, kEdge + 300'000, now, now + kPeriod}) {
+    const Drive d = drive_from_report(report_at(t), kEdge, now, kPeriod);
+    EXPECT_TRUE(d.fresh) << "report at edge " << (t - kEdge) << " ns";
+    EXPECT_EQ(d.wheel_speed_rad_s, 120.5);
+    EXPECT_EQ(d.motor_torque_nm, -0.03);
+    const estimator::DriveInput in = drive_input(d);
+    EXPECT_TRUE(in.valid);
+    EXPECT_EQ(in.wheel_speed_rad_s, 120.5);
+    EXPECT_EQ(in.motor_torque_nm, -0.03);
+    EXPECT_EQ(drive_status(d), uint32_t{shm::kDriveFresh});
+  }
+}
+
+TEST(DriveInput, OldFutureUnsetOrNonFiniteReportsAreNotFreshButKeepTheLastValues) {
+  const int64_t now = kEdge + 1'200'000;
+  const Drive old = drive_from_report(report_at(kEdge - 2 * kPeriod - 1), kEdge, now, kPeriod);
+  EXPECT_FALSE(old.fresh);
+  EXPECT_EQ(old.wheel_speed_rad_s, 120.5) << "last known value kept for the published State";
+  EXPECT_FALSE(drive_input(old).valid);
+  EXPECT_EQ(drive_status(old), 0u);
+
+  EXPECT_FALSE(drive_from_report(report_at(now + kPeriod + 1), kEdge, now, kPeriod).fresh) << "from the future";
+
+  shm::MotorReport never = report_at(kEdge);
+  never.seq = 0;  // nothing published yet
+  EXPECT_FALSE(drive_from_report(never, kEdge, now, kPeriod).fresh);
+
+  shm::MotorReport nan = report_at(kEdge);
+  nan.applied_torque_nm = std::numeric_limits<double>::quiet_NaN();
+  const Drive bad = drive_from_report(nan, kEdge, now, kPeriod);
+  EXPECT_FALSE(bad.fresh);
+  EXPECT_FALSE(drive_input(bad).valid);
+  EXPECT_TRUE(std::isfinite(bad.motor_torque_nm)) << "a NaN never reaches the State";
+}
+
+TEST(DriveInput, UnderTheBrakeTheModelGetsNoDriveAndTheStateSaysSo) {
+  shm::MotorReport braking = report_at(kEdge);
+  braking.flags = shm::kReportBrakeOn;
+  braking.applied_torque_nm = 0.0;
+  const Drive d = drive_from_report(braking, kEdge, kEdge + 1'000'000, kPeriod);
+  EXPECT_TRUE(d.fresh);
+  EXPECT_TRUE(d.brake);
+  EXPECT_FALSE(drive_input(d).valid) << "the brake's torque is not measured: the body equation does not hold";
+  EXPECT_EQ(drive_status(d), uint32_t{shm::kDriveFresh | shm::kBrakeHolding});
+}
+
+}  // namespace
+}  // namespace cubed::pipeline
