@@ -3,7 +3,7 @@
 # Shares cubecal's least-squares solver (least_squares.hpp) rather than a second copy.
 add_library(cubeid_core STATIC id_log.cpp dynamics_fit.cpp model_toml.cpp)
 target_include_directories(cubeid_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cubeid_core PUBLIC cubecal_core cubed_logfmt fmt::fmt)
+target_link_libraries(cubeid_core PUBLIC cubecal_core cubed_logfmt cubed::shm fmt::fmt)
 
 add_executable(cubeid main.cpp)
 target_link_libraries(cubeid PRIVATE cubeid_core cubed_config CLI11::CLI11)

@@ -28,14 +28,16 @@ DynamicsFit fit_dynamics(const std::vector<IdSample>& samples, const FitOptions&
     const bool settled = last_step_ns == INT64_MIN || s.t_ns - last_step_ns >= options.settle_ns;
     const bool finite = std::isfinite(s.phi) && std::isfinite(s.phi_dot) && std::isfinite(s.phi_ddot) &&
                         std::isfinite(s.wheel_speed) && std::isfinite(s.torque_nm);
-    if (finite && settled && !s.brake && std::fabs(s.phi) <= options.max_phi_rad) rows.push_back(&s);
+    if (finite && settled && s.usable && !s.brake && std::fabs(s.phi) <= options.max_phi_rad) rows.push_back(&s);
   }
   DynamicsFit fit;
   fit.rows_used = rows.size();
   fit.rows_excluded = samples.size() - rows.size();
   if (rows.size() < 20) {
     throw std::invalid_argument(fmt::format(
-        "{} usable rows ({} on the floor, braked or not finite): record the cube off the floor", rows.size(),
+        "{} usable rows ({} on the floor, braked, invalid, without a fresh motor report or not finite): record the "
+        "cube off the floor",
+        rows.size(),
         fit.rows_excluded));
   }
   const auto n = static_cast<Eigen::Index>(rows.size());

@@ -13,8 +13,9 @@
 //   a = m l·g/J,  b_pivot = C_b/J,  b_wheel = C_w/J,  c = 1/J
 // and mapped back: J = 1/c, m l = a/(c·g), C_b = b_pivot/c, C_w = b_wheel/c, each with its
 // standard error from the residual covariance (first-order propagation through the map).
-// Rows on or near the floor (|φ| > max_phi) or with the brake engaged are left out: the floor
-// spring and the brake are not in the model. So are the rows for `settle` after a torque step:
+// Rows on or near the floor (|φ| > max_phi), with the brake engaged, or not usable (an invalid
+// estimate or a stale motor report) are left out: the floor spring and the brake are not in the
+// model. So are the rows for `settle` after a torque step:
 // an estimated φ̈ (the fused filter's white-snap model) takes ~50–100 ms to follow a step, and
 // in that window its error is correlated with the torque regressor, which biases 1/J low (the
 // cubeid test measures it: J +1.1 % with no settling, +0.1 % with 80 ms).

@@ -1,10 +1,13 @@
-// The log cubeid fits: the estimate/truth log format of service/logfmt/state_log.hpp
-//   t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed,motor_torque_nm[,brake]
-// with the motor driver's two values as extra columns: wheel_speed, rad/s, the wheel relative to
-// the body (shm::MotorReport::wheel_speed_rad_s; cube-sim's truth log already has it), and
-// motor_torque_nm, N m, the torque the driver applied over the interval that ends at this row
-// (MotorReport::applied_torque_nm, 0 when the motor is off). An optional brake column (1 =
-// engaged) marks rows the model does not cover. Offline only.
+// The logs cubeid fits, either of:
+//  - a recording of the running service, `cubestat --record FILE` (the raw-log format with the
+//    estimate phi,phi_dot,phi_ddot,theta,status,seq and the drive columns): rows whose estimate
+//    was not valid (status without shm::kValid) or whose motor report was not fresh are marked
+//    unusable;
+//  - an estimate/truth log (logfmt/state_log.hpp: t_ns,phi,phi_dot,phi_ddot,theta, e.g. cube-sim's
+//    --truth) with the drive columns.
+// The drive columns are logfmt/drive_columns.hpp's: wheel_speed (rad/s, the wheel relative to the
+// body), motor_torque_nm (the torque applied over the interval that ended at the row), and the
+// optional brake (rows the model does not cover) and drive_fresh. Offline only.
 #pragma once
 
 #include <cstdint>
@@ -21,10 +24,12 @@ struct IdSample {
   double wheel_speed = 0;  // rad/s, wheel relative to the body (ψ̇, the seed's φ̇_w)
   double torque_nm = 0;    // T_M, N m
   bool brake = false;
+  bool usable = true;      // the estimate was valid and the drive fresh (a recording's flags)
 };
 
-// Throws std::runtime_error if the file cannot be opened or holds no row, logfmt::FormatError
-// (naming file, line and column) on a malformed row or a missing column.
+// Throws std::runtime_error if the file cannot be opened, holds no row or has no drive columns
+// (naming the file and the columns it needs), logfmt::FormatError (file, line and column) on a
+// malformed row.
 std::vector<IdSample> read_id_log(const std::string& path);
 
 }  // namespace cubed::cubeid

@@ -48,10 +48,16 @@ int main(int argc, char** argv) {
   using namespace cubed;
   CLI::App app{
       "cubeid - identify the cube's dynamics (seed 1.3.3) by linear least squares\n\n"
-      "Input: state logs t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed,motor_torque_nm[,brake]\n"
-      "(rad, rad/s, rad/s^2, rad, rad/s, N m; the torque applied over the interval ending at the row).\n"
-      "Experiments that make the parameters identifiable: free falls from near upright with the\n"
-      "motor off (a, b_pivot) and torque steps (c, b_wheel); see docs/calibration.md.\n\n"
+      "Input, either of:\n"
+      "  a recording of the running service, `cubestat --record FILE` (each sample's estimate and\n"
+      "  the motor driver's wheel speed and torque; rows not published as valid, or without a fresh\n"
+      "  motor report, are left out);\n"
+      "  a state log t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed,motor_torque_nm[,brake,drive_fresh]\n"
+      "  (rad, rad/s, rad/s^2, rad, rad/s, N m), e.g. cube-sim --truth.\n"
+      "The torque is the one applied over the interval ending at the row.\n\n"
+      "The experiment that makes the parameters identifiable, free falls from near upright with\n"
+      "the motor off (a, b_pivot) and torque steps (c, b_wheel), is `cube-balancer --identify`;\n"
+      "record it with `cubestat --record FILE --duration 70`. See docs/calibration.md.\n\n"
       "Exit status: 0 ok, 1 refused or failed, 2 bad arguments.",
       "cubeid"};
   app.require_subcommand(1);
@@ -62,7 +68,7 @@ int main(int argc, char** argv) {
   double step_nm = 0.02;
   CLI::App* fit_cmd = app.add_subcommand("fit", "Fit J, m l, C_b, C_w from logs");
   fit_cmd->add_option("--config", config_path, "The service's TOML config (for geometry.g_mps2)")->required();
-  fit_cmd->add_option("--in", inputs, "Log(s) to fit, concatenated (e.g. a free fall and a torque-step run)")
+  fit_cmd->add_option("--in", inputs, "Recording(s) or log(s) to fit, concatenated (e.g. two identification runs)")
       ->required();
   fit_cmd->add_option("--out", out_path, "Write the [estimator.model] table here");
   fit_cmd->add_option("--max-phi-deg", max_phi_deg, "Leave out rows with |phi| above this (the floor is at 45 deg)")

@@ -107,7 +107,45 @@ TEST_F(CubeidCli, RefusesALogWithoutTheMotorColumnsNamingTheColumn) {
   std::ofstream(path) << "t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed\n1,0,0,0,0,0\n";
   const CommandRun r = run(cubeid_ + " fit --config " + source_ + "/config/sim.toml --in " + path);
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.output.find("no column 'motor_torque_nm'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no_torque.csv: no drive columns (wheel_speed, motor_torque_nm)"), std::string::npos)
+      << r.output;
+}
+
+// A recording as `cubestat --record` writes it (raw registers, estimate, status, seq, drive
+// columns): fitted as it is, with the rows the service did not publish as valid, or whose
+// motor report was stale, left out — here every tenth row is such a row and carries a garbage
+// phi_ddot that would ruin the fit if it were used.
+TEST_F(CubeidCli, FitsACubestatRecordingAndLeavesOutInvalidAndStaleRows) {
+  const auto rows = cubeid::testing::run_experiment(cfg_.plant, cfg_.sensors, 5'000'000, 30.0, 3);
+  const std::string path = (dir_ / "recording.csv").string();
+  {
+    std::ofstream out(path);
+    out << "t_ns,s1_ax,s1_ay,s1_az,s1_gx,s1_gy,s1_gz,s2_ax,s2_ay,s2_az,s2_gx,s2_gy,s2_gz,phi,phi_dot,phi_ddot,theta,"
+           "status,seq,wheel_speed,motor_torque_nm,brake,drive_fresh\n";
+    uint64_t seq = 0;
+    for (const auto& r : rows) {
+      ++seq;
+      const bool bad = seq % 10 == 0;
+      const uint32_t status = (bad && seq % 20 == 0) ? 0x0006U : 0x1007U;  // not valid / valid, M
+      const bool fresh = !(bad && seq % 20 == 10);
+      out << r.truth.t_ns << ",0,0,0,0,0,0,0,0,0,0,0,0," << r.truth.phi << ',' << r.truth.phi_dot << ','
+          << (bad ? 1e3 : r.truth.phi_ddot) << ',' << r.truth.theta << ',' << status << ',' << seq << ','
+          << r.truth.wheel_speed << ',' << r.torque_nm << ",0," << (fresh ? 1 : 0) << '\n';
+    }
+  }
+  const CommandRun r = run(cubeid_ + " fit --config " + source_ + "/config/sim.toml --in " + path + " --settle-ms 0");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("J = Theta_K + m_w l^2 = 0.01424"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(std::to_string(rows.size() / 10) + " left out"), std::string::npos) << r.output;
+
+  // A raw log without the estimate columns is refused, naming what is missing.
+  const std::string raw_only = (dir_ / "raw.csv").string();
+  std::ofstream(raw_only) << "t_ns,s1_ax,s1_ay,s1_az,s1_gx,s1_gy,s1_gz,s2_ax,s2_ay,s2_az,s2_gx,s2_gy,s2_gz\n"
+                             "1,0,0,0,0,0,0,0,0,0,0,0,0\n";
+  const CommandRun refused = run(cubeid_ + " fit --config " + source_ + "/config/sim.toml --in " + raw_only);
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_NE(refused.output.find("raw.csv: a raw log without the estimate column 'phi'"), std::string::npos)
+      << refused.output;
 }
 
 }  // namespace
