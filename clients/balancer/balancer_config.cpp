@@ -46,6 +46,7 @@ void read_limits(TableReader& root, Limits& l) {
   t.number("max_wheel_speed_rad_s", l.max_wheel_speed_rad_s, {0, 1000, true}, "rad/s");
   t.number("max_balance_phi_deg", l.max_balance_phi_deg, {0, 45, true}, "degrees");
   t.number("max_phi_dot_rad_s", l.max_phi_dot_rad_s, {0, 100, true}, "rad/s");
+  t.integer("max_rejected_samples", l.max_rejected_samples, 0, 10, "number of samples");
   t.finish();
 }
 

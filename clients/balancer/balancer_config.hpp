@@ -27,6 +27,9 @@ struct Limits {                  // [limits]
   double max_wheel_speed_rad_s = 320.0;  // |psi_dot| beyond this: fault, (0, 1000]
   double max_balance_phi_deg = 15.0;     // |phi| beyond this while balancing: fault, (0, 45]
   double max_phi_dot_rad_s = 20.0;       // |phi_dot| beyond this is implausible: fault, (0, 100]
+  // Balancing, up to this many samples in a row that are not valid or implausible are ridden
+  // through with the last command held; one more faults. Stale always faults. [0, 10]
+  uint32_t max_rejected_samples = 2;
 };
 
 struct JumpUp {                  // [jump_up]

@@ -61,6 +61,7 @@ bool BalancerLoop::cycle() noexcept {
   if (requests_.identify.exchange(false, std::memory_order_relaxed)) machine_.request_identification();
 
   const Mode before = machine_.mode();
+  const uint64_t ridden_before = machine_.rejected_ridden();
   const ExcitationPhase phase_before = machine_.excitation().phase();
   Observation obs;
   obs.now_ns = now_ns;
@@ -74,6 +75,10 @@ bool BalancerLoop::cycle() noexcept {
     actuator_.disable(FaultReason::actuator_error, now_ns);
   }
   const Mode after = machine_.mode();
+  if (machine_.rejected_ridden() != ridden_before && log_ != nullptr)
+    log_->log(rt::Severity::notice, now_ns,
+              "rode through sample {} (status {:#x}, not valid): holding {:.4f} N m ({} ridden through so far)",
+              last_.sample_seq, last_.status, out.torque_nm, machine_.rejected_ridden());
   if (after != before && log_ != nullptr) {
     // Literal formats only (the queue keeps the pointer); the numbers say the rest.
     log_->log(after == Mode::fault ? rt::Severity::warning : rt::Severity::notice, now_ns,

@@ -83,9 +83,18 @@ MotorOutput ModeMachine::step(const Observation& obs, Request request) noexcept 
     const bool jolt = mode_ == Mode::brake && state_verdict != FaultReason::stale_state &&
                       static_cast<double>(obs.now_ns - mode_since_ns_) <= jump_.brake_timeout_s * 1e9;
     if (jolt) return {false, 0.0, true};
+    // Balancing: hold the last command through a short run of rejected samples (never act on
+    // them); the tilt and wheel checks of the next good sample still apply.
+    const bool rejected = state_verdict == FaultReason::invalid_state || state_verdict == FaultReason::implausible_state;
+    if (mode_ == Mode::balance && rejected && rejected_run_ < limits_.max_rejected_samples) {
+      ++rejected_run_;
+      ++rejected_ridden_;
+      return last_balance_;
+    }
     enter_fault(state_verdict);
     return off;
   }
+  rejected_run_ = 0;
   const FaultReason wheel_verdict = check_wheel(obs.wheel, obs.now_ns, obs.period_ns, limits_);
   if (wheel_verdict != FaultReason::none) {
     enter_fault(wheel_verdict);
@@ -136,8 +145,12 @@ MotorOutput ModeMachine::step(const Observation& obs, Request request) noexcept 
   }
   const double lqr_nm = law_.torque_nm(s.phi, s.phi_dot, w);
   const ExcitationCommand e = excitation_.step(obs.now_ns, s.phi, s.phi_dot);
-  if (e.zero_torque) return {true, 0.0, false};  // a fall: T_M exactly 0, motor still enabled
-  return {true, std::clamp(lqr_nm + e.add_nm, -limits_.max_torque_nm, limits_.max_torque_nm), false};
+  if (e.zero_torque) {
+    last_balance_ = {true, 0.0, false};  // a fall: T_M exactly 0, motor still enabled
+  } else {
+    last_balance_ = {true, std::clamp(lqr_nm + e.add_nm, -limits_.max_torque_nm, limits_.max_torque_nm), false};
+  }
+  return last_balance_;
 }
 
 }  // namespace cubed::balancer

@@ -8,7 +8,8 @@
 //
 // In brake, samples flagged invalid or implausible (the brake's jolt saturates the
 // accelerometers) are sat out with the motor off and the brake on, up to brake_timeout_s;
-// balance starts only on a valid sample. Stale always faults.
+// balance starts only on a valid sample. In balance, up to limits.max_rejected_samples such
+// samples in a row are ridden through with the last command held. Stale always faults.
 // The motor is on only in spin_up and balance, and only while every check passes; fault and
 // idle keep it off until the next start command (no automatic re-enable). Pure logic over
 // the cycle's inputs: no clock, no I/O, so every transition is unit-tested.
@@ -59,6 +60,8 @@ class ModeMachine {
   [[nodiscard]] Mode mode() const noexcept { return mode_; }
   [[nodiscard]] FaultReason reason() const noexcept { return reason_; }
   [[nodiscard]] const Excitation& excitation() const noexcept { return excitation_; }
+  // Samples balance rode through (limits.max_rejected_samples), for the log and tests.
+  [[nodiscard]] uint64_t rejected_ridden() const noexcept { return rejected_ridden_; }
 
  private:
   void enter_fault(FaultReason r) noexcept;
@@ -75,6 +78,9 @@ class ModeMachine {
   double target_wheel_speed_ = 0.0;  // signed: spins away from the face it lies on
   int64_t mode_since_ns_ = 0;
   double spin_torque_nm_ = 0.0;  // last spin-up torque, for the slew limit
+  MotorOutput last_balance_{};    // the last command balancing gave, held through a rejected sample
+  uint32_t rejected_run_ = 0;     // rejected samples in a row while balancing
+  uint64_t rejected_ridden_ = 0;  // ... ridden through since construction
 };
 
 }  // namespace cubed::balancer

@@ -28,6 +28,7 @@ class RecordingActuator final : public balancer::Actuator {
  public:
   bool apply(const balancer::MotorOutput& out, Mode, FaultReason, int64_t) noexcept override {
     enabled = out.motor_enabled;
+    torque_nm = out.torque_nm;
     ++applies;
     return true;
   }
@@ -35,6 +36,7 @@ class RecordingActuator final : public balancer::Actuator {
   void disable(FaultReason, int64_t) noexcept override { enabled = false; }
   const char* name() const noexcept override { return "recording"; }
   bool enabled = false;
+  double torque_nm = 0;
   int applies = 0;
 };
 
@@ -87,12 +89,48 @@ TEST_F(Safety, StaleStateTurnsTheMotorOffWithinTwoPeriods) {
   EXPECT_GE(took, kPeriod) << "declared stale before 2 periods had passed";
 }
 
-TEST_F(Safety, InvalidStateTurnsTheMotorOff) {
+TEST_F(Safety, InvalidStateTurnsTheMotorOffAfterTheRideThrough) {
   balance();
-  publish(0.01, 0.0, shm::kWarmingUp);  // kValid clear
+  publish(0.05, 0.1, shm::kValid);
+  loop_.cycle();
+  const double held = actuator_.torque_nm;
+  ASSERT_NE(held, 0.0);
+  const uint32_t ride = config_.limits.max_rejected_samples;
+  ASSERT_EQ(ride, 2u) << "the shipped default";
+  for (uint32_t i = 0; i < ride; ++i) {
+    publish(-0.08, 0.0, shm::kWarmingUp);  // kValid clear: its phi must not be acted on
+    loop_.cycle();
+    EXPECT_TRUE(actuator_.enabled) << "rejected sample " << i + 1 << " of " << ride << " is ridden through";
+    EXPECT_EQ(actuator_.torque_nm, held) << "the last good command is held";
+    EXPECT_EQ(loop_.mode(), Mode::balance);
+  }
+  publish(0.01, 0.0, shm::kWarmingUp);
   loop_.cycle();
   EXPECT_FALSE(actuator_.enabled);
   EXPECT_EQ(loop_.reason(), FaultReason::invalid_state);
+}
+
+TEST_F(Safety, AGoodSampleEndsARideThroughAndZeroRidesNone) {
+  balance();
+  for (int round = 0; round < 5; ++round) {  // bad, bad, good, ... never three in a row
+    publish(0.01, 0.0, shm::kWarmingUp);
+    loop_.cycle();
+    publish(0.01, 0.0, shm::kWarmingUp);
+    loop_.cycle();
+    publish(0.01, 0.0, shm::kValid);
+    loop_.cycle();
+    ASSERT_TRUE(actuator_.enabled) << "round " << round;
+  }
+  config_.limits.max_rejected_samples = 0;
+  balancer::BalancerLoop strict(config_, reader_, actuator_, requests_);
+  publish(0.01, 0.0, shm::kValid);
+  requests_.start = true;
+  strict.cycle();
+  ASSERT_EQ(strict.mode(), Mode::balance);
+  publish(0.01, 0.0, shm::kValid | shm::kImplausible);
+  strict.cycle();
+  EXPECT_FALSE(actuator_.enabled);
+  EXPECT_EQ(strict.reason(), FaultReason::implausible_state);
 }
 
 TEST_F(Safety, ImplausibleStatesTurnTheMotorOff) {
@@ -104,8 +142,10 @@ TEST_F(Safety, ImplausibleStatesTurnTheMotorOff) {
   for (const Case c : {Case{0.01, 0.0, shm::kValid | shm::kImplausible}, Case{nan, 0.0, shm::kValid},
                        Case{0.01, nan, shm::kValid}, Case{0.01, 50.0, shm::kValid}, Case{2.0, 0.0, shm::kValid}}) {
     balance();
-    publish(c.phi, c.phi_dot, c.status);
-    loop_.cycle();
+    for (uint32_t i = 0; i <= config_.limits.max_rejected_samples; ++i) {  // the ride-through, then the fault
+      publish(c.phi, c.phi_dot, c.status);
+      loop_.cycle();
+    }
     EXPECT_FALSE(actuator_.enabled) << "phi " << c.phi << " phi_dot " << c.phi_dot << " status " << c.status;
     EXPECT_EQ(loop_.reason(), FaultReason::implausible_state);
   }
@@ -121,8 +161,10 @@ TEST_F(Safety, TiltBeyondTheLimitTurnsTheMotorOff) {
 
 TEST_F(Safety, AFaultStaysOffUntilANewStartCommand) {
   balance();
-  publish(0.01, 0.0, shm::kValid | shm::kImplausible);
-  loop_.cycle();
+  for (uint32_t i = 0; i <= config_.limits.max_rejected_samples; ++i) {
+    publish(0.01, 0.0, shm::kValid | shm::kImplausible);
+    loop_.cycle();
+  }
   ASSERT_FALSE(actuator_.enabled);
   for (int i = 0; i < 20; ++i) {  // good samples again: still off
     publish(0.01, 0.0, shm::kValid);
