@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <numbers>
+#include <sstream>
 
 #include "config/config.hpp"
 #include "dynamics_fit.hpp"
@@ -94,12 +95,15 @@ int main(int argc, char** argv) {
     const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, options);
     print_report(std::cout, fit);
     if (!out_path.empty()) {
-      std::ofstream out(out_path, std::ios::trunc);
-      if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", out_path));
       std::string header = fmt::format("Written by cubeid fit (config {}) from:\n", config_path);
       for (const std::string& path : inputs) header += "  " + path + "\n";
       header += "Paste this table into cubed.toml and set estimator.mode = \"model\" to use it.";
-      cubeid::write_model_toml(out, fit, header);
+      std::ostringstream table;  // complete before the file is touched: a refusal writes nothing
+      cubeid::write_model_toml(table, fit, header);
+      std::ofstream out(out_path, std::ios::trunc);
+      if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", out_path));
+      out << table.str();
+      for (const std::string& note : cubeid::model_table_notes(fit)) std::cout << "Note: " << note << '\n';
       if (!out.flush()) throw std::runtime_error(fmt::format("{}: write failed", out_path));
     }
     return 0;

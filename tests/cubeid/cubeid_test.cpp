@@ -16,6 +16,7 @@
 #include "estimator/estimator.hpp"
 #include "id_experiment.hpp"
 #include "logfmt/state_log.hpp"
+#include "model_toml.hpp"
 #include "pipeline/estimator_input.hpp"
 
 namespace {
@@ -50,6 +51,38 @@ class CubeidFit : public ::testing::Test {
   static inline config::Config cfg_;
   static inline std::vector<cubeid::testing::ExperimentRow> rows_;
 };
+
+// The written table always loads with the service's own loader: a friction fitted below 0 (a
+// small term drowned in noise) is written as 0 and said so; an inertia the loader would refuse
+// is refused here, before anything is written.
+TEST(ModelTable, NegativeFrictionIsWrittenAsZeroAndAnUnloadableInertiaIsRefused) {
+  cubeid::DynamicsFit fit;
+  fit.inertia_kg_m2 = {0.0150, 1.7e-4};
+  fit.mass_distance_kg_m = {0.156, 2.6e-3};
+  fit.pivot_friction_nm_s = {-8.9e-3, 2.7e-3};
+  fit.wheel_friction_nm_s = {4.7e-5, 5.7e-6};
+  std::ostringstream table;
+  cubeid::write_model_toml(table, fit, "test");
+  EXPECT_NE(table.str().find("fitted -0.0089 +- 0.0027, below 0"), std::string::npos) << table.str();
+  const config::Config cfg = config::parse_config(
+      "[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"timer\"\n[estimator]\nmode = \"model\"\n" + table.str(),
+      "model.toml");
+  EXPECT_EQ(cfg.estimator.model.pivot_friction_nm_s, 0.0);
+  EXPECT_EQ(cfg.estimator.model.wheel_friction_nm_s, 4.7e-5);
+  EXPECT_EQ(cfg.estimator.model.inertia_kg_m2, 0.0150);
+  ASSERT_EQ(cubeid::model_table_notes(fit).size(), 1u);
+
+  fit.inertia_kg_m2 = {-0.01, 0.02};
+  std::ostringstream refused;
+  try {
+    cubeid::write_model_toml(refused, fit, "test");
+    ADD_FAILURE() << "a negative inertia was written";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("inertia_kg_m2 = -0.01 +- 0.02 is outside (0, 1]"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(refused.str(), "") << "nothing written";
+}
 
 TEST_F(CubeidFit, TheExperimentExercisesEveryRegressor) {
   double max_phi = 0, max_wheel = 0, max_torque = 0;
