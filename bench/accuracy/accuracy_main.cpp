@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
       "DIR/NAME.MODE.csv, DIR/NAME.QUANTITY.svg and the table (stdout and --json).\n"
       "The model mode takes the config's [estimator.model] (sim.toml: the simulated plant's values)\n"
       "and the raw log's drive columns (cube-sim writes them) as its inputs; it is not valid on\n"
-      "rows under the brake or without them (a log without drive columns: 0% valid).\n"
+      "rows without them (a log without drive columns: 0% valid).\n"
       "Errors are over the samples the estimator marked valid; the delay is the shift of the\n"
       "estimate against the truth that minimises the RMS error (positive = late; nan where the\n"
       "truth hardly moves). A second table leaves out 0.5 s after every step of the true phi_dot\n"
@@ -256,10 +256,10 @@ int main(int argc, char** argv) {
         if (q.member != &Track::theta) plot(dir, scenario, q, truth, tracks);
       }
     }
-    // The model mode's valid share is lower where the drive could not be its input (the brake:
-    // replay/drive_input.hpp); its errors are over its own valid samples, as for the others.
+    // The model mode's valid share is lower where the drive could not be its input (stale or
+    // absent: replay/drive_input.hpp); its errors are over its own valid samples, as for the others.
     std::cout << fmt::format("\nmodel: [estimator.model] of {}, inputs from the raw logs' drive columns;\n"
-                             "  rows without a valid drive input (brake, stale, absent):{}\n",
+                             "  rows without a valid drive input (stale, absent):{}\n",
                              config_path, no_drive.empty() ? " none" : no_drive);
     if (!quiet_table.empty()) {
       std::cout << fmt::format("\nOutside transients (leaving out {} s after each step of the true phi_dot: taps, "

@@ -20,7 +20,7 @@ Drive drive_from_report(const shm::MotorReport& report, int64_t edge_time_ns, in
 }
 
 estimator::DriveInput drive_input(const Drive& drive) noexcept {
-  return {drive.fresh && !drive.brake, drive.wheel_speed_rad_s, drive.motor_torque_nm};
+  return {drive.fresh, drive.wheel_speed_rad_s, drive.motor_torque_nm};
 }
 
 uint32_t drive_status(const Drive& drive) noexcept {

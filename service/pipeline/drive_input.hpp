@@ -27,8 +27,12 @@ struct Drive {
 [[nodiscard]] Drive drive_from_report(const shm::MotorReport& report, int64_t edge_time_ns, int64_t now_ns,
                                       int64_t period_ns) noexcept;
 
-// The model mode's input: valid only when fresh and the brake released. A holding brake adds
-// a torque nobody measures, so the body equation (model_mode.hpp) does not hold while it acts.
+// The model mode's input: valid when fresh. Under the brake too: the driver reports the motor's
+// torque (0: a balancer never drives against its own brake), and the brake's torque between
+// wheel and body, which nobody measures, enters the model as its unmodelled acceleration d, the
+// way a tap does (model_mode.hpp). Invalid under the brake, the model mode was blind through
+// the whole rise of a jump-up (the balancer brakes until the catch), so the balancer never saw
+// the catch and the cube went over onto its other face.
 [[nodiscard]] estimator::DriveInput drive_input(const Drive& drive) noexcept;
 
 // shm::kDriveFresh and shm::kBrakeHolding for the published State.

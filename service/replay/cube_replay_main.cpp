@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
       "  Optional drive columns (the motor driver's report; cube-sim and cubestat --record write them):\n"
       "  wheel_speed,motor_torque_nm[,brake,drive_fresh]  (rad/s wheel vs body, N m over the period\n"
       "  ending at the row, 0/1, 0/1). Only --mode model uses them, as its inputs on rows with\n"
-      "  drive_fresh = 1 and brake = 0 (under the brake the body equation does not hold); without\n"
+      "  drive_fresh = 1 (under the brake, its unmeasured torque is the model's disturbance); without\n"
       "  them the model mode has no inputs and publishes no valid sample. Seed and fused ignore them.\n"
       "Output (--out):\n"
       "  t_ns,phi,phi_dot,phi_ddot,theta,status   (rad, rad/s, rad/s^2, rad; status = the shared\n"

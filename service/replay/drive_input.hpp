@@ -1,12 +1,11 @@
 // The motor driver's columns of a log row (logfmt/drive_columns.hpp) as the estimator's
 // DriveInput, judged by the same rule as the service loop's (pipeline/drive_input.hpp: valid
-// only when fresh and the brake released), so a recording replays as the service ran it.
+// when fresh, also under the brake), so a recording replays as the service ran it.
 //  - no columns (an older log): no inputs; the model mode then predicts with T_M = 0 and
 //    reports stale, never valid (by design).
 //  - drive_fresh = 0: the values are the driver's last known ones, not this interval's.
 //  - brake = 1: the brake's torque between wheel and body (up to sim.plant.brake_max_torque_nm)
-//    is in no column, so the body equation does not hold; the filter keeps running on the
-//    sensors (its disturbance state absorbs the brake) and marks those cycles stale.
+//    is in no column; the model takes it as its unmodelled acceleration, like a tap.
 #pragma once
 
 #include <optional>

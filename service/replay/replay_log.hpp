@@ -21,7 +21,7 @@ struct ReplaySummary {
   uint64_t valid = 0;        // of them published with kValid
   bool had_fresh_flags = false;  // the log carried s1_a_fresh..s2_g_fresh (else: all fresh)
   bool had_drive = false;        // the log carried wheel_speed and motor_torque_nm
-  uint64_t drive_valid = 0;      // rows whose drive was a valid model input (fresh, no brake)
+  uint64_t drive_valid = 0;      // rows whose drive was a valid model input (fresh)
 };
 
 // raw_name: the log's file name for error messages. Throws logfmt::FormatError (file, line,

@@ -62,14 +62,16 @@ TEST(DriveInput, OldFutureUnsetOrNonFiniteReportsAreNotFreshButKeepTheLastValues
   EXPECT_TRUE(std::isfinite(bad.motor_torque_nm)) << "a NaN never reaches the State";
 }
 
-TEST(DriveInput, UnderTheBrakeTheModelGetsNoDriveAndTheStateSaysSo) {
+TEST(DriveInput, UnderTheBrakeTheModelGetsTheMotorsZeroTorqueAndTheStateSaysBrake) {
   shm::MotorReport braking = report_at(kEdge);
   braking.flags = shm::kReportBrakeOn;
   braking.applied_torque_nm = 0.0;
   const Drive d = drive_from_report(braking, kEdge, kEdge + 1'000'000, kPeriod);
   EXPECT_TRUE(d.fresh);
   EXPECT_TRUE(d.brake);
-  EXPECT_FALSE(drive_input(d).valid) << "the brake's torque is not measured: the body equation does not hold";
+  const estimator::DriveInput in = drive_input(d);
+  EXPECT_TRUE(in.valid) << "the brake's torque is the model's disturbance, as a tap's";
+  EXPECT_EQ(in.motor_torque_nm, 0.0);
   EXPECT_EQ(drive_status(d), uint32_t{shm::kDriveFresh | shm::kBrakeHolding});
 }
 

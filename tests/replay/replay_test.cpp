@@ -232,7 +232,8 @@ TEST(ReplayDrive, RowToDriveInput) {
   EXPECT_EQ(d.wheel_speed_rad_s, 12.5);
   EXPECT_EQ(d.motor_torque_nm, -0.25);
   EXPECT_FALSE(replay::drive_input(logfmt::DriveRow{12.5, -0.25, false, false}).valid) << "not fresh";
-  EXPECT_FALSE(replay::drive_input(logfmt::DriveRow{12.5, 0.0, true, true}).valid) << "brake: no body equation";
+  EXPECT_TRUE(replay::drive_input(logfmt::DriveRow{12.5, 0.0, true, true}).valid)
+      << "brake: its torque is the model's disturbance";
 }
 
 TEST(ReplayDrive, ModelModeWithDriveColumnsIsValidAndPredictsPhiDdot) {
@@ -283,33 +284,22 @@ TEST(ReplayDrive, SeedAndFusedIgnoreTheDriveColumns) {
   }
 }
 
-TEST(ReplayDrive, ModelModeIsNotValidUnderTheBrake) {
+// Under the brake the model takes the brake's unmeasured torque as its disturbance, like a tap:
+// it is not blinded by the brake, and is valid on about as many jump-up rows as the fused mode.
+TEST(ReplayDrive, ModelModeFollowsTheBrakeAsTheFusedModeDoes) {
   const Logs logs = simulate("jumpup", 3.0);
   std::size_t braked = 0;
   for (const logfmt::DriveRow& d : logs.drive) braked += d.brake;
   ASSERT_GT(braked, 5u) << "the jump-up brakes for tens of ms";
   replay::ReplaySummary summary;
   const std::string model = replay(logs.raw_with_drive, estimator::Mode::model, &summary);
-  EXPECT_EQ(summary.drive_valid, logs.drive.size() - braked);
-  std::istringstream in(model);
-  logfmt::StateLogReader reader(in, "est");
-  logfmt::StateRow row;
-  std::size_t i = 0, valid_after_brake = 0;
-  bool braked_before = false;
-  while (reader.next(row)) {
-    const auto status = static_cast<uint32_t>(reader.extra("status"));
-    if (logs.drive[i].brake) {
-      EXPECT_FALSE(status & shm::kValid) << "row " << i << " is under the brake";
-      EXPECT_TRUE(status & shm::kStale) << "row " << i;
-      braked_before = true;
-    } else if (braked_before && (status & shm::kValid)) {
-      ++valid_after_brake;
-    }
-    ++i;
-  }
-  EXPECT_EQ(i, logs.drive.size());
-  // Caught upright after the brake: the model mode is valid again while the law balances.
-  EXPECT_GT(valid_after_brake, 200u);
+  EXPECT_EQ(summary.drive_valid, logs.drive.size()) << "every row's drive is fresh, braked ones too";
+  const Errors m = compare(model, logs.truth);
+  const Errors f = compare(replay(logs.raw_with_drive, estimator::Mode::fused), logs.truth);
+  std::printf("jump-up, %zu rows braked: model %zu valid (phi rms %.3f deg), fused %zu valid (phi rms %.3f deg)\n",
+              braked, m.valid, m.phi_rms, f.valid, f.phi_rms);
+  EXPECT_GE(m.valid + 10, f.valid) << "the brake does not blind the model mode";
+  EXPECT_LT(m.phi_rms, 2.0 * f.phi_rms + 0.05) << "deg, over its valid rows";
 }
 
 TEST(Replay, MalformedLogNamesFileLineAndColumn) {
