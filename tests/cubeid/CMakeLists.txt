@@ -13,3 +13,13 @@ cubed_add_gtest(NAME cubeid_model_mode_test SOURCES model_mode_test.cpp
 # Its own executable: it replaces the global operator new to count allocations.
 cubed_add_gtest(NAME cubeid_model_mode_no_alloc_test SOURCES model_mode_no_alloc_test.cpp
                 LIBS cubeid_test_support cubed_estimator cubed_pipeline cubed_sim)
+# The operator's chain with the real binaries: cubed + cube-balancer --identify + cubestat
+# --record, cubeid fit, then cubed in model mode with the fitted table. Real time: alone.
+include(${PROJECT_SOURCE_DIR}/bench/latency/probe.cmake)
+cubed_add_gtest(NAME cubeid_operator_chain_test SOURCES operator_chain_test.cpp
+                LIBS cubed_latency_probe cubed_logfmt cubed_config cubed_test_support cubed::shm TIMEOUT 300)
+target_compile_definitions(cubeid_operator_chain_test PRIVATE CUBED_EXE="$<TARGET_FILE:cubed>"
+                           CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>" CUBESTAT_EXE="$<TARGET_FILE:cubestat>"
+                           CUBEID_EXE="$<TARGET_FILE:cubeid>")
+add_dependencies(cubeid_operator_chain_test cubed cube-balancer cubestat cubeid)
+set_tests_properties(cubeid_operator_chain_test PROPERTIES RUN_SERIAL TRUE)

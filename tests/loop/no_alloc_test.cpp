@@ -26,7 +26,7 @@
 #include "rt/log_drain.hpp"
 #include "rt/log_queue.hpp"
 #include "rt/rt_setup.hpp"
-#include "sim_config_copy.hpp"
+#include "config_copy.hpp"
 
 namespace cubed::test {
 namespace {

@@ -1,0 +1,223 @@
+// The operator's identification, end to end on the simulated cube, with nothing but the shipped
+// binaries and files (docs/calibration.md §2–3):
+//   1. cubed (config/sim.toml, the cube lying on a face) + cube-balancer --auto-start --identify
+//      + cubestat --record: jump-up, then free falls and torque steps while the recorder runs;
+//   2. cubeid fit --in the recording --out model.toml: J and m l of the simulated plant;
+//   3. cubed with estimator.mode = "model" and that table, + cube-balancer: the model mode, fed by
+//      the motor driver's report through the segment, jumps the cube up and balances it.
+#include <gtest/gtest.h>
+#include <sched.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <cubed/shm/clock.hpp>
+#include <cubed/shm/layout.hpp>
+#include <cubed/shm/reader.hpp>
+#include <cubed/shm/segment_error.hpp>
+
+#include "child_process.hpp"
+#include "config/config.hpp"
+#include "config_copy.hpp"
+#include "logfmt/raw_log.hpp"
+
+namespace cubed::test {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+std::string work_dir() { return binary_dir() + "/tests/cubeid"; }
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string tail(const std::string& path) {
+  const std::string text = read_text(path);
+  return text.size() > 1500 ? text.substr(text.size() - 1500) : text;
+}
+
+std::optional<shm::SegmentReader> wait_for_segment(const std::string& name) {
+  for (int i = 0; i < 500; ++i) {
+    try {
+      return shm::SegmentReader::open(name);
+    } catch (const shm::SegmentError&) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  return std::nullopt;
+}
+
+// cubed and cube-balancer (at SCHED_FIFO 70 where permitted, as its unit runs it) on one segment.
+struct Chain {
+  Chain(const std::string& shm_name, const std::string& cubed_config, const std::string& balancer_config,
+        bool identify, const std::string& tag)
+      : cubed_log(work_dir() + "/chain_" + tag + "_cubed.log"),
+        balancer_log(work_dir() + "/chain_" + tag + "_balancer.log"),
+        cubed(latency::ChildProcess::spawn({CUBED_EXE, "--config", cubed_config, "--shm", shm_name}, cubed_log)) {
+    reader = wait_for_segment(shm_name);
+    if (!reader) return;
+    std::vector<std::string> argv = {CUBE_BALANCER_EXE, "--config", balancer_config, "--shm", shm_name, "--auto-start"};
+    if (identify) argv.push_back("--identify");
+    balancer.emplace(latency::ChildProcess::spawn(argv, balancer_log));
+    const sched_param fifo70{70};
+    (void)::sched_setscheduler(balancer->pid(), SCHED_FIFO, &fifo70);
+  }
+  ~Chain() {
+    if (balancer) {
+      balancer->signal(SIGTERM);
+      balancer->wait(2'000'000'000);
+    }
+    cubed.signal(SIGTERM);
+    cubed.wait(2'000'000'000);
+  }
+  std::string logs() const { return "\ncube-balancer:\n" + tail(balancer_log) + "\ncubed:\n" + tail(cubed_log); }
+
+  std::string cubed_log, balancer_log;
+  latency::ChildProcess cubed;
+  std::optional<shm::SegmentReader> reader;
+  std::optional<latency::ChildProcess> balancer;
+};
+
+// The last second of a recording: still balancing (every sample valid, |phi| small)?
+struct Ending {
+  uint64_t rows = 0, last_second = 0, last_second_bad = 0, drive_fresh = 0;
+};
+Ending read_ending(const std::string& path) {
+  Ending e;
+  std::ifstream in(path);
+  logfmt::RawLogReader reader(in, path);
+  logfmt::RawRow row;
+  std::vector<std::pair<int64_t, bool>> ok;
+  while (reader.next(row)) {
+    ++e.rows;
+    const auto status = static_cast<uint32_t>(reader.extra("status"));
+    if (status & shm::kDriveFresh) ++e.drive_fresh;
+    ok.emplace_back(row.t_ns, (status & shm::kValid) && std::fabs(reader.extra("phi")) * kRadToDeg < 5.0);
+  }
+  for (const auto& [t, good] : ok) {
+    if (t < ok.back().first - 1'000'000'000) continue;
+    ++e.last_second;
+    if (!good) ++e.last_second_bad;
+  }
+  return e;
+}
+
+int run(const std::string& command, std::string& output) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return -1;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, pipe) != nullptr) output += buf;
+  const int raw = pclose(pipe);
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+// Step 1: one identification run; false (with the reason) if the chain did not keep balancing
+// to the end — on a shared 2-core machine a stall of the real-time chain makes the balancer
+// fault as it must (stale state), and the cube falls.
+bool record_identification(int attempt, const std::string& balancer_config, const std::string& recording,
+                           std::string& why) {
+  const std::string shm = "/cubed.opchain." + std::to_string(::getpid()) + "." + std::to_string(attempt);
+  Chain chain(shm, source_dir() + "/config/sim.toml", balancer_config, true, "identify");
+  if (!chain.reader || !chain.balancer) {
+    why = "cubed never created " + shm + chain.logs();
+    return false;
+  }
+  std::string out;
+  const int status = run(std::string(CUBESTAT_EXE) + " --shm " + shm + " --record " + recording + " --duration 24", out);
+  if (status != 0) {
+    why = "cubestat --record exited " + std::to_string(status) + ": " + out + chain.logs();
+    return false;
+  }
+  const Ending e = read_ending(recording);
+  std::printf("trial %d: recorded %llu samples, %llu with a fresh motor report; last second %llu samples, %llu not "
+              "valid and upright\n",
+              attempt, static_cast<unsigned long long>(e.rows), static_cast<unsigned long long>(e.drive_fresh),
+              static_cast<unsigned long long>(e.last_second), static_cast<unsigned long long>(e.last_second_bad));
+  EXPECT_GT(e.drive_fresh, e.rows * 99 / 100) << "the simulated driver's report reaches every sample";
+  if (e.last_second < 150 || e.last_second_bad > 0) {
+    why = "the cube was not balancing at the end of the recording" + chain.logs();
+    return false;
+  }
+  return true;
+}
+
+TEST(OperatorChain, IdentifyWithTheBalancerFitWithCubeidThenRunTheModelModeLive) {
+  const std::string dir = work_dir();
+  // An experiment of 18 s (3 to 4 cycles of steps and a fall) inside the 24 s recording.
+  const std::string balancer_config =
+      write_config_copy("config/balancer.toml", {{"duration_s", "18.0"}}, dir + "/chain_balancer.toml");
+  const std::string recording = dir + "/chain_recording.csv";
+  bool recorded = false;
+  for (int attempt = 1; attempt <= 3 && !recorded; ++attempt) {
+    std::string why;
+    recorded = record_identification(attempt, balancer_config, recording, why);
+    if (!recorded) std::printf("trial %d failed: %s\n", attempt, why.c_str());
+  }
+  ASSERT_TRUE(recorded) << "three identification runs failed";
+
+  // Step 2: the fit, as the operator runs it.
+  const std::string table = dir + "/chain_model.toml";
+  std::string fit_output;
+  const int fit_status = run(std::string(CUBEID_EXE) + " fit --config " + source_dir() + "/config/sim.toml --in " +
+                                 recording + " --out " + table,
+                             fit_output);
+  std::printf("%s", fit_output.c_str());
+  ASSERT_EQ(fit_status, 0) << fit_output;
+  const config::Config sim = config::load_config(source_dir() + "/config/sim.toml");
+  const config::Config fitted = config::parse_config(
+      "[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"timer\"\n[estimator]\nmode = \"model\"\n" + read_text(table),
+      table);
+  const sim::PlantParams& p = sim.plant;
+  const double true_j = p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m;
+  const double true_ml = p.body_mass_kg * p.body_com_distance_m + p.wheel_mass_kg * p.wheel_distance_m;
+  const double j = fitted.estimator.model.inertia_kg_m2, ml = fitted.estimator.model.mass_distance_kg_m;
+  std::printf("fitted J %.6f kg m^2 (plant %.6f, %+.1f %%), m l %.5f kg m (plant %.5f, %+.1f %%)\n", j, true_j,
+              100 * (j / true_j - 1), ml, true_ml, 100 * (ml / true_ml - 1));
+  // From the estimator's phi_ddot in closed loop over ~18 s: within 10 % (measured 1-5 %); the
+  // fit's own accuracy against known parameters is cubeid_test's.
+  EXPECT_NEAR(j / true_j, 1.0, 0.10);
+  EXPECT_NEAR(ml / true_ml, 1.0, 0.10);
+
+  // Step 3: the model mode with the fitted table, live.
+  std::map<std::string, std::string> model_keys = {{"mode", "\"model\""}};
+  for (const char* key : {"inertia_kg_m2", "mass_distance_kg_m", "pivot_friction_nm_s", "wheel_friction_nm_s"}) {
+    const std::string text = read_text(table);
+    const std::size_t at = text.find(std::string("\n") + key + " = ");
+    ASSERT_NE(at, std::string::npos) << key << " in " << table;
+    const std::size_t value = at + 1 + std::string(key).size() + 3;
+    model_keys[key] = text.substr(value, text.find('\n', value) - value);
+  }
+  const std::string model_config = write_sim_config_copy(model_keys, dir + "/chain_sim_model.toml");
+  ASSERT_EQ(config::load_config(model_config).estimator.mode, estimator::Mode::model);
+  bool balanced = false;
+  for (int attempt = 1; attempt <= 3 && !balanced; ++attempt) {
+    const std::string shm = "/cubed.opmodel." + std::to_string(::getpid()) + "." + std::to_string(attempt);
+    Chain chain(shm, model_config, source_dir() + "/config/balancer.toml", false, "model");
+    ASSERT_TRUE(chain.reader && chain.balancer) << chain.logs();
+    const std::string live = dir + "/chain_model_live.csv";
+    std::string out;
+    ASSERT_EQ(run(std::string(CUBESTAT_EXE) + " --shm " + shm + " --record " + live + " --duration 7", out), 0) << out;
+    const Ending e = read_ending(live);
+    std::printf("model mode, trial %d: %llu samples; last second %llu, %llu not valid and upright\n", attempt,
+                static_cast<unsigned long long>(e.rows), static_cast<unsigned long long>(e.last_second),
+                static_cast<unsigned long long>(e.last_second_bad));
+    balanced = e.last_second >= 150 && e.last_second_bad == 0;
+    if (!balanced) std::printf("model mode trial %d failed:%s\n", attempt, chain.logs().c_str());
+  }
+  EXPECT_TRUE(balanced) << "cubed in model mode with the fitted table: the cube jumped up and stays balanced";
+}
+
+}  // namespace
+}  // namespace cubed::test
