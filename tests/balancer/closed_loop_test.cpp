@@ -95,10 +95,8 @@ TEST(ClosedLoop, JumpsUpFromAFaceBalancesAndRecoversFromATap) {
 
   std::printf("simulated cube's longest publish gap %.3f ms (SCHED_FIFO: cube %s, balancer %s)\n",
               static_cast<double>(cube.max_gap_ns()) * 1e-6, plant_rt ? "yes" : "no", loop_rt ? "yes" : "no");
-  if (first_fault == balancer::FaultReason::stale_state && cube.max_gap_ns() > 2 * SimCube::kPeriodNs)
-    GTEST_SKIP() << "the simulated cube missed its period (gap " << cube.max_gap_ns() * 1e-6
-                 << " ms > 10 ms) and the balancer rightly faulted: this machine cannot run the closed loop in "
-                    "real time (grant SCHED_FIFO)";
+  const std::string missed = cube.missed_its_period(first_fault == balancer::FaultReason::stale_state);
+  if (!missed.empty()) GTEST_SKIP() << missed;
   ASSERT_GE(balanced_at, 0) << "never came within 2° of upright; mode " << balancer::to_string(loop.mode())
                             << ", reason " << balancer::to_string(loop.reason());
   ASSERT_GT(n, 3000) << "balanced for less than 20 s: fell (mode " << balancer::to_string(loop.mode()) << ", "

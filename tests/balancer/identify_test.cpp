@@ -108,9 +108,8 @@ TEST(Identify, TheBalancerRunsTheExperimentAndCubeidRecoversThePlant) {
 
   std::printf("simulated cube's longest publish gap %.3f ms (SCHED_FIFO: cube %s, balancer %s)\n",
               static_cast<double>(cube.max_gap_ns()) * 1e-6, plant_rt ? "yes" : "no", loop_rt ? "yes" : "no");
-  if (first_fault == balancer::FaultReason::stale_state && cube.max_gap_ns() > 2 * SimCube::kPeriodNs)
-    GTEST_SKIP() << "the simulated cube missed its period (gap " << cube.max_gap_ns() * 1e-6
-                 << " ms > 10 ms) and the balancer rightly faulted: this machine cannot run the closed loop in real time";
+  const std::string missed = cube.missed_its_period(first_fault == balancer::FaultReason::stale_state);
+  if (!missed.empty()) GTEST_SKIP() << missed;
   ASSERT_EQ(first_fault, balancer::FaultReason::none) << "the balancer faulted: " << balancer::to_string(first_fault)
                                                       << " in phase " << balancer::to_string(phase);
   ASSERT_NE(balance_ns, 0) << "never balanced: the jump-up failed";

@@ -78,6 +78,14 @@ class SimCube {
   // The longest wall-clock gap between two publishes: above 2 periods the balancer rightly
   // faults (stale), and a run on a machine that cannot keep up says nothing about the controller.
   int64_t max_gap_ns() const { return max_gap_ns_; }
+  // Why a run says nothing about the controller, or "" if it does: the balancer's first fault
+  // was a stale state and the cube itself had missed its period (the test then skips).
+  std::string missed_its_period(bool first_fault_was_stale) const {
+    if (!first_fault_was_stale || max_gap_ns_ <= 2 * kPeriodNs) return {};
+    return "the simulated cube missed its period (gap " + std::to_string(static_cast<double>(max_gap_ns_) * 1e-6) +
+           " ms > 10 ms) and the balancer rightly faulted: this machine cannot run the closed loop in real time "
+           "(grant SCHED_FIFO)";
+  }
 
  private:
   shm::SegmentWriter segment_;

@@ -48,17 +48,22 @@ class CubeReplayCli : public ::testing::Test {
   std::string replay() const { return bin_ + "/service/replay/cube-replay"; }
   std::string path(const char* name) const { return (dir_ / name).string(); }
 
+  // 2 s of the balance scenario on sim.toml's chips (its [calibration] was fitted to them) into
+  // raw.csv and truth.csv, replayed in `mode` into est.csv. A failed simulation is the result.
+  ToolRun simulate_and_replay(const std::string& mode) {
+    const ToolRun s = run(sim() + " --config " + config_ + " --scenario balance --duration 2 --out " +
+                          path("raw.csv") + " --truth " + path("truth.csv"));
+    if (s.status != 0) return s;
+    return run(replay() + " --config " + config_ + " --in " + path("raw.csv") + " --out " + path("est.csv") +
+               " --mode " + mode);
+  }
+
   std::string bin_, config_;
   fs::path dir_;
 };
 
 TEST_F(CubeReplayCli, SimulatedLogReplaysRowForRowWithValidOutput) {
-  // sim.toml's chips with their errors; its [calibration] was fitted to them.
-  const ToolRun s = run(sim() + " --config " + config_ + " --scenario balance --duration 2 --out " + path("raw.csv") +
-                    " --truth " + path("truth.csv"));
-  ASSERT_EQ(s.status, 0) << s.output;
-  const ToolRun r = run(replay() + " --config " + config_ + " --in " + path("raw.csv") + " --out " + path("est.csv") +
-                    " --mode fused");
+  const ToolRun r = simulate_and_replay("fused");
   ASSERT_EQ(r.status, 0) << r.output;
 
   std::ifstream est_in(path("est.csv")), truth_in(path("truth.csv"));
@@ -91,11 +96,7 @@ std::size_t count_valid(const std::string& est_path) {
 }
 
 TEST_F(CubeReplayCli, ModelModeUsesTheDriveColumnsCubeSimWrites) {
-  const ToolRun s = run(sim() + " --config " + config_ + " --scenario balance --duration 2 --out " + path("raw.csv") +
-                        " --truth " + path("truth.csv"));
-  ASSERT_EQ(s.status, 0) << s.output;
-  const ToolRun r = run(replay() + " --config " + config_ + " --in " + path("raw.csv") + " --out " + path("est.csv") +
-                        " --mode model");
+  const ToolRun r = simulate_and_replay("model");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_GT(count_valid(path("est.csv")), 300u);
   EXPECT_NE(r.output.find("400 with a valid drive input"), std::string::npos) << r.output;
