@@ -60,7 +60,9 @@ void Loop::cycle() noexcept {
   }
   const bool edge_missed = edge.kind != hw::Edge::Kind::edge;
   if (edge_missed) ++edge_timeouts_;  // the sensors are polled by their STATUS registers instead
-  overruns_ += edge.skipped;
+  // Edges queued before the first cycle are the start-up's (the data-ready source runs from
+  // when it was opened), not edges the running loop was too late for.
+  if (sample_seq_ > 0) overruns_ += edge.skipped;
   const int64_t edge_time_ns = edge_missed ? wake_ns : edge.edge_time_ns;
 
   // 2. One I²C burst for both sensors; 3. decode happened in the driver.

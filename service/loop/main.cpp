@@ -127,6 +127,11 @@ int main(int argc, char** argv) {
           return l ? l->published() : uint64_t{0};
         },
         period_ns);
+    // The motor driver's report: opened (and reopened) by the follower's own thread; the loop
+    // only reads it. Absent is not an error (no controller running yet). Created here, before
+    // mlockall, like the other helpers: a thread created after it has its whole stack locked.
+    service::MotorReportFollower motor_report(cfg.shm.motor_channel_name(),
+                                              [](const std::string& event) { log_line("motor report: " + event); });
     block_stop_signals(false);
 
     // 3. Real-time set-up.
@@ -163,10 +168,6 @@ int main(int argc, char** argv) {
     sensors.start();
     log_line(fmt::format("LSM9DS0 pair on {} ready; data-ready {}", hardware.bus->name(), hardware.data_ready->name()));
     estimator::Estimator estimator(cfg.estimator, cfg.calibration);
-    // The motor driver's report: opened (and reopened) by the follower's own SCHED_OTHER
-    // thread; the loop only reads it. Absent is not an error (no controller running yet).
-    service::MotorReportFollower motor_report(cfg.shm.motor_channel_name(),
-                                              [](const std::string& event) { log_line("motor report: " + event); });
 
     // 6. The loop.
     service::LoopParams loop_params{period_ns, deadline_ns, cfg.data_ready.timeout_periods, max_cycles};
