@@ -16,7 +16,7 @@ namespace {
 
 void print_report(std::ostream& out, const cubed::cubeid::DynamicsFit& f) {
   out << fmt::format("cubeid fit: {} rows used, {} left out (|phi| above the limit, brake, settling after a torque "
-                     "step, not finite)\n",
+                     "step, not published as valid, no fresh motor report, not finite)\n",
                      f.rows_used, f.rows_excluded);
   out << "Model (sim/plant.hpp): phi_ddot = a sin(phi) - b_pivot phi_dot + b_wheel wheel_speed - c T_M\n";
   out << fmt::format("  a       = {:.6g} +- {:.3g} 1/s^2   (m l g / J)\n", f.a_rad_s2.value, f.a_rad_s2.standard_error);
