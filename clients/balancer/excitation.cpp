@@ -58,7 +58,7 @@ void Excitation::arm() noexcept {
 }
 
 void Excitation::end(ExcitationEnd why) noexcept {
-  armed_ = false;
+  if (why != ExcitationEnd::fault) armed_ = false;
   if (phase_ == ExcitationPhase::off || phase_ == ExcitationPhase::ended) return;
   phase_ = ExcitationPhase::ended;
   ended_by_ = why;

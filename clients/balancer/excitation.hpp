@@ -38,7 +38,8 @@ class Excitation {
 
   // Asks for the experiment; it begins at the next balance cycle (after a jump-up, say).
   void arm() noexcept;
-  // A fault or a stop: the experiment is over (an armed one never begins).
+  // A fault or a stop ends a running experiment. One armed but not begun yet survives a fault
+  // (a refused start or a failed jump-up: it begins at the next balance), not a stop.
   void end(ExcitationEnd why) noexcept;
 
   // One balance cycle at now_ns with the state it acts on. Returns what to do to the LQR's torque.

@@ -84,9 +84,15 @@ MotorOutput ModeMachine::step(const Observation& obs, Request request) noexcept 
                       static_cast<double>(obs.now_ns - mode_since_ns_) <= jump_.brake_timeout_s * 1e9;
     if (jolt) return {false, 0.0, true};
     // Balancing: hold the last command through a short run of rejected samples (never act on
-    // them); the tilt and wheel checks of the next good sample still apply.
+    // them). The wheel does not depend on the sample: its checks apply as in every cycle; the
+    // tilt check applies to the next good sample.
     const bool rejected = state_verdict == FaultReason::invalid_state || state_verdict == FaultReason::implausible_state;
     if (mode_ == Mode::balance && rejected && rejected_run_ < limits_.max_rejected_samples) {
+      const FaultReason wheel_verdict = check_wheel(obs.wheel, obs.now_ns, obs.period_ns, limits_);
+      if (wheel_verdict != FaultReason::none) {
+        enter_fault(wheel_verdict);
+        return off;
+      }
       ++rejected_run_;
       ++rejected_ridden_;
       return last_balance_;

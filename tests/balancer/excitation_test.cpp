@@ -282,6 +282,29 @@ TEST_F(Machine, ArmedWhileIdleItWaitsForBalance) {
   EXPECT_EQ(m_.excitation().started_ns(), kT0 + ms(3000));
 }
 
+// A refused start (neither on a face nor upright) faults before the experiment began: it stays
+// armed and begins at the next balance, so the operator's next start still runs it. A stop
+// before it began cancels it.
+TEST_F(Machine, AFaultBeforeItBeganKeepsItArmedAStopCancelsIt) {
+  m_.request_identification();
+  (void)m_.step(at(kT0, 20.0 * kDeg, 0.0), balancer::Request::start);
+  ASSERT_EQ(m_.mode(), balancer::Mode::fault);
+  ASSERT_EQ(m_.reason(), balancer::FaultReason::start_refused);
+  EXPECT_TRUE(m_.excitation().armed());
+  EXPECT_EQ(m_.excitation().phase(), ExcitationPhase::off);
+  (void)m_.step(at(kT0 + kPeriod, 0.0), balancer::Request::start);
+  ASSERT_EQ(m_.mode(), balancer::Mode::balance);
+  EXPECT_EQ(m_.excitation().phase(), ExcitationPhase::settle) << "began at the balance after the refused start";
+
+  balancer::ModeMachine other{cfg_};
+  other.request_identification();
+  (void)other.step(at(kT0, 0.0), balancer::Request::stop);
+  EXPECT_FALSE(other.excitation().armed()) << "a stop cancels an experiment that has not begun";
+  (void)other.step(at(kT0 + kPeriod, 0.0), balancer::Request::start);
+  ASSERT_EQ(other.mode(), balancer::Mode::balance);
+  EXPECT_EQ(other.excitation().phase(), ExcitationPhase::off);
+}
+
 // ---- [identify] in the loader.
 
 std::string expect_config_error(const std::string& text) {

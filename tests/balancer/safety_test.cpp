@@ -32,10 +32,11 @@ class RecordingActuator final : public balancer::Actuator {
     ++applies;
     return true;
   }
-  balancer::WheelReading wheel_speed(int64_t now_ns) noexcept override { return {true, 0.0, now_ns}; }
+  balancer::WheelReading wheel_speed(int64_t now_ns) noexcept override { return {wheel_ok, 0.0, now_ns}; }
   void disable(FaultReason, int64_t) noexcept override { enabled = false; }
   const char* name() const noexcept override { return "recording"; }
   bool enabled = false;
+  bool wheel_ok = true;  // false: the driver's report is absent (the read failed)
   double torque_nm = 0;
   int applies = 0;
 };
@@ -108,6 +109,16 @@ TEST_F(Safety, InvalidStateTurnsTheMotorOffAfterTheRideThrough) {
   loop_.cycle();
   EXPECT_FALSE(actuator_.enabled);
   EXPECT_EQ(loop_.reason(), FaultReason::invalid_state);
+}
+
+// The wheel checks do not pause for a ride-through: a stale wheel report faults at once.
+TEST_F(Safety, ARideThroughStillFaultsOnABadWheel) {
+  balance();
+  actuator_.wheel_ok = false;
+  publish(0.01, 0.0, shm::kWarmingUp);  // rejected: would be ridden through with a good wheel
+  loop_.cycle();
+  EXPECT_FALSE(actuator_.enabled);
+  EXPECT_EQ(loop_.reason(), FaultReason::wheel_report_stale);
 }
 
 TEST_F(Safety, AGoodSampleEndsARideThroughAndZeroRidesNone) {
