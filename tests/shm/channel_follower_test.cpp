@@ -3,6 +3,8 @@
 // reopen request, and the hand-over between its helper and the reading thread is race-free
 // (this test carries the concurrency label: make test runs it under ThreadSanitizer too).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -11,6 +13,9 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <boost/interprocess/mapped_region.hpp>
+#include <boost/interprocess/shared_memory_object.hpp>
 
 #include <cubed/shm/channel.hpp>
 #include <cubed/shm/channel_follower.hpp>
@@ -95,6 +100,42 @@ TEST(ChannelFollower, ReopenOnAQuietChannelComesBackToTheSameWriter) {
   EXPECT_EQ(follower.read(out), FollowResult::absent) << "the helper holds the reader after a reopen";
   writer.publish(report(10));
   EXPECT_EQ(read_until(follower, out, [](const MotorReport& r) { return r.seq == 10; }), FollowResult::ok);
+}
+
+// A writer killed in the middle of a write leaves its channel mid-write for ever; its restart
+// replaces the segment under the same name. The follower must find the new one by itself.
+TEST(ChannelFollower, FindsTheRestartedWriterOfAChannelLeftMidWrite) {
+  const ScopedName name("follower_dead_mid_write");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    auto writer = ChannelWriter<MotorReport>::create(name.name, 5'000'000);
+    writer.publish(report(5));
+    // Die inside a store: the seqlock counter odd, as kill -9 between its two stores leaves it.
+    boost::interprocess::shared_memory_object shm(boost::interprocess::open_only, name.name.c_str(),
+                                                  boost::interprocess::read_write);
+    boost::interprocess::mapped_region region(shm, boost::interprocess::read_write);
+    auto* seg = static_cast<ChannelSegment<MotorReport>*>(region.get_address());
+    auto* counter = reinterpret_cast<std::atomic<uint64_t>*>(&seg->slot);
+    counter->store(counter->load() + 1);
+    ::_exit(0);  // no destructor: the segment stays, mid-write
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+
+  ChannelFollower<MotorReport> follower(name.name, {}, kFastPollNs);
+  MotorReport out{};
+  FollowResult r = FollowResult::absent;
+  for (int i = 0; i < 2000 && r != FollowResult::busy; ++i) {
+    r = follower.read(out);
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  ASSERT_EQ(r, FollowResult::busy) << "the dead writer's channel reads busy";
+  auto restarted = ChannelWriter<MotorReport>::create(name.name, 5'000'000);  // replaces the leftover
+  restarted.publish(report(6));
+  EXPECT_EQ(read_until(follower, out, [](const MotorReport& m) { return m.seq == 6; }), FollowResult::ok)
+      << "still reading the dead writer's segment";
 }
 
 // A writer thread publishes as fast as it can while the reading thread reads and requests

@@ -45,6 +45,10 @@ class ChannelFollower {
   static constexpr int64_t kDefaultPollNs = 20'000'000;
   // A live writer's store takes ~100 ns; a dead one's never ends. Few attempts, then busy.
   static constexpr unsigned kReadAttempts = 64;
+  // This many busy reads in a row: the writer died in a write (kill -9). Its segment stays
+  // mid-write for ever, and a restarted writer replaces it under the same name, so the helper
+  // looks for that one (20 reads: 100 ms at the loop's 200 Hz).
+  static constexpr unsigned kBusyReadsBeforeReopen = 20;
 
   // Starts the helper, which tries to open `name` at once. on_event, if set, is called on the
   // helper thread with one line when the channel is found or lost (for the service's log).
@@ -61,7 +65,7 @@ class ChannelFollower {
   ChannelFollower& operator=(const ChannelFollower&) = delete;
 
   // The real-time side (one thread only). No syscall, no allocation. An absent or stopped
-  // channel is handed to the helper at once.
+  // channel is handed to the helper at once, one stuck mid-write after kBusyReadsBeforeReopen.
   [[nodiscard]] FollowResult read(T& out) noexcept {
     if (owner_.load(std::memory_order_acquire) != kLoopOwns) return FollowResult::absent;
     if (!reader_) {
@@ -72,7 +76,15 @@ class ChannelFollower {
       owner_.store(kHelperOwns, std::memory_order_release);
       return FollowResult::stopped;
     }
-    return reader_->read(out, kReadAttempts) == ReadResult::ok ? FollowResult::ok : FollowResult::busy;
+    if (reader_->read(out, kReadAttempts) == ReadResult::ok) {
+      busy_run_ = 0;
+      return FollowResult::ok;
+    }
+    if (++busy_run_ >= kBusyReadsBeforeReopen) {
+      busy_run_ = 0;
+      owner_.store(kHelperOwns, std::memory_order_release);
+    }
+    return FollowResult::busy;
   }
 
   // The real-time side: the channel went quiet (its messages stale, or busy) for longer than the
@@ -130,6 +142,7 @@ class ChannelFollower {
   // Owned by whoever owner_ names (see the top of the file).
   std::optional<ChannelReader<T>> reader_;
   std::atomic<uint32_t> owner_{kHelperOwns};
+  unsigned busy_run_ = 0;  // real-time side only
   std::jthread helper_;  // last: started after every member it uses exists
 };
 
