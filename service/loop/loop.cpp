@@ -125,8 +125,9 @@ void Loop::cycle() noexcept {
 void Loop::read_drive(int64_t edge_time_ns) noexcept {
   // A seqlock read of the driver's channel (no syscall); the follower's helper thread opens it.
   shm::MotorReport report{};
+  // (A channel stuck mid-write, its writer dead, the follower hands to its helper by itself.)
   if (motor_report_ != nullptr && motor_report_->read(report) == shm::FollowResult::ok) {
-    drive_ = pipeline::drive_from_report(report, edge_time_ns, shm::monotonic_ns(), params_.period_ns);
+    drive_ = pipeline::drive_from_report(report, edge_time_ns, shm::monotonic_ns(), params_.period_ns, drive_);
     // A channel that stays stale may be a restarted driver's old segment: look for a new one
     // (the helper, not this thread, opens it; at most once per second).
     if (!drive_.fresh && edge_time_ns - last_drive_reopen_ns_ >= shm::kNsPerSecond) {

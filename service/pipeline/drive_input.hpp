@@ -22,10 +22,10 @@ struct Drive {
 // 2 periods before the edge (a real driver reports when the controller applied its command,
 // ~1 ms after the previous sample) and not more than 1 period after now_ns (the simulated
 // driver reports during the burst, at the fake bus's wire time, which without bus-time
-// emulation runs up to a burst ahead; later than that is a corrupt clock). Otherwise, or with a
-// non-finite value, it is not fresh; the values are kept as the last known.
+// emulation runs up to a burst ahead; later than that is a corrupt clock). Otherwise it is not
+// fresh. A report with a non-finite value is not fresh either, and `last`'s values are kept.
 [[nodiscard]] Drive drive_from_report(const shm::MotorReport& report, int64_t edge_time_ns, int64_t now_ns,
-                                      int64_t period_ns) noexcept;
+                                      int64_t period_ns, const Drive& last) noexcept;
 
 // The model mode's input: valid when fresh. Under the brake too: the driver reports the motor's
 // torque (0: a balancer never drives against its own brake), and the brake's torque between
@@ -35,7 +35,7 @@ struct Drive {
 // the catch and the cube went over onto its other face.
 [[nodiscard]] estimator::DriveInput drive_input(const Drive& drive) noexcept;
 
-// shm::kDriveFresh and shm::kBrakeHolding for the published State.
+// shm::kDriveFresh, and shm::kBrakeHolding only from a fresh report, for the published State.
 [[nodiscard]] uint32_t drive_status(const Drive& drive) noexcept;
 
 }  // namespace cubed::pipeline

@@ -1,6 +1,6 @@
-// The motor driver's columns of a log row (logfmt/drive_columns.hpp) as the estimator's
-// DriveInput, judged by the same rule as the service loop's (pipeline/drive_input.hpp: valid
-// when fresh, also under the brake), so a recording replays as the service ran it.
+// The motor driver's columns of a log row (logfmt/drive_columns.hpp) as the loop's
+// pipeline::Drive, so the estimator's input (pipeline::drive_input: valid when fresh, also under
+// the brake) and the status bits (pipeline::drive_status) come out as the service made them.
 //  - no columns (an older log): no inputs; the model mode then predicts with T_M = 0 and
 //    reports stale, never valid (by design).
 //  - drive_fresh = 0: the values are the driver's last known ones, not this interval's.
@@ -10,15 +10,14 @@
 
 #include <optional>
 
-#include "estimator/model_mode.hpp"
 #include "logfmt/drive_columns.hpp"
 #include "pipeline/drive_input.hpp"
 
 namespace cubed::replay {
 
-[[nodiscard]] inline estimator::DriveInput drive_input(const std::optional<logfmt::DriveRow>& row) noexcept {
+[[nodiscard]] inline pipeline::Drive drive_from_row(const std::optional<logfmt::DriveRow>& row) noexcept {
   if (!row) return {};
-  return pipeline::drive_input(pipeline::Drive{row->fresh, row->brake, row->wheel_speed_rad_s, row->motor_torque_nm});
+  return {row->fresh, row->brake, row->wheel_speed_rad_s, row->motor_torque_nm};
 }
 
 }  // namespace cubed::replay

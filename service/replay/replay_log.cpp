@@ -34,7 +34,7 @@ ReplaySummary replay_log(std::istream& raw, const std::string& raw_name, std::os
         flags.gyro_fresh[s] = row.fresh[su][1];
       }
     }
-    const estimator::DriveInput drive = drive_input(row.drive);
+    const pipeline::Drive drive = drive_from_row(row.drive);
     const ReplayedSample out = replay_sample(estimator, registers, flags, row.t_ns, drive);
     const double extra[] = {static_cast<double>(out.status)};
     writer.write({row.t_ns, out.estimate.phi, out.estimate.phi_dot, out.estimate.phi_ddot, out.estimate.theta}, extra);
@@ -42,7 +42,7 @@ ReplaySummary replay_log(std::istream& raw, const std::string& raw_name, std::os
     if (out.status & shm::kValid) ++summary.valid;
     summary.had_fresh_flags = row.has_fresh;
     summary.had_drive = row.drive.has_value();
-    if (drive.valid) ++summary.drive_valid;
+    if (pipeline::drive_input(drive).valid) ++summary.drive_valid;
   }
   return summary;
 }

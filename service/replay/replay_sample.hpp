@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "estimator/estimator.hpp"
+#include "pipeline/drive_input.hpp"
 #include "pipeline/estimator_input.hpp"
 
 namespace cubed::replay {
@@ -20,11 +21,12 @@ struct ReplayedSample {
 // Real-time safe like the loop's own call: no allocation, no exception, no system call.
 // raw: [sensor][ax ay az gx gy gz] register values; flags: per-die ZYXDA / ZYXOR of the log;
 // edge_time_ns: the data-ready edge (CLOCK_MONOTONIC); drive: the motor driver's values for this
-// edge (replay/drive_input.hpp; only Mode::model reads them, seed and fused ignore them). A
+// edge (replay/drive_input.hpp; only Mode::model reads them, seed and fused ignore them; they set
+// the status bits kDriveFresh and kBrakeHolding as in the loop). A
 // replayed log has no edge or deadline misses to report (the raw log does not record them), so
 // those status bits stay clear.
 [[nodiscard]] ReplayedSample replay_sample(estimator::Estimator& estimator, const pipeline::RawRegisters& raw,
                                            const pipeline::RawFreshness& flags, int64_t edge_time_ns,
-                                           const estimator::DriveInput& drive) noexcept;
+                                           const pipeline::Drive& drive) noexcept;
 
 }  // namespace cubed::replay

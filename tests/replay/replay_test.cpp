@@ -205,7 +205,7 @@ TEST_P(ReplayGlue, EqualsDecodeAndEstimatorByHand) {
     }
     ASSERT_TRUE(row.drive.has_value());
     const estimator::DriveInput drive{true, logs.drive[rows].wheel_speed_rad_s, logs.drive[rows].motor_torque_nm};
-    const replay::ReplayedSample glue = replay::replay_sample(through_glue, raw, flags, row.t_ns, replay::drive_input(row.drive));
+    const replay::ReplayedSample glue = replay::replay_sample(through_glue, raw, flags, row.t_ns, replay::drive_from_row(row.drive));
     const estimator::Output hand = by_hand.update(input, drive);
     ASSERT_EQ(glue.estimate.phi, hand.phi) << "row " << rows;
     ASSERT_EQ(glue.estimate.phi_dot, hand.phi_dot);
@@ -226,13 +226,13 @@ INSTANTIATE_TEST_SUITE_P(AllModes, ReplayGlue,
 // --- The model mode and the drive columns.
 
 TEST(ReplayDrive, RowToDriveInput) {
-  EXPECT_FALSE(replay::drive_input(std::nullopt).valid) << "no drive columns: no inputs";
-  const estimator::DriveInput d = replay::drive_input(logfmt::DriveRow{12.5, -0.25, false, true});
+  EXPECT_FALSE(pipeline::drive_input(replay::drive_from_row(std::nullopt)).valid) << "no drive columns: no inputs";
+  const estimator::DriveInput d = pipeline::drive_input(replay::drive_from_row(logfmt::DriveRow{12.5, -0.25, false, true}));
   EXPECT_TRUE(d.valid);
   EXPECT_EQ(d.wheel_speed_rad_s, 12.5);
   EXPECT_EQ(d.motor_torque_nm, -0.25);
-  EXPECT_FALSE(replay::drive_input(logfmt::DriveRow{12.5, -0.25, false, false}).valid) << "not fresh";
-  EXPECT_TRUE(replay::drive_input(logfmt::DriveRow{12.5, 0.0, true, true}).valid)
+  EXPECT_FALSE(pipeline::drive_input(replay::drive_from_row(logfmt::DriveRow{12.5, -0.25, false, false})).valid) << "not fresh";
+  EXPECT_TRUE(pipeline::drive_input(replay::drive_from_row(logfmt::DriveRow{12.5, 0.0, true, true})).valid)
       << "brake: its torque is the model's disturbance";
 }
 
@@ -276,11 +276,33 @@ TEST(ReplayDrive, ModelModeWithoutDriveColumnsIsNeverValid) {
   EXPECT_EQ(rows, 400u);
 }
 
-TEST(ReplayDrive, SeedAndFusedIgnoreTheDriveColumns) {
+// Seed and fused estimate exactly the same with or without the drive columns; the columns only
+// add the status bits the loop publishes from the driver's report (M, and H under the brake).
+TEST(ReplayDrive, SeedAndFusedIgnoreTheDriveColumnsWhichOnlySetTheirStatusBits) {
   const Logs logs = simulate("jumpup", 3.0);  // torque steps and the brake
+  constexpr uint32_t kDriveBits = shm::kDriveFresh | shm::kBrakeHolding;
   for (estimator::Mode mode : {estimator::Mode::seed, estimator::Mode::fused}) {
-    const std::string without = replay(logs.raw, mode);
-    EXPECT_EQ(without, replay(logs.raw_with_drive, mode)) << "mode " << static_cast<int>(mode);
+    std::istringstream without_in(replay(logs.raw, mode)), with_in(replay(logs.raw_with_drive, mode));
+    logfmt::StateLogReader without(without_in, "without"), with(with_in, "with");
+    logfmt::StateRow a, b;
+    std::size_t i = 0, braked = 0;
+    while (without.next(a)) {
+      ASSERT_TRUE(with.next(b));
+      ASSERT_EQ(a.phi, b.phi) << "row " << i;
+      ASSERT_EQ(a.phi_dot, b.phi_dot);
+      ASSERT_EQ(a.phi_ddot, b.phi_ddot);
+      ASSERT_EQ(a.theta, b.theta);
+      const auto sa = static_cast<uint32_t>(without.extra("status"));
+      const auto sb = static_cast<uint32_t>(with.extra("status"));
+      ASSERT_EQ(sa & kDriveBits, 0u);
+      ASSERT_EQ(sb & ~kDriveBits, sa) << "row " << i;
+      ASSERT_TRUE(sb & shm::kDriveFresh) << "row " << i;
+      ASSERT_EQ((sb & shm::kBrakeHolding) != 0, logs.drive[i].brake) << "row " << i;
+      braked += logs.drive[i].brake;
+      ++i;
+    }
+    EXPECT_FALSE(with.next(b));
+    EXPECT_GT(braked, 5u);
   }
 }
 
