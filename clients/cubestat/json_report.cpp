@@ -30,6 +30,7 @@ nlohmann::ordered_json flags_json(uint64_t flags) {
   nlohmann::ordered_json j = nlohmann::ordered_json::array();
   if (flags & shm::kRtDegraded) j.push_back("rt_degraded");
   if (flags & shm::kSimulated) j.push_back("simulated");
+  if (flags & shm::kModelEstimator) j.push_back("model_estimator");
   return j;
 }
 

@@ -86,6 +86,10 @@ int run_record(const shm::SegmentReader& reader, const RecordOptions& opt) {
   const int64_t end_ns = opt.duration_s ? start_ns + seconds_to_ns(*opt.duration_s) : INT64_MAX;
   fmt::print(stderr, "cubestat: recording {} to {} from sample {} (the ring holds {} samples; polling every {} s)\n",
              reader.name(), opt.path, first_wanted, shm::kRingCapacity, opt.poll_s);
+  if (reader.header().flags & shm::kModelEstimator)
+    fmt::print(stderr, "cubestat: note: cubed runs estimator.mode = \"model\": phi_ddot is predicted from the "
+                       "identified dynamics, so this recording cannot identify them (cubeid fit); record in \"fused\" "
+                       "mode for that\n");
   std::fflush(stderr);
 
   uint64_t recorded = 0, first_seq = 0, last_seq = 0;

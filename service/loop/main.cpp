@@ -160,6 +160,7 @@ int main(int argc, char** argv) {
     info.flags = 0;
     if (rt_degraded) info.flags |= shm::kRtDegraded;
     if (cfg.bus.kind == config::BusParams::Kind::fake) info.flags |= shm::kSimulated;
+    if (cfg.estimator.mode == estimator::Mode::model) info.flags |= shm::kModelEstimator;
     shm::SegmentWriter segment = shm::SegmentWriter::create(cfg.shm.name, info);
 
     // 5. Hardware, sensors, estimator.

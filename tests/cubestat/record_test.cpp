@@ -156,6 +156,27 @@ TEST(CubestatRecord, CtrlCStopsAndFlushes) {
   std::remove(path.c_str());
 }
 
+// A recording of cubed in model mode cannot identify the model: the recorder says so, and only
+// then (the fixed segments are fused-mode ones).
+TEST(CubestatRecord, WarnsThatAModelModeRecordingCannotIdentifyTheModel) {
+  const std::string path = temp_path("model_note");
+  const FixedSegment fused("fused_note");
+  const Output plain = run({"--shm", fused.name, "--record", path, "--duration", "0.1"});
+  EXPECT_EQ(plain.err.find("cannot identify"), std::string::npos) << plain.err;
+
+  const std::string name = fused.name + ".model";
+  boost::interprocess::shared_memory_object::remove(name.c_str());
+  shm::SegmentWriter model =
+      shm::SegmentWriter::create(name, shm::WriterInfo{kGrid, shm::kSimulated | shm::kModelEstimator});
+  model.set_running();
+  const Output o = run({"--shm", name, "--record", path, "--duration", "0.1"});
+  EXPECT_NE(o.err.find("estimator.mode = \"model\": phi_ddot is predicted from the identified dynamics, so this "
+                       "recording cannot identify them"),
+            std::string::npos)
+      << o.err;
+  std::remove(path.c_str());
+}
+
 TEST(CubestatRecord, UnwritableFileIsTwoAndNamesIt) {
   const FixedSegment seg("badfile");
   const Output o = run({"--shm", seg.name, "--record", "/nonexistent-dir/x.csv", "--samples", "1"});

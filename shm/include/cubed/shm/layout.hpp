@@ -150,6 +150,8 @@ enum class WriterState : uint32_t { starting = 1, running = 2, stopped = 3 };
 enum WriterFlag : uint64_t {
   kRtDegraded = 1U << 0,  // the service runs without real-time priority / locked memory
   kSimulated = 1U << 1,   // the sensors are fakes driven by the cube simulator
+  kModelEstimator = 1U << 2,  // estimator mode "model": phi_ddot is predicted from the identified
+                              // dynamics, so it must not be used to identify them (cubeid)
 };
 
 struct alignas(64) Header {
