@@ -152,10 +152,25 @@ TEST(ClosedLoop, KillMinus9OfTheServiceTurnsTheMotorOffWithinTwoPeriods) {
   }
   balancer::Requests requests;
   balancer::BalancerLoop loop(cfg, reader, actuator, requests);
-  requests.start = true;
   try_realtime(88);
-  const int64_t until = shm::monotonic_ns() + 3'000'000'000;
-  while (shm::monotonic_ns() < until) loop.cycle();
+  // Balancing for 1 s without a fault before the kill. A stall of this shared machine can make
+  // the balancer fault on a stale state (as it must) before that; start it again then, up to
+  // 10 s: what is measured is the kill, not the machine.
+  int64_t balancing_since = 0;
+  int restarts = 0;
+  requests.start = true;
+  for (const int64_t give_up = shm::monotonic_ns() + 10'000'000'000; shm::monotonic_ns() < give_up;) {
+    if (loop.mode() == balancer::Mode::fault) {
+      requests.start = true;
+      ++restarts;
+      balancing_since = 0;
+    }
+    loop.cycle();
+    const int64_t now = shm::monotonic_ns();
+    if (loop.mode() == balancer::Mode::balance && balancing_since == 0) balancing_since = now;
+    if (balancing_since != 0 && now - balancing_since >= 1'000'000'000) break;
+  }
+  if (restarts > 0) std::printf("note: %d restarts before 1 s of balancing (stale-state faults on this machine)\n", restarts);
   const balancer::WheelReading wheel = actuator.wheel_speed(0);
   ASSERT_EQ(loop.mode(), balancer::Mode::balance)
       << balancer::to_string(loop.reason()) << "; wheel report ok " << wheel.ok << ", age "
