@@ -10,10 +10,11 @@ add_library(cubed_sim STATIC
   scenario.cpp
   cube_sim.cpp
   commanded_plant.cpp
+  raw_sampler.cpp
 )
 target_include_directories(cubed_sim PUBLIC ${PROJECT_SOURCE_DIR}/service)
 # commanded_plant: the command and motor channels, and its helper thread.
-target_link_libraries(cubed_sim PUBLIC cubed::shm Threads::Threads)
+target_link_libraries(cubed_sim PUBLIC cubed::shm cubed_logfmt Threads::Threads)
 
 add_executable(cube-sim cube_sim_main.cpp)
 target_link_libraries(cube-sim PRIVATE cubed_sim cubed_config cubed_logfmt CLI11::CLI11 fmt::fmt)

@@ -20,6 +20,7 @@
 #include "logfmt/raw_log.hpp"
 #include "logfmt/state_log.hpp"
 #include "sim/cube_sim.hpp"
+#include "sim/raw_sampler.hpp"
 #include "sim/scenario.hpp"
 
 namespace {
@@ -172,22 +173,10 @@ int main(int argc, char** argv) {
     logfmt::StateLogWriter truth(truth_file, kTruthExtra);
 
     const auto edges = static_cast<int64_t>(std::floor(duration_s * 1e9 / static_cast<double>(period_ns)));
-    std::array<std::array<uint64_t, 2>, 2> last_index{};
+    sim::RawSampler sampler(accel_odr_hz, kGyroOdrHz);
     for (int64_t k = 1; k <= edges; ++k) {
       const int64_t edge_ns = kStartNs + k * period_ns;
-      logfmt::RawRow row;
-      row.t_ns = edge_ns;
-      for (unsigned s = 0; s < 2; ++s) {
-        const auto a = sim.latest(s, lsm9ds0::Die::accel, edge_ns, accel_odr_hz);
-        const auto g = sim.latest(s, lsm9ds0::Die::gyro, edge_ns, kGyroOdrHz);
-        for (unsigned i = 0; i < 3; ++i) {
-          row.accel[s][i] = a.xyz[i];
-          row.gyro[s][i] = g.xyz[i];
-        }
-        row.fresh[s][0] = a.sample_index != last_index[s][0];
-        row.fresh[s][1] = g.sample_index != last_index[s][1];
-        last_index[s] = {a.sample_index, g.sample_index};
-      }
+      const logfmt::RawRow row = sampler.sample(sim, edge_ns);
       // latest() advanced the plant to this edge: the totals are the sub-steps since the previous
       // edge, exactly (k−1, k] when the sub-step divides the period (sim.toml: 0.25 ms into 5 ms).
       const sim::Truth t = sim.truth_at(edge_ns);

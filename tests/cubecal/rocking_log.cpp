@@ -8,6 +8,7 @@
 
 #include "logfmt/raw_log.hpp"
 #include "sim/cube_sim.hpp"
+#include "sim/raw_sampler.hpp"
 #include "sim/scenario.hpp"
 
 namespace cubed::cubecal::testing {
@@ -34,23 +35,11 @@ RockingStats write_rocking_log(const config::Config& cfg, double amplitude_deg, 
   // ω_n = 20 rad/s, critically damped: well inside the 200 Hz update.
   constexpr double kP = 400.0, kD = 40.0;
   RockingStats st{1e9, -1e9, 0};
-  std::array<std::array<uint64_t, 2>, 2> last_index{};
+  sim::RawSampler sampler(accel_odr_hz, kGyroOdrHz);
   const auto edges = static_cast<int64_t>(duration_s * 1e9 / static_cast<double>(period_ns));
   for (int64_t k = 1; k <= edges; ++k) {
     const int64_t edge_ns = kStartNs + k * period_ns;
-    logfmt::RawRow row;
-    row.t_ns = edge_ns;
-    for (unsigned s = 0; s < 2; ++s) {
-      const auto a = sim.latest(s, lsm9ds0::Die::accel, edge_ns, accel_odr_hz);
-      const auto g = sim.latest(s, lsm9ds0::Die::gyro, edge_ns, kGyroOdrHz);
-      for (unsigned i = 0; i < 3; ++i) {
-        row.accel[s][i] = a.xyz[i];
-        row.gyro[s][i] = g.xyz[i];
-      }
-      row.fresh[s] = {a.sample_index != last_index[s][0], g.sample_index != last_index[s][1]};
-      last_index[s] = {a.sample_index, g.sample_index};
-    }
-    raw.write(row);
+    raw.write(sampler.sample(sim, edge_ns));
     // J·φ̈ = mlg·sin φ − T_M (sim/plant.hpp, frictions small): choose T_M for φ̈ = the PD target.
     const sim::Truth t = sim.truth_at(edge_ns);
     const double ts = static_cast<double>(edge_ns - kStartNs) * 1e-9;

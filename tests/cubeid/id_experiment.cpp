@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "sim/raw_sampler.hpp"
 #include "sim/counter_random.hpp"
 #include "sim/scenario.hpp"
 
@@ -28,23 +29,13 @@ std::vector<ExperimentRow> run_experiment(const sim::PlantParams& plant, const s
   int64_t balance_start_ns = 0;
   double applied = 0.0;  // what the plant integrated over the last interval
   sim.set_motor_enabled(false);
-  std::array<std::array<uint64_t, 2>, 2> last_index{};
+  sim::RawSampler sampler(accel_odr_hz, kGyroOdrHz);
   const auto edges = static_cast<int64_t>(duration_s * 1e9 / static_cast<double>(period_ns));
   uint64_t steps = 0;
   for (int64_t k = 1; k <= edges; ++k) {
     const int64_t edge_ns = kStartNs + k * period_ns;
     ExperimentRow row;
-    row.raw.t_ns = edge_ns;
-    for (unsigned s = 0; s < 2; ++s) {
-      const auto a = sim.latest(s, lsm9ds0::Die::accel, edge_ns, accel_odr_hz);
-      const auto g = sim.latest(s, lsm9ds0::Die::gyro, edge_ns, kGyroOdrHz);
-      for (unsigned i = 0; i < 3; ++i) {
-        row.raw.accel[s][i] = a.xyz[i];
-        row.raw.gyro[s][i] = g.xyz[i];
-      }
-      row.raw.fresh[s] = {a.sample_index != last_index[s][0], g.sample_index != last_index[s][1]};
-      last_index[s] = {a.sample_index, g.sample_index};
-    }
+    row.raw = sampler.sample(sim, edge_ns);
     row.truth = sim.truth_at(edge_ns);
     row.torque_nm = applied;
     rows.push_back(row);

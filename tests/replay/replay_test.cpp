@@ -28,6 +28,7 @@
 #include "replay/replay_log.hpp"
 #include "replay/replay_sample.hpp"
 #include "sim/cube_sim.hpp"
+#include "sim/raw_sampler.hpp"
 #include "sim/scenario.hpp"
 
 namespace cubed {
@@ -73,24 +74,12 @@ Logs simulate(const std::string& scenario, double seconds) {
   std::ostringstream raw_out, truth_out;
   logfmt::RawLogWriter raw(raw_out);
   logfmt::StateLogWriter truth(truth_out);
-  std::array<std::array<uint64_t, 2>, 2> last{};
+  sim::RawSampler sampler(200.0, 190.0);  // CTRL_REG1_G: no 200 Hz
   std::vector<logfmt::DriveRow> drive;
   const auto edges = static_cast<int64_t>(seconds * 1e9 / kPeriodNs);
   for (int64_t k = 1; k <= edges; ++k) {
     const int64_t edge_ns = kStartNs + k * kPeriodNs;
-    logfmt::RawRow row;
-    row.t_ns = edge_ns;
-    for (unsigned s = 0; s < 2; ++s) {
-      const auto a = sim.latest(s, lsm9ds0::Die::accel, edge_ns, 200.0);
-      const auto g = sim.latest(s, lsm9ds0::Die::gyro, edge_ns, 190.0);  // CTRL_REG1_G: no 200 Hz
-      for (unsigned i = 0; i < 3; ++i) {
-        row.accel[s][i] = a.xyz[i];
-        row.gyro[s][i] = g.xyz[i];
-      }
-      row.fresh[s] = {a.sample_index != last[s][0], g.sample_index != last[s][1]};
-      last[s] = {a.sample_index, g.sample_index};
-    }
-    raw.write(row);
+    raw.write(sampler.sample(sim, edge_ns));
     const sim::Truth t = sim.truth_at(edge_ns);
     truth.write({t.t_ns, t.phi, t.phi_dot, t.phi_ddot, t.theta});
     const sim::DriveTotals interval = sim.take_drive_totals();
