@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "angle_error.hpp"
+#include "command.hpp"
 #include "config/config.hpp"
 #include "estimator/two_accel_geometry.hpp"
 #include "raw_samples.hpp"
@@ -27,27 +28,14 @@
 namespace {
 
 using namespace cubed;
+using test::CommandRun;
+using test::read_text;
+const auto run = test::run_command;
 namespace fs = std::filesystem;
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr std::array<int, 7> kPoses = {-45, -30, -15, 0, 15, 30, 45};
 constexpr std::array<int, 3> kValidation = {-40, -20, 20};
-
-struct CommandRun {
-  int status = -1;
-  std::string output;
-};
-
-CommandRun run(const std::string& command) {
-  CommandRun r;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr) r.output += buf.data();
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
 
 // ctest sets both (cmake/cubed_test.cmake); say so when run by hand without them.
 std::string env(const char* name) {
@@ -56,12 +44,6 @@ std::string env(const char* name) {
   return v;
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class CubecalEndToEnd : public ::testing::Test {
  protected:

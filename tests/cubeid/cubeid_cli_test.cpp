@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "command.hpp"
 #include "config/config.hpp"
 #include "id_experiment.hpp"
 #include "logfmt/state_log.hpp"
@@ -18,30 +19,11 @@
 namespace {
 
 using namespace cubed;
+using test::CommandRun;
+using test::read_text;
+const auto run = test::run_command;
 namespace fs = std::filesystem;
 
-struct CommandRun {
-  int status = -1;
-  std::string output;
-};
-
-CommandRun run(const std::string& command) {
-  CommandRun r;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr) r.output += buf.data();
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class CubeidCli : public ::testing::Test {
  protected:

@@ -26,6 +26,7 @@
 #include <cubed/shm/segment_error.hpp>
 
 #include "child_process.hpp"
+#include "command.hpp"
 #include "config/config.hpp"
 #include "config_copy.hpp"
 #include "logfmt/raw_log.hpp"
@@ -37,12 +38,6 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 std::string work_dir() { return binary_dir() + "/tests/cubeid"; }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string tail(const std::string& path) {
   const std::string text = read_text(path);
@@ -116,12 +111,9 @@ Recorded read_recorded(const std::string& path) {
 }
 
 int run(const std::string& command, std::string& output) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return -1;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) output += buf;
-  const int raw = pclose(pipe);
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  const CommandRun r = run_command(command);
+  output += r.output;
+  return r.status;
 }
 
 // Step 1: one identification run; false (with the reason) if it balanced for less than 7 s in

@@ -12,28 +12,13 @@
 
 #include <cubed/shm/layout.hpp>
 
+#include "command.hpp"
 #include "logfmt/state_log.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct ToolRun {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
-
-ToolRun run(const std::string& command) {
-  ToolRun r;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  std::size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
+const auto run = cubed::test::run_command;
 
 class CubeReplayCli : public ::testing::Test {
  protected:
@@ -50,8 +35,8 @@ class CubeReplayCli : public ::testing::Test {
 
   // 2 s of the balance scenario on sim.toml's chips (its [calibration] was fitted to them) into
   // raw.csv and truth.csv, replayed in `mode` into est.csv. A failed simulation is the result.
-  ToolRun simulate_and_replay(const std::string& mode) {
-    const ToolRun s = run(sim() + " --config " + config_ + " --scenario balance --duration 2 --out " +
+  cubed::test::CommandRun simulate_and_replay(const std::string& mode) {
+    const cubed::test::CommandRun s = run(sim() + " --config " + config_ + " --scenario balance --duration 2 --out " +
                           path("raw.csv") + " --truth " + path("truth.csv"));
     if (s.status != 0) return s;
     return run(replay() + " --config " + config_ + " --in " + path("raw.csv") + " --out " + path("est.csv") +
@@ -63,7 +48,7 @@ class CubeReplayCli : public ::testing::Test {
 };
 
 TEST_F(CubeReplayCli, SimulatedLogReplaysRowForRowWithValidOutput) {
-  const ToolRun r = simulate_and_replay("fused");
+  const cubed::test::CommandRun r = simulate_and_replay("fused");
   ASSERT_EQ(r.status, 0) << r.output;
 
   std::ifstream est_in(path("est.csv")), truth_in(path("truth.csv"));
@@ -96,7 +81,7 @@ std::size_t count_valid(const std::string& est_path) {
 }
 
 TEST_F(CubeReplayCli, ModelModeUsesTheDriveColumnsCubeSimWrites) {
-  const ToolRun r = simulate_and_replay("model");
+  const cubed::test::CommandRun r = simulate_and_replay("model");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_GT(count_valid(path("est.csv")), 300u);
   EXPECT_NE(r.output.find("400 with a valid drive input"), std::string::npos) << r.output;
@@ -111,7 +96,7 @@ TEST_F(CubeReplayCli, ModelModeUsesTheDriveColumnsCubeSimWrites) {
       out << line << '\n';
     }
   }
-  const ToolRun bare = run(replay() + " --config " + config_ + " --in " + path("raw_no_drive.csv") + " --out " +
+  const cubed::test::CommandRun bare = run(replay() + " --config " + config_ + " --in " + path("raw_no_drive.csv") + " --out " +
                            path("est_no_drive.csv") + " --mode model");
   ASSERT_EQ(bare.status, 0) << bare.output;
   EXPECT_EQ(count_valid(path("est_no_drive.csv")), 0u);
@@ -119,7 +104,7 @@ TEST_F(CubeReplayCli, ModelModeUsesTheDriveColumnsCubeSimWrites) {
 }
 
 TEST_F(CubeReplayCli, MissingLogIsARuntimeErrorNamingTheFile) {
-  const ToolRun r = run(replay() + " --config " + config_ + " --in " + path("absent.csv") + " --out " + path("est.csv"));
+  const cubed::test::CommandRun r = run(replay() + " --config " + config_ + " --in " + path("absent.csv") + " --out " + path("est.csv"));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("absent.csv"), std::string::npos) << r.output;
 }
@@ -131,7 +116,7 @@ TEST_F(CubeReplayCli, MalformedRowNamesLineAndColumn) {
            "10005000000,0,-16393,0,0,0,0,0,-16393,0,0,0,0\n"
            "10010000000,0,-16393,0,0,0,0,0,99999,0,0,0,0\n";
   }
-  const ToolRun r = run(replay() + " --config " + config_ + " --in " + path("bad.csv") + " --out " + path("est.csv"));
+  const cubed::test::CommandRun r = run(replay() + " --config " + config_ + " --in " + path("bad.csv") + " --out " + path("est.csv"));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("bad.csv:3"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("s2_ay"), std::string::npos) << r.output;
@@ -144,10 +129,10 @@ TEST_F(CubeReplayCli, UsageAndConfigurationErrorsExitWith2) {
     std::ofstream bad(path("bad.toml"));
     bad << "[service]\nperiod_ms = 0\n";
   }
-  const ToolRun r = run(replay() + " --config " + path("bad.toml") + " --in x --out y");
+  const cubed::test::CommandRun r = run(replay() + " --config " + path("bad.toml") + " --in x --out y");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("bad.toml"), std::string::npos) << r.output;
-  const ToolRun help = run(replay() + " --help");
+  const cubed::test::CommandRun help = run(replay() + " --help");
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.output.find("--mode"), std::string::npos);
 }
