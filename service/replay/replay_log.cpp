@@ -21,19 +21,8 @@ ReplaySummary replay_log(std::istream& raw, const std::string& raw_name, std::os
   logfmt::RawRow row;
   while (reader.next(row)) {
     pipeline::RawRegisters registers;
-    pipeline::RawFreshness flags;  // all fresh unless the log says otherwise (logfmt/raw_log.hpp)
-    for (int s = 0; s < 2; ++s) {
-      const auto su = static_cast<std::size_t>(s);
-      for (int a = 0; a < 3; ++a) {
-        const auto au = static_cast<std::size_t>(a);
-        registers[s][a] = row.accel[su][au];
-        registers[s][3 + a] = row.gyro[su][au];
-      }
-      if (row.has_fresh) {
-        flags.accel_fresh[s] = row.fresh[su][0];
-        flags.gyro_fresh[s] = row.fresh[su][1];
-      }
-    }
+    pipeline::RawFreshness flags;
+    registers_from_row(row, registers, flags);
     const pipeline::Drive drive = drive_from_row(row.drive);
     const ReplayedSample out = replay_sample(estimator, registers, flags, row.t_ns, drive);
     const double extra[] = {static_cast<double>(out.status)};

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "estimator/estimator.hpp"
+#include "logfmt/raw_log.hpp"
 #include "pipeline/drive_input.hpp"
 #include "pipeline/estimator_input.hpp"
 
@@ -25,6 +26,11 @@ struct ReplayedSample {
 // the status bits kDriveFresh and kBrakeHolding as in the loop). A
 // replayed log has no edge or deadline misses to report (the raw log does not record them), so
 // those status bits stay clear.
+// A raw-log row's register values and fresh flags as replay_sample takes them (every die fresh
+// when the row carries no fresh flags: logfmt/raw_log.hpp).
+void registers_from_row(const logfmt::RawRow& row, pipeline::RawRegisters& registers,
+                        pipeline::RawFreshness& flags) noexcept;
+
 [[nodiscard]] ReplayedSample replay_sample(estimator::Estimator& estimator, const pipeline::RawRegisters& raw,
                                            const pipeline::RawFreshness& flags, int64_t edge_time_ns,
                                            const pipeline::Drive& drive) noexcept;

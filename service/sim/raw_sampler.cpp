@@ -5,6 +5,7 @@ namespace cubed::sim {
 logfmt::RawRow RawSampler::sample(CubeSimulator& sim, int64_t edge_ns) noexcept {
   logfmt::RawRow row;
   row.t_ns = edge_ns;
+  row.has_fresh = true;
   for (unsigned s = 0; s < 2; ++s) {
     const lsm9ds0::DieReading a = sim.latest(s, lsm9ds0::Die::accel, edge_ns, accel_odr_hz_);
     const lsm9ds0::DieReading g = sim.latest(s, lsm9ds0::Die::gyro, edge_ns, gyro_odr_hz_);

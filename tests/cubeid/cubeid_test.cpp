@@ -18,6 +18,7 @@
 #include "logfmt/state_log.hpp"
 #include "model_toml.hpp"
 #include "pipeline/estimator_input.hpp"
+#include "replay/replay_sample.hpp"
 
 namespace {
 
@@ -195,14 +196,7 @@ std::vector<cubeid::IdSample> from_estimator(const config::Config& cfg) {
   for (const auto& r : rows) {
     pipeline::RawRegisters raw{};
     pipeline::RawFreshness fresh;
-    for (std::size_t s = 0; s < 2; ++s) {
-      for (std::size_t a = 0; a < 3; ++a) {
-        raw[s][a] = r.raw.accel[s][a];
-        raw[s][3 + a] = r.raw.gyro[s][a];
-      }
-      fresh.accel_fresh[s] = r.raw.fresh[s][0];
-      fresh.gyro_fresh[s] = r.raw.fresh[s][1];
-    }
+    replay::registers_from_row(r.raw, raw, fresh);
     const estimator::Output o = est.update(pipeline::estimator_input(pipeline::burst_from_raw(raw, fresh), r.raw.t_ns));
     if ((o.status & estimator::status::valid) == 0) continue;
     out.push_back({r.raw.t_ns, o.phi, o.phi_dot, o.phi_ddot, r.truth.wheel_speed, r.torque_nm, false});

@@ -13,6 +13,7 @@
 #include "estimator/estimator.hpp"
 #include "id_experiment.hpp"
 #include "pipeline/estimator_input.hpp"
+#include "replay/replay_sample.hpp"
 #include "sim/plant.hpp"
 
 namespace {
@@ -51,14 +52,7 @@ class ModelMode : public ::testing::Test {
     for (const auto& r : rows_) {
       pipeline::RawRegisters raw{};
       pipeline::RawFreshness fresh;
-      for (std::size_t s = 0; s < 2; ++s) {
-        for (std::size_t a = 0; a < 3; ++a) {
-          raw[s][a] = r.raw.accel[s][a];
-          raw[s][3 + a] = r.raw.gyro[s][a];
-        }
-        fresh.accel_fresh[s] = r.raw.fresh[s][0];
-        fresh.gyro_fresh[s] = r.raw.fresh[s][1];
-      }
+      replay::registers_from_row(r.raw, raw, fresh);
       const estimator::DriveInput drive{with_drive, r.truth.wheel_speed, r.torque_nm};
       const estimator::Output o =
           est.update(pipeline::estimator_input(pipeline::burst_from_raw(raw, fresh), r.raw.t_ns), drive);
