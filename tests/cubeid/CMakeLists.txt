@@ -11,9 +11,9 @@ add_dependencies(cubeid_cli_test cubeid)
 # The model-based estimator mode against fused and seed, with the drive inputs it needs.
 cubed_add_gtest(NAME cubeid_model_mode_test SOURCES model_mode_test.cpp
                 LIBS cubeid_test_support cubed_config cubed_estimator cubed_pipeline cubed_replay cubed_sim TIMEOUT 300)
-# Its own executable: it replaces the global operator new to count allocations.
+# Its own executable: the allocation counter (tests/support) replaces the global allocator.
 cubed_add_gtest(NAME cubeid_model_mode_no_alloc_test SOURCES model_mode_no_alloc_test.cpp
-                LIBS cubeid_test_support cubed_estimator cubed_pipeline cubed_sim)
+                LIBS cubeid_test_support cubed_estimator cubed_pipeline cubed_sim cubed_alloc_counter)
 # The operator's chain with the real binaries: cubed + cube-balancer --identify + cubestat
 # --record, cubeid fit, then cubed in model mode with the fitted table. Real time: alone.
 include(${PROJECT_SOURCE_DIR}/bench/latency/probe.cmake)

@@ -1,6 +1,6 @@
 // Mode::model runs in the loop like the other modes: Estimator::update(input, drive) must not
-// allocate, also through bad samples, restarts and cycles without the drive inputs. Its own
-// executable: the global operator new is replaced to count calls.
+// allocate, also through bad samples, restarts and cycles without the drive inputs. Counted on
+// this thread by the shared counter (tests/support), in its own executable.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -10,28 +10,10 @@
 #include <utility>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "estimator/estimator.hpp"
 #include "id_experiment.hpp"
 #include "pipeline/estimator_input.hpp"
-
-namespace {
-std::atomic<long> allocations{0};
-}  // namespace
-
-// GCC 12 under ASan warns of a new/delete mismatch it cannot see through; both are malloc-based.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace {
 
@@ -72,15 +54,19 @@ TEST(ModelModeNoAlloc, UpdateAllocatesNothing) {
   estimator::Params p;
   p.mode = estimator::Mode::model;
   estimator::Estimator est(p, cal);
-  const long before_probe = allocations.load();
+  test::reset_allocation_counts();
+  test::count_allocations_on_this_thread(true);
   int* volatile probe = new int(1);  // the counter does see allocations
   delete probe;
-  ASSERT_EQ(allocations.load(), before_probe + 1);
+  test::count_allocations_on_this_thread(false);
+  ASSERT_EQ(test::allocation_counts().operator_new, 1u);
 
   uint32_t seen = 0;
-  const long before = allocations.load();
+  test::reset_allocation_counts();
+  test::count_allocations_on_this_thread(true);
   for (const auto& [in, drive] : inputs) seen |= est.update(in, drive).status;
-  EXPECT_EQ(allocations.load() - before, 0);
+  test::count_allocations_on_this_thread(false);
+  EXPECT_EQ(test::allocation_counts().total_allocations(), 0u);
   // The run went through valid, implausible, stale and warming-up cycles.
   EXPECT_NE(seen & estimator::status::valid, 0u);
   EXPECT_NE(seen & estimator::status::implausible, 0u);

@@ -1,4 +1,4 @@
-// update() must not allocate: the global operator new is replaced to count calls.
+// update() must not allocate: counted on this thread by the shared counter (tests/support).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -6,28 +6,9 @@
 #include <new>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "estimator/estimator.hpp"
 #include "synthetic_cube.hpp"
-
-namespace {
-std::atomic<long> allocations{0};
-}  // namespace
-
-// GCC 12 with ASan inlines gtest's `new TestClass` next to this free() and warns of a mismatch
-// it cannot see is consistent: this operator new is malloc-based too.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace cubed::estimator {
 namespace {
@@ -48,16 +29,19 @@ void run_without_allocating(Mode mode) {
   inputs[400].edge_time_ns += 3 * test::period_ns;   // irregular dt
 
   // Probe: the counter does see allocations.
-  const long before_probe = allocations.load();
+  cubed::test::reset_allocation_counts();
+  cubed::test::count_allocations_on_this_thread(true);
   int* volatile probe = new int(1);  // volatile: the new/delete pair may not be elided
   delete probe;
-  ASSERT_EQ(allocations.load(), before_probe + 1);
+  cubed::test::count_allocations_on_this_thread(false);
+  ASSERT_EQ(cubed::test::allocation_counts().operator_new, 1u);
 
   uint32_t seen = 0;
-  const long before = allocations.load();
+  cubed::test::reset_allocation_counts();
+  cubed::test::count_allocations_on_this_thread(true);
   for (const Input& in : inputs) seen |= e.update(in).status;
-  const long after = allocations.load();
-  EXPECT_EQ(after - before, 0);
+  cubed::test::count_allocations_on_this_thread(false);
+  EXPECT_EQ(cubed::test::allocation_counts().total_allocations(), 0u);
   EXPECT_TRUE(seen & status::valid);
   EXPECT_TRUE(seen & status::implausible);
   EXPECT_TRUE(seen & status::stale);

@@ -9,26 +9,9 @@
 #include <new>
 #include <numbers>
 
+#include "alloc_counter.hpp"
 #include "sim/cube_sim.hpp"
 #include "sim/scenario.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// Count every global allocation of the test process (the no-allocation test reads it).
-// The replacement pair is malloc/free; GCC 12 does not see that both new and delete are
-// replaced and warns about the pairing where gtest's `new TestClass` is inlined.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace cubed::sim {
 namespace {
@@ -193,7 +176,8 @@ TEST(CubeSimulator, LatestDoesNotAllocate) {
       sim->latest(s, Die::gyro, kStartNs + k * kPeriodNs, kGyroOdr);
     }
   }
-  const long before = g_allocations.load();
+  cubed::test::reset_allocation_counts();
+  cubed::test::count_allocations_on_this_thread(true);
   uint64_t sum = 0;
   for (int64_t k = 11; k <= 1000; ++k) {
     for (unsigned s = 0; s < 2; ++s) {
@@ -203,7 +187,8 @@ TEST(CubeSimulator, LatestDoesNotAllocate) {
     sim->set_motor_torque(0.0);
     sim->apply_impulse(0.0);
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  cubed::test::count_allocations_on_this_thread(false);
+  EXPECT_EQ(cubed::test::allocation_counts().total_allocations(), 0u);
   EXPECT_GT(sum, 0u);
 }
 

@@ -1,4 +1,5 @@
-// Counts heap allocations made by one chosen thread: alloc_counter.cpp replaces the global
+// Counts heap allocations made by one chosen thread (every no-allocation test links it as
+// cubed_alloc_counter, in its own executable): alloc_counter.cpp replaces the global
 // operator new/delete of the test executable and interposes malloc/calloc/realloc/free
 // (forwarding to glibc's __libc_* entry points), so an allocation by the loop through either
 // path is seen. Interposition is off under ASan/TSan, which bring their own malloc.
