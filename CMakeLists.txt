@@ -20,6 +20,14 @@ include(CMakePackageConfigHelpers)
 # --- Dependencies: all Debian bookworm packages (scripts/install-deps.sh), none vendored.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod>=1.6)      # GPIO: data-ready edges, the balancer's lines (C API)
+# libgpiod 2 (trixie; bookworm-backports through scripts/fetch-libgpiod2.sh and preset gpiod2)
+# has a C API of its own: the sources that call libgpiod come as _v1.cpp and _v2.cpp.
+if(GPIOD_VERSION VERSION_GREATER_EQUAL 2)
+  set(CUBED_GPIOD_API 2)
+else()
+  set(CUBED_GPIOD_API 1)
+endif()
+message(STATUS "libgpiod ${GPIOD_VERSION}: the GPIO code uses the libgpiod ${CUBED_GPIOD_API} API")
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)        # sd_notify READY / WATCHDOG
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)   # least squares and small matrices (filters, calibration fit)
 find_package(Boost 1.74 REQUIRED)             # Boost.Interprocess shared memory (header-only)

@@ -1,6 +1,7 @@
 # cubed_add_gtest(NAME <name> SOURCES <src...> LIBS <lib...> [LABELS <label...>] [TIMEOUT <s>])
 # One GoogleTest executable registered with CTest. Label `concurrency` puts it into the
-# ThreadSanitizer run of `make test` (target cubed_concurrency_tests, test preset `tsan`).
+# ThreadSanitizer run of `make test` (target cubed_concurrency_tests, test preset `tsan`); label
+# `gpiod` into the tests of the libgpiod code (target cubed_gpiod_tests, test preset `gpiod2`).
 function(cubed_add_gtest)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
@@ -13,5 +14,8 @@ function(cubed_add_gtest)
     ENVIRONMENT "CUBED_SOURCE_DIR=${PROJECT_SOURCE_DIR};CUBED_BINARY_DIR=${PROJECT_BINARY_DIR}")
   if("concurrency" IN_LIST T_LABELS)
     add_dependencies(cubed_concurrency_tests ${T_NAME})
+  endif()
+  if("gpiod" IN_LIST T_LABELS)
+    add_dependencies(cubed_gpiod_tests ${T_NAME})
   endif()
 endfunction()

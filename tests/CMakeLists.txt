@@ -2,4 +2,6 @@ include(${PROJECT_SOURCE_DIR}/cmake/cubed_test.cmake)
 include(${PROJECT_SOURCE_DIR}/cmake/add_subdirectories.cmake)
 # Everything labelled `concurrency`; `make test` builds and runs it under TSan.
 add_custom_target(cubed_concurrency_tests)
+# Everything labelled `gpiod` (the libgpiod code on the API the build found): preset gpiod2.
+add_custom_target(cubed_gpiod_tests)
 cubed_add_component_dirs()

@@ -1,5 +1,10 @@
 # cube-balancer: the motor/brake controller (reads the state segment, drives the actuator).
 # cubed_balancer is everything but main, so tests drive the same code.
+# GpioOutput on the libgpiod API the build found (CUBED_GPIOD_API); its test compiles the same
+# sources against the double of that API (tests/balancer/gpio_output_test.cpp).
+set(CUBED_GPIO_OUTPUT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/gpio_output_common.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/gpio_output_v${CUBED_GPIOD_API}.cpp
+    CACHE INTERNAL "GpioOutput's sources, which its test compiles against the libgpiod double")
 add_library(cubed_balancer STATIC
   balancer_config.cpp
   control_law.cpp
@@ -8,14 +13,14 @@ add_library(cubed_balancer STATIC
   mode_machine.cpp
   sim_actuator.cpp
   sysfs_pwm.cpp
-  gpio_output.cpp
+  ${CUBED_GPIO_OUTPUT_SOURCES}
   hardware_actuator.cpp
   make_actuator.cpp
   balancer_loop.cpp
   lqr_design.cpp)
 target_include_directories(cubed_balancer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/service)
 target_link_libraries(cubed_balancer PUBLIC cubed::shm cubed_config cubed_rt cubed_hw Eigen3::Eigen fmt::fmt
-                      PRIVATE cubed_gpiod)
+                      PRIVATE cubed_gpiod PkgConfig::GPIOD)
 
 add_executable(cube-balancer main.cpp)
 target_link_libraries(cube-balancer PRIVATE cubed_balancer CLI11::CLI11 fmt::fmt)

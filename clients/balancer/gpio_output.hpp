@@ -1,7 +1,9 @@
-// One GPIO output line through libgpiod 1.6 (the motor driver's enable, the brake), requested
-// at construction with its inactive level; set() is gpiod_line_set_value, one ioctl, no
-// allocation. The chip is named as in cubed's data-ready config (path, name, number or label,
-// service/hw/gpio_chip_spec.hpp). Released (and left inactive) on destruction.
+// One GPIO output line through libgpiod's C API (the motor driver's enable, the brake),
+// requested at construction with its inactive level; set() is one ioctl, no allocation. The
+// chip is named as in cubed's data-ready config (path, name, number or label,
+// service/hw/gpio_chip_spec.hpp). Released (and left inactive) on destruction. One header for
+// both APIs: gpio_output_v1.cpp (libgpiod 1.6) or gpio_output_v2.cpp (libgpiod 2), as the
+// build found (CUBED_GPIOD_API).
 #pragma once
 
 #include <memory>

@@ -1,7 +1,9 @@
 // Lost data-ready edges, from timestamps: GPIO uAPI v1 has no sequence numbers and the
 // kernel's queue is 16 events deep, so a gap of k periods between two edges the loop saw means
 // k − 1 edges in between, of which those not drained from the queue were lost (NOTES.md,
-// libgpiod#83). Pure arithmetic, so it is testable without a GPIO chip.
+// libgpiod#83). The libgpiod 2 backend counts the same way (its sequence numbers would miss
+// the edges whose interrupt never came), so both report lost edges alike. Pure arithmetic,
+// so it is testable without a GPIO chip.
 #pragma once
 
 #include <cstdint>

@@ -1,9 +1,10 @@
-// The cube's data-ready line: sensor 1's INT1_XM on a GPIO, through libgpiod 1.6's C API
-// (bookworm's): the request is made once; the loop then waits on the line's event fd with
-// ppoll and reads the events into an array allocated once (the C++ bindings' event_wait and
-// event_read_multiple build vectors on every call). libgpiod stays behind DataReady and this
-// file pair, so a libgpiod 2 backend replaces one .cpp; the tests link a double of the C API
-// subset used here (tests/hw/fake_gpiod_v1.cpp).
+// The cube's data-ready line: sensor 1's INT1_XM on a GPIO, through libgpiod's C API. One
+// header for both APIs: gpiod_data_ready_v1.cpp (libgpiod 1.6, bookworm) or
+// gpiod_data_ready_v2.cpp (libgpiod 2, trixie), as the build found (CUBED_GPIOD_API). Either
+// requests the line once; the loop then waits on the line's event fd with ppoll and reads the
+// events into storage allocated once (the C++ bindings allocate on every wait and read).
+// libgpiod stays behind DataReady and these files; the tests link a double of the C API subset
+// used here (tests/hw/fake_gpiod_v1.cpp, fake_gpiod_v2.cpp).
 #pragma once
 
 #include <cstdint>
@@ -31,7 +32,8 @@ class GpiodDataReady final : public DataReady {
   GpiodDataReady& operator=(const GpiodDataReady&) = delete;
 
   // Drains every queued event and returns the newest, stamped by the kernel in the interrupt
-  // handler (CLOCK_MONOTONIC, uAPI v1 since Linux 5.7); older ones count as `skipped`.
+  // handler (CLOCK_MONOTONIC: uAPI v1 since Linux 5.7, v2 as requested); older ones count as
+  // `skipped`.
   Edge wait(int64_t timeout_ns) noexcept override;
   const char* name() const noexcept override;
 

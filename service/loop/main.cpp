@@ -34,6 +34,7 @@
 #include "loop/loop.hpp"
 #include "loop/supervisor.hpp"
 #include "estimator/estimator.hpp"
+#include "hw/gpiod_chip.hpp"
 #include "lsm9ds0/driver.hpp"
 #include "rt/log_drain.hpp"
 #include "rt/log_queue.hpp"
@@ -110,7 +111,8 @@ int main(int argc, char** argv) {
                "Run degraded when a real-time set-up step is not permitted (the segment header "
                "records it); default: exit");
   app.add_option("--cycles", max_cycles, "Publish N samples, then exit 0 (tests, benchmarks); 0 = run until stopped");
-  app.set_version_flag("--version", std::string("cubed ") + "0.1.0");
+  // The libgpiod it loaded, 1.6 or 2: which the build chose shows only here (CUBED_GPIOD_API).
+  app.set_version_flag("--version", fmt::format("cubed 0.1.0 (libgpiod {})", hw::gpiod_library_version()));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -190,7 +192,10 @@ int main(int argc, char** argv) {
     lsm9ds0::Lsm9ds0Pair sensors(*hardware.bus, cfg.lsm9ds0);
     sensors.start();
     log_line(sensors.describe_plan());
-    log_line(fmt::format("LSM9DS0 pair on {} ready; data-ready {}", hardware.bus->name(), hardware.data_ready->name()));
+    log_line(fmt::format("LSM9DS0 pair on {} ready; data-ready {}{}", hardware.bus->name(), hardware.data_ready->name(),
+                         cfg.data_ready.kind == config::DataReadyParams::Kind::gpio
+                             ? fmt::format(" (libgpiod {})", hw::gpiod_library_version())
+                             : std::string()));
     estimator::Estimator estimator(cfg.estimator, cfg.calibration);
 
     // 6. The loop.

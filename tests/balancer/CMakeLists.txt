@@ -6,7 +6,12 @@ cubed_add_gtest(NAME balancer_closed_loop_test SOURCES closed_loop_test.cpp LIBS
 # nor are disturbed by it (the latency test is serial for the same reason).
 set_tests_properties(balancer_closed_loop_test PROPERTIES RUN_SERIAL TRUE)
 cubed_add_gtest(NAME balancer_gains_test SOURCES gains_test.cpp LIBS cubed_balancer cubed_sim TIMEOUT 60)
-cubed_add_gtest(NAME balancer_hardware_actuator_test SOURCES hardware_actuator_test.cpp LIBS cubed_balancer TIMEOUT 30)
+cubed_add_gtest(NAME balancer_hardware_actuator_test SOURCES hardware_actuator_test.cpp LIBS cubed_balancer
+                LABELS gpiod TIMEOUT 30)
+# GpioOutput's own sources against the double of the libgpiod API the build found (tests/hw).
+cubed_add_gtest(NAME balancer_gpio_output_test SOURCES gpio_output_test.cpp ${CUBED_GPIO_OUTPUT_SOURCES}
+                LIBS cubed_gpiod_double fmt::fmt LABELS gpiod TIMEOUT 30)
+target_include_directories(balancer_gpio_output_test PRIVATE ${PROJECT_SOURCE_DIR}/clients/balancer)
 cubed_add_gtest(NAME balancer_channel_test SOURCES channel_test.cpp LIBS cubed::shm LABELS concurrency TIMEOUT 60)
 cubed_add_gtest(NAME balancer_binaries_test SOURCES binaries_test.cpp LIBS cubed::shm TIMEOUT 60)
 target_compile_definitions(balancer_binaries_test PRIVATE CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>"

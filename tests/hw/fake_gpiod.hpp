@@ -1,10 +1,13 @@
-// The control side of the libgpiod 1.6 test double (fake_gpiod_v1.cpp): the same C functions
-// the data-ready backend calls, on chips the test declares, with rising edges from a kernel
-// timer at a period, the kernel's 16-event queue (newer events dropped when it is full, as
-// gpiolib-cdev's kfifo does), edges that never reach the queue, errors on request, and a
+// The control side of the libgpiod test doubles (fake_gpiod_v1.cpp for libgpiod 1.6,
+// fake_gpiod_v2.cpp for libgpiod 2; the build links the one of its API): the same C functions
+// the data-ready backend and GpioOutput call, on chips the test declares, over a model of the
+// kernel's GPIO character device (fake_gpio_kernel.hpp): rising edges from a kernel timer at a
+// period, the kernel's 16-event queue and what it does when full (which differs between the
+// uAPI versions: kFullQueueDrops), edges that never reach the queue, errors on request, and a
 // record of every call that matters.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,13 +27,41 @@ struct Options {
   int request_errno = 0;          // non-zero: the request fails with it (EBUSY: line in use)
 };
 
+// Which event a full kernel queue loses (drivers/gpio/gpiolib-cdev.c): uAPI v1's
+// lineevent_irq_thread drops the new one (kfifo_in_spinlocked_noirqsave finds no room); v2's
+// linereq_put_event drops the oldest to make room for it (kfifo_skip, then kfifo_in).
+enum class FullQueueDrops { newest, oldest };
+extern const FullQueueDrops kFullQueueDrops;
+extern const int kApi;                 // 1 or 2: the libgpiod API this double implements
+extern const char* const kVersion;     // what its gpiod_version_string / gpiod_api_version says
+
+enum class Direction { as_is, input, output };
+enum class EdgeDetection { none, rising, falling, both };
+enum class EventClock { monotonic, realtime, hte };
+
 struct Record {
-  int chips_open = 0;       // opened and not yet closed
-  int requests = 0;         // rising-edge requests that succeeded
+  int chips_open = 0;  // opened and not yet closed
+  int requests = 0;    // requests that succeeded
   int releases = 0;
-  unsigned offset = 0;      // of the last request
-  std::string consumer;     // of the last request
-  uint64_t queue_overflows = 0;  // edges the full queue dropped
+  // The last successful request, as the kernel got it:
+  unsigned offset = 0;
+  std::string consumer;
+  Direction direction = Direction::as_is;
+  EdgeDetection edge = EdgeDetection::none;
+  EventClock event_clock = EventClock::monotonic;
+  // The request chose the clock rather than leaving it to a default (v2:
+  // gpiod_line_settings_set_event_clock; v1 has CLOCK_MONOTONIC only, so its edge requests do).
+  bool event_clock_explicit = false;
+  bool active_low = false;
+  int initial_value = 0;      // output: the logical value it was requested with
+  int value = 0;              // output: the logical value now
+  int values_set = 0;         // output: successful set-value calls
+  int value_at_release = -1;  // output: the logical value when it was last released
+  uint64_t queue_overflows = 0;    // edges the full queue lost (kFullQueueDrops says which end)
+  int event_buffers_new = 0;       // v2: gpiod_edge_event_buffer_new calls (v1 has no such object)
+  std::size_t event_buffer_capacity = 0;  // v2: of the last one
+  int objects_alive = 0;  // v2: chip infos, settings, configs, requests, event buffers not yet freed
+  int configs_alive = 0;  // v2: of which line settings, line configs and request configs
 };
 
 // Replaces the chips and options and clears the record. Call before constructing the backend.

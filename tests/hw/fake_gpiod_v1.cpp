@@ -1,57 +1,39 @@
-// A test double of the libgpiod 1.6 C API subset that service/hw/gpiod_data_ready.cpp calls:
-// the same function names and signatures (checked against <gpiod.h>), linked into the backend's
-// test instead of libgpiod, so the request, the edge reading, the timestamps, lost edges and
-// the errors are tested without a GPIO chip. Control: fake_gpiod.hpp.
+// A test double of the libgpiod 1.6 C API subset that the data-ready backend and GpioOutput
+// call (service/hw/*_v1.cpp, clients/balancer/gpio_output_v1.cpp): the same function names
+// and signatures (checked against <gpiod.h> 1.6), linked into their tests instead of libgpiod,
+// over the kernel model of fake_gpio_kernel.hpp with uAPI v1's rules. Control: fake_gpiod.hpp.
 #include <gpiod.h>
-#include <sys/timerfd.h>
-#include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
-#include <cstring>
-#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "fake_gpio_kernel.hpp"
 #include "fake_gpiod.hpp"
 
 namespace cubed::test::fake_gpiod {
-namespace {
-
-constexpr std::size_t kKernelQueueDepth = 16;  // gpiolib-cdev v1: the line event kfifo
-
-std::vector<Chip> g_chips;
-Options g_options;
-Record g_record;
-
-}  // namespace
-
-void reset(std::vector<Chip> chips, Options options) {
-  g_chips = std::move(chips);
-  g_options = options;
-  g_record = Record{};
-}
-
-const Record& record() { return g_record; }
-
+const FullQueueDrops kFullQueueDrops = FullQueueDrops::newest;  // lineevent_irq_thread
+const int kApi = 1;
+const char* const kVersion = "1.6-double";
 }  // namespace cubed::test::fake_gpiod
 
-using cubed::test::fake_gpiod::g_chips;
-using cubed::test::fake_gpiod::g_options;
-using cubed::test::fake_gpiod::g_record;
-using cubed::test::fake_gpiod::kKernelQueueDepth;
+namespace fake = cubed::test::fake_gpiod;
+using fake::g_chips;
+using fake::g_options;
+using fake::g_record;
 
 struct gpiod_line {
   gpiod_chip* chip = nullptr;
   unsigned offset = 0;
-  int fd = -1;                 // a timerfd: one expiry per edge
-  int64_t first_edge_ns = 0;
-  uint64_t edges = 0;          // expirations read from the timerfd so far
-  std::deque<int64_t> queue;   // the kernel's event queue (timestamps)
+  std::unique_ptr<fake::KernelLine> kernel;  // while requested
+  bool output = false;
+  int value = 0;  // logical, of an output
 };
 
 struct gpiod_chip {
-  cubed::test::fake_gpiod::Chip info;
+  fake::Chip info;
   std::vector<std::unique_ptr<gpiod_line>> lines;
 };
 
@@ -62,15 +44,7 @@ struct gpiod_chip_iter {
 
 namespace {
 
-std::vector<gpiod_line*> g_requested;  // lines with an event fd, to find them by it
-
-void forget(gpiod_line* line) {
-  std::erase(g_requested, line);
-  if (line->fd >= 0) ::close(line->fd);
-  line->fd = -1;
-}
-
-gpiod_chip* open_if(bool (*match)(const cubed::test::fake_gpiod::Chip&, const char*), const char* key) {
+gpiod_chip* open_if(bool (*match)(const fake::Chip&, const char*), const char* key) {
   for (const auto& c : g_chips) {
     if (match(c, key)) {
       auto* chip = new gpiod_chip{c, {}};
@@ -81,6 +55,22 @@ gpiod_chip* open_if(bool (*match)(const cubed::test::fake_gpiod::Chip&, const ch
   }
   errno = ENOENT;
   return nullptr;
+}
+
+bool request(gpiod_line* line, const char* consumer, bool edges) {
+  if (g_options.request_errno != 0) {
+    errno = g_options.request_errno;
+    return false;
+  }
+  if (fake::KernelLine::in_use(line->chip->info.path, line->offset)) {
+    errno = EBUSY;
+    return false;
+  }
+  line->kernel = std::make_unique<fake::KernelLine>(line->chip->info.path, line->offset, edges);
+  ++g_record.requests;
+  g_record.offset = line->offset;
+  g_record.consumer = consumer;
+  return true;
 }
 
 }  // namespace
@@ -104,7 +94,7 @@ gpiod_chip* gpiod_chip_open_by_label(const char* label) {
 void gpiod_chip_close(gpiod_chip* chip) {
   if (chip == nullptr) return;
   for (auto& l : chip->lines)
-    if (l) forget(l.get());
+    if (l) l->kernel.reset();  // 1.6 releases a chip's lines when it closes
   --g_record.chips_open;
   delete chip;
 }
@@ -126,67 +116,64 @@ gpiod_line* gpiod_chip_get_line(gpiod_chip* chip, unsigned int offset) {
   return chip->lines[offset].get();
 }
 
+// uAPI v1 events: an input (lineevent_create: gpiod_direction_input), stamped CLOCK_MONOTONIC.
 int gpiod_line_request_rising_edge_events(gpiod_line* line, const char* consumer) {
-  if (g_options.request_errno != 0) {
-    errno = g_options.request_errno;
-    return -1;
-  }
-  line->fd = ::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC);
-  timespec now{};
-  ::clock_gettime(CLOCK_MONOTONIC, &now);
-  const int64_t p = g_options.period_ns;
-  const int64_t now_ns = int64_t{now.tv_sec} * 1'000'000'000 + now.tv_nsec;
-  line->first_edge_ns = (now_ns / p + 1) * p;
-  itimerspec spec{};
-  spec.it_value = {static_cast<time_t>(line->first_edge_ns / 1'000'000'000), static_cast<long>(line->first_edge_ns % 1'000'000'000)};
-  spec.it_interval = {static_cast<time_t>(p / 1'000'000'000), static_cast<long>(p % 1'000'000'000)};
-  ::timerfd_settime(line->fd, TFD_TIMER_ABSTIME, &spec, nullptr);
-  g_requested.push_back(line);
-  ++g_record.requests;
-  g_record.offset = line->offset;
-  g_record.consumer = consumer;
+  if (!request(line, consumer, true)) return -1;
+  line->output = false;
+  g_record.direction = fake::Direction::input;
+  g_record.edge = fake::EdgeDetection::rising;
+  g_record.event_clock = fake::EventClock::monotonic;
+  g_record.event_clock_explicit = true;
+  g_record.active_low = false;
   return 0;
 }
 
-int gpiod_line_event_get_fd(gpiod_line* line) { return line->fd; }
+int gpiod_line_request_output_flags(gpiod_line* line, const char* consumer, int flags, int default_val) {
+  if (!request(line, consumer, false)) return -1;
+  line->output = true;
+  line->value = default_val != 0 ? 1 : 0;
+  g_record.direction = fake::Direction::output;
+  g_record.edge = fake::EdgeDetection::none;
+  g_record.event_clock_explicit = false;
+  g_record.active_low = (flags & GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW) != 0;
+  g_record.initial_value = g_record.value = line->value;
+  return 0;
+}
+
+int gpiod_line_set_value(gpiod_line* line, int value) {
+  if (!line->kernel || !line->output) {
+    errno = EPERM;
+    return -1;
+  }
+  line->value = value != 0 ? 1 : 0;
+  g_record.value = line->value;
+  ++g_record.values_set;
+  return 0;
+}
+
+int gpiod_line_event_get_fd(gpiod_line* line) { return line->kernel ? line->kernel->fd() : -1; }
 
 void gpiod_line_release(gpiod_line* line) {
-  forget(line);
+  if (!line->kernel) return;
+  if (line->output) g_record.value_at_release = line->value;
+  line->kernel.reset();
   ++g_record.releases;
 }
 
 int gpiod_line_event_read_fd_multiple(int fd, gpiod_line_event* events, unsigned int num) {
-  gpiod_line* line = nullptr;
-  for (gpiod_line* l : g_requested)
-    if (l->fd == fd) line = l;
+  fake::KernelLine* line = fake::KernelLine::by_fd(fd);
   if (line == nullptr) {
     errno = EBADF;
     return -1;
   }
-  uint64_t count = 0;
-  if (::read(fd, &count, sizeof count) == static_cast<ssize_t>(sizeof count)) {
-    for (uint64_t i = 0; i < count; ++i) {
-      const uint64_t k = ++line->edges;  // 1, 2, ... since the request
-      if (g_options.drop_every_nth != 0 && k % g_options.drop_every_nth == 0) continue;  // never queued
-      if (line->queue.size() >= kKernelQueueDepth) {
-        ++g_record.queue_overflows;  // the kfifo is full: the new event is dropped
-        continue;
-      }
-      line->queue.push_back(line->first_edge_ns + static_cast<int64_t>(k - 1) * g_options.period_ns);
-    }
+  fake::KernelEvent batch[fake::kKernelQueueDepth];
+  const int n = line->read(batch, std::min<unsigned>(num, fake::kKernelQueueDepth));
+  for (int i = 0; i < n; ++i) {
+    const int64_t t = batch[i].timestamp_ns;
+    events[i].ts = {static_cast<time_t>(t / 1'000'000'000), static_cast<long>(t % 1'000'000'000)};
+    events[i].event_type = GPIOD_LINE_EVENT_RISING_EDGE;
   }
-  if (line->queue.empty()) {
-    errno = EAGAIN;
-    return -1;
-  }
-  unsigned n = 0;
-  for (; n < num && !line->queue.empty(); ++n) {
-    const int64_t t = line->queue.front();
-    line->queue.pop_front();
-    events[n].ts = {static_cast<time_t>(t / 1'000'000'000), static_cast<long>(t % 1'000'000'000)};
-    events[n].event_type = GPIOD_LINE_EVENT_RISING_EDGE;
-  }
-  return static_cast<int>(n);
+  return n;
 }
 
 gpiod_chip_iter* gpiod_chip_iter_new(void) { return new gpiod_chip_iter{}; }
@@ -203,5 +190,7 @@ void gpiod_chip_iter_free(gpiod_chip_iter* iter) {
   if (iter->current != nullptr) gpiod_chip_close(iter->current);
   delete iter;
 }
+
+const char* gpiod_version_string(void) { return fake::kVersion; }
 
 }  // extern "C"

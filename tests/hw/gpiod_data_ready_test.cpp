@@ -1,7 +1,9 @@
-// The libgpiod data-ready backend, its own sources compiled against a double of the libgpiod
-// 1.6 C API (fake_gpiod_v1.cpp): chip lookup by path, name, number and label; the rising-edge
-// request; edges with the kernel's timestamps; skipped, lost and overflowed edges; errors that
-// name the chip, the line and the cause; a stop signal that ends the wait. No GPIO chip needed.
+// The libgpiod data-ready backend, its own sources compiled against a double of the libgpiod C
+// API the build found (fake_gpiod_v1.cpp or fake_gpiod_v2.cpp; the same tests for both):
+// chip lookup by path, name, number and label; the request; edges with the kernel's
+// timestamps; skipped, lost and overflowed edges (where uAPI v1 and v2 differ, kFullQueueDrops
+// says how); errors that name the chip, the line and the cause; a stop signal that ends the
+// wait; a wait that allocates nothing. No GPIO chip needed.
 #include "hw/gpiod_data_ready.hpp"
 
 #include <pthread.h>
@@ -17,8 +19,10 @@
 
 #include <cubed/shm/clock.hpp>
 
+#include "alloc_counter.hpp"
 #include "fake_gpiod.hpp"
 #include "hw/gpio_chip_spec.hpp"
+#include "hw/gpiod_chip.hpp"
 
 namespace cubed::hw {
 namespace {
@@ -65,8 +69,57 @@ TEST(GpiodDataReady, OpensTheChipHoweverItIsNamedAndRequestsRisingEdges) {
     }
     EXPECT_EQ(fake::record().releases, 1) << chip << ": the line is released";
     EXPECT_EQ(fake::record().chips_open, 0) << chip << ": and the chip closed";
+    EXPECT_EQ(fake::record().objects_alive, 0) << chip << ": and every other libgpiod object freed";
   }
 }
+
+TEST(GpiodDataReady, RequestsAnInputForRisingEdgesStampedWithClockMonotonic) {
+  fake::reset(kPi4Chips);
+  GpiodDataReady dr({"gpiochip0", 17, "cubed-test", kPeriodNs});
+  const fake::Record& r = fake::record();
+  EXPECT_EQ(r.requests, 1);
+  EXPECT_EQ(r.offset, 17u);
+  EXPECT_EQ(r.consumer, "cubed-test");
+  EXPECT_EQ(r.direction, fake::Direction::input);
+  EXPECT_EQ(r.edge, fake::EdgeDetection::rising);
+  EXPECT_FALSE(r.active_low) << "rising is the physical edge";
+  EXPECT_EQ(r.event_clock, fake::EventClock::monotonic);
+  EXPECT_TRUE(r.event_clock_explicit) << "chosen, not left to a default: the loop compares with CLOCK_MONOTONIC";
+  EXPECT_EQ(r.configs_alive, 0) << "the settings and configs are freed once the request is made";
+}
+
+TEST(GpiodDataReady, ALineAlreadyRequestedIsBusy) {
+  fake::reset(kPi4Chips);
+  GpiodDataReady first({"gpiochip0", 17, "cubed", kPeriodNs});
+  EXPECT_EQ(open_error({"gpiochip0", 17, "cubed"}),
+            "data-ready: cannot request gpiochip0:17 for rising edges: Device or resource busy (in use by another "
+            "process? see gpioinfo)");
+  EXPECT_EQ(open_error({"gpiochip0", 18, "cubed"}), "") << "another line of the chip is free";
+}
+
+TEST(GpiodDataReady, TheWaitAllocatesNothingAndTheEventBufferComesOnce) {
+  fake::reset(kPi4Chips);
+  GpiodDataReady dr({"gpiochip0", 17, "cubed", kPeriodNs});
+  const int buffers = fake::record().event_buffers_new;
+  // libgpiod 2: one edge event buffer, as deep as the kernel's queue; 1.6 reads into the
+  // backend's own array and has no such object.
+  EXPECT_EQ(buffers, fake::kApi == 2 ? 1 : 0);
+  if (fake::kApi == 2) {
+    EXPECT_EQ(fake::record().event_buffer_capacity, 16u);
+  }
+  ASSERT_EQ(dr.wait(4 * kPeriodNs).kind, Edge::Kind::edge);
+  test::reset_allocation_counts();
+  int edges = 0;
+  test::count_allocations_on_this_thread(true);
+  for (int i = 0; i < 40; ++i) edges += dr.wait(4 * kPeriodNs).kind == Edge::Kind::edge ? 1 : 0;
+  test::count_allocations_on_this_thread(false);
+  EXPECT_EQ(edges, 40);
+  EXPECT_EQ(fake::record().event_buffers_new, buffers) << "no buffer a wait";
+  EXPECT_EQ(test::allocation_counts().total_allocations(), 0u) << "the wait allocated";
+  EXPECT_EQ(test::allocation_counts().frees, 0u) << "the wait freed memory";
+}
+
+TEST(GpiodChip, SaysWhichLibgpiodItRunsAgainst) { EXPECT_STREQ(gpiod_library_version(), fake::kVersion); }
 
 TEST(GpiodDataReady, EdgesCarryTheKernelsTimestampsOneAPeriodApart) {
   fake::reset(kPi4Chips);
@@ -119,19 +172,30 @@ TEST(GpiodDataReady, EdgesThatNeverReachTheQueueAreCountedLostFromTheGaps) {
   EXPECT_GE(dr.lost_edges(), 4u) << "one in four never reached the queue";
 }
 
-TEST(GpiodDataReady, AFullKernelQueueDropsNewEdgesAndTheGapCountsThem) {
+TEST(GpiodDataReady, AFullKernelQueueDropsEdgesAndTheGapCountsThem) {
   fake::reset(kPi4Chips);
   GpiodDataReady dr({"gpiochip0", 17, "cubed", kPeriodNs});
   ASSERT_EQ(dr.wait(4 * kPeriodNs).kind, Edge::Kind::edge);
   std::this_thread::sleep_for(std::chrono::nanoseconds(24 * kPeriodNs));  // ~24 edges, queue of 16
-  const Edge old = dr.wait(4 * kPeriodNs);
-  ASSERT_EQ(old.kind, Edge::Kind::edge);
-  EXPECT_EQ(old.skipped, 15u) << "the queue held 16";
-  EXPECT_GE(fake::record().queue_overflows, 4u) << "the newer edges were dropped";
-  EXPECT_GE(shm::monotonic_ns() - old.edge_time_ns, 4 * kPeriodNs) << "so the newest queued one is old";
+  const int64_t before = shm::monotonic_ns();
+  const Edge late = dr.wait(4 * kPeriodNs);
+  ASSERT_EQ(late.kind, Edge::Kind::edge);
+  EXPECT_EQ(late.skipped, 15u) << "the queue held 16";
+  EXPECT_GE(fake::record().queue_overflows, 4u) << "the full queue dropped edges";
+  if (fake::kFullQueueDrops == fake::FullQueueDrops::newest) {
+    // uAPI v1 (libgpiod 1.6): the newer edges were dropped, so the newest one queued is old,
+    // and only the gap to the next edge counts the dropped ones.
+    EXPECT_LE(late.edge_time_ns, before - 4 * kPeriodNs) << "v1 keeps the oldest 16";
+    EXPECT_EQ(dr.lost_edges(), 0u) << "not counted before the next edge";
+  } else {
+    // uAPI v2 (libgpiod 2): the oldest made room, so the edge returned is the latest, and the
+    // gap back to the previous one already counts the dropped ones.
+    EXPECT_GT(late.edge_time_ns, before - 2 * kPeriodNs) << "v2 keeps the newest 16";
+    EXPECT_EQ(dr.lost_edges(), fake::record().queue_overflows) << "counted at once";
+  }
   const Edge next = dr.wait(4 * kPeriodNs);
   ASSERT_EQ(next.kind, Edge::Kind::edge);
-  EXPECT_GE(dr.lost_edges(), fake::record().queue_overflows) << "the gap after the overflow counts them";
+  EXPECT_EQ(dr.lost_edges(), fake::record().queue_overflows) << "either way the gaps count every dropped edge";
 }
 
 TEST(GpiodDataReady, NoEdgeWithinTheTimeoutIsATimeout) {
@@ -194,6 +258,7 @@ TEST(GpiodDataReady, ErrorsNameTheChipTheLineAndTheCauseAndLeakNothing) {
             "data-ready: cannot request gpiochip0:17 for rising edges: Device or resource busy (in use by another "
             "process? see gpioinfo)");
   EXPECT_EQ(fake::record().chips_open, 0) << "every failed open closed its chip";
+  EXPECT_EQ(fake::record().objects_alive, 0) << "and freed what it allocated";
   fake::reset({});
   EXPECT_NE(open_error({"gpiochip0", 17, "cubed"}).find("available: none (no readable /dev/gpiochip*)"),
             std::string::npos);

@@ -1,0 +1,39 @@
+// GpioOutput on libgpiod 1.6's C API (Debian bookworm): the C++ line::set_value builds a
+// line_bulk (vectors) on every call; gpiod_line_set_value is one ioctl.
+#include <gpiod.h>
+
+#include <cerrno>
+
+#include "gpio_output.hpp"
+#include "gpio_output_common.hpp"
+
+namespace cubed::balancer {
+
+struct GpioOutput::Impl {
+  hw::GpiodChip chip;
+  gpiod_line* line = nullptr;  // requested (owned by the chip; released before it closes)
+  std::string name;
+  ~Impl() {
+    if (line != nullptr) gpiod_line_release(line);
+  }
+};
+
+GpioOutput::GpioOutput(const std::string& chip, unsigned line, bool active_low, const std::string& consumer)
+    : impl_(std::make_unique<Impl>()) {
+  gpio_output::OpenChip open = gpio_output::open_chip(chip, line, consumer);
+  impl_->chip = std::move(open.chip);
+  impl_->name = std::move(open.line_name);
+  gpiod_line* l = gpiod_chip_get_line(impl_->chip.get(), line);
+  const int flags = active_low ? GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW : 0;
+  if (l == nullptr || gpiod_line_request_output_flags(l, consumer.c_str(), flags, 0) != 0)  // inactive at once
+    gpio_output::throw_request_failed(consumer, impl_->name, errno);
+  impl_->line = l;
+}
+
+GpioOutput::~GpioOutput() { set(false); }
+
+bool GpioOutput::set(bool active) noexcept { return gpiod_line_set_value(impl_->line, active ? 1 : 0) == 0; }
+
+const std::string& GpioOutput::name() const noexcept { return impl_->name; }
+
+}  // namespace cubed::balancer

@@ -1,0 +1,54 @@
+// GpioOutput on libgpiod 2's C API (Raspberry Pi OS trixie; bookworm-backports): an output
+// request, inactive from the request on; gpiod_line_request_set_value is one ioctl
+// (GPIO_V2_LINE_SET_VALUES_IOCTL) on values built on the stack (libgpiod 2.1
+// lib/line-request.c). The request lives on without the chip, closed once it is made.
+#include <cerrno>
+
+#include "gpio_output.hpp"
+#include "gpio_output_common.hpp"
+#include "hw/gpiod_v2.hpp"
+
+namespace cubed::balancer {
+
+struct GpioOutput::Impl {
+  gpiod_line_request* request = nullptr;
+  unsigned offset = 0;
+  std::string name;
+  ~Impl() {
+    if (request != nullptr) gpiod_line_request_release(request);
+  }
+};
+
+namespace {
+
+gpiod_line_request* request_output(gpiod_chip* chip, unsigned offset, bool active_low, const std::string& consumer) {
+  const hw::GpiodLineSettings settings(gpiod_line_settings_new());
+  if (!settings || gpiod_line_settings_set_direction(settings.get(), GPIOD_LINE_DIRECTION_OUTPUT) != 0 ||
+      gpiod_line_settings_set_output_value(settings.get(), GPIOD_LINE_VALUE_INACTIVE) != 0) {
+    return nullptr;
+  }
+  gpiod_line_settings_set_active_low(settings.get(), active_low);
+  return hw::request_gpiod_line(chip, offset, consumer, settings.get());
+}
+
+}  // namespace
+
+GpioOutput::GpioOutput(const std::string& chip, unsigned line, bool active_low, const std::string& consumer)
+    : impl_(std::make_unique<Impl>()) {
+  const gpio_output::OpenChip open = gpio_output::open_chip(chip, line, consumer);
+  impl_->name = open.line_name;
+  impl_->offset = line;
+  impl_->request = request_output(open.chip.get(), line, active_low, consumer);
+  if (impl_->request == nullptr) gpio_output::throw_request_failed(consumer, impl_->name, errno);
+}
+
+GpioOutput::~GpioOutput() { set(false); }
+
+bool GpioOutput::set(bool active) noexcept {
+  return gpiod_line_request_set_value(impl_->request, impl_->offset,
+                                      active ? GPIOD_LINE_VALUE_ACTIVE : GPIOD_LINE_VALUE_INACTIVE) == 0;
+}
+
+const std::string& GpioOutput::name() const noexcept { return impl_->name; }
+
+}  // namespace cubed::balancer

@@ -1,0 +1,119 @@
+#include "fake_gpio_kernel.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/timerfd.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <ctime>
+#include <utility>
+
+namespace cubed::test::fake_gpiod {
+
+std::vector<Chip> g_chips;
+Options g_options;
+Record g_record;
+
+void reset(std::vector<Chip> chips, Options options) {
+  g_chips = std::move(chips);
+  g_options = options;
+  g_record = Record{};
+}
+
+const Record& record() { return g_record; }
+
+namespace {
+
+constexpr int64_t kNsPerS = 1'000'000'000;
+
+std::vector<KernelLine*> g_lines;  // requested, on any chip
+
+timespec to_timespec(int64_t ns) { return {static_cast<time_t>(ns / kNsPerS), static_cast<long>(ns % kNsPerS)}; }
+
+}  // namespace
+
+KernelLine::KernelLine(std::string chip_path, unsigned offset, bool edges)
+    : chip_path_(std::move(chip_path)), offset_(offset) {
+  g_lines.push_back(this);
+  // Blocking, as the anon inode of a request is (O_RDONLY | O_CLOEXEC): the backend sets O_NONBLOCK.
+  fd_ = ::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC);
+  if (!edges) return;
+  timespec now{};
+  ::clock_gettime(CLOCK_MONOTONIC, &now);
+  const int64_t p = g_options.period_ns;
+  const int64_t now_ns = int64_t{now.tv_sec} * kNsPerS + now.tv_nsec;
+  first_edge_ns_ = (now_ns / p + 1) * p;
+  itimerspec spec{};
+  spec.it_value = to_timespec(first_edge_ns_);
+  spec.it_interval = to_timespec(p);
+  ::timerfd_settime(fd_, TFD_TIMER_ABSTIME, &spec, nullptr);
+}
+
+KernelLine::~KernelLine() {
+  std::erase(g_lines, this);
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool KernelLine::in_use(const std::string& chip_path, unsigned offset) noexcept {
+  return std::any_of(g_lines.begin(), g_lines.end(),
+                     [&](const KernelLine* l) { return l->chip_path_ == chip_path && l->offset_ == offset; });
+}
+
+KernelLine* KernelLine::by_fd(int fd) noexcept {
+  const auto it = std::find_if(g_lines.begin(), g_lines.end(), [fd](const KernelLine* l) { return l->fd_ == fd; });
+  return it == g_lines.end() ? nullptr : *it;
+}
+
+bool KernelLine::take_edges(bool block) noexcept {
+  pollfd pfd{fd_, POLLIN, 0};
+  const int r = ::poll(&pfd, 1, block ? -1 : 0);
+  if (r < 0) return false;
+  uint64_t expiries = 0;
+  if (r == 0 || ::read(fd_, &expiries, sizeof expiries) != static_cast<ssize_t>(sizeof expiries)) return true;
+  for (uint64_t i = 0; i < expiries; ++i) {
+    const uint64_t k = ++edges_;
+    if (g_options.drop_every_nth != 0 && k % g_options.drop_every_nth == 0) continue;  // no interrupt: no seqno
+    ++line_seqno_;
+    put({first_edge_ns_ + static_cast<int64_t>(k - 1) * g_options.period_ns, line_seqno_, line_seqno_});
+  }
+  return true;
+}
+
+void KernelLine::put(const KernelEvent& event) noexcept {
+  if (count_ == kKernelQueueDepth) {
+    ++g_record.queue_overflows;
+    if (kFullQueueDrops == FullQueueDrops::newest) return;  // v1: kfifo_in finds no room
+    head_ = (head_ + 1) % kKernelQueueDepth;                 // v2: kfifo_skip the oldest
+    --count_;
+  }
+  fifo_[(head_ + count_) % kKernelQueueDepth] = event;
+  ++count_;
+}
+
+int KernelLine::read(KernelEvent* out, unsigned max) noexcept {
+  if (max == 0) {
+    errno = EINVAL;
+    return -1;
+  }
+  take_edges(false);
+  while (count_ == 0) {
+    const int fl = ::fcntl(fd_, F_GETFL);
+    if (fl < 0) return -1;
+    if ((fl & O_NONBLOCK) != 0) {
+      errno = EAGAIN;
+      return -1;
+    }
+    if (!take_edges(true)) return -1;  // wait_event_interruptible_locked: until an edge, or EINTR
+  }
+  unsigned n = 0;
+  for (; n < max && count_ > 0; ++n) {
+    out[n] = fifo_[head_];
+    head_ = (head_ + 1) % kKernelQueueDepth;
+    --count_;
+  }
+  return static_cast<int>(n);
+}
+
+}  // namespace cubed::test::fake_gpiod
