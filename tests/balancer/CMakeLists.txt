@@ -29,3 +29,5 @@ cubed_add_gtest(NAME balancer_excitation_test SOURCES excitation_test.cpp LIBS c
 # ... and closed around the simulated cube in real time, fitted with cubeid's own fit: alone.
 cubed_add_gtest(NAME balancer_identify_test SOURCES identify_test.cpp LIBS cubed_balancer cubed_sim cubeid_core TIMEOUT 90)
 set_tests_properties(balancer_identify_test PROPERTIES RUN_SERIAL TRUE)
+# They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
+cubed_tests_spawn(balancer_binaries_test balancer_jump_up_test)

@@ -8,3 +8,5 @@ cubed_add_gtest(NAME cubecal_e2e_test SOURCES cubecal_e2e_test.cpp LIBS cubecal_
                 TIMEOUT 300)
 add_dependencies(cubecal_e2e_test cubecal cube-sim)
 cubed_add_gtest(NAME cubecal_record_test SOURCES record_test.cpp LIBS cubecal_core LABELS concurrency)
+# They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
+cubed_tests_spawn(cubecal_e2e_test)

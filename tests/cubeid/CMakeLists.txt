@@ -24,3 +24,5 @@ target_compile_definitions(cubeid_operator_chain_test PRIVATE CUBED_EXE="$<TARGE
                            CUBEID_EXE="$<TARGET_FILE:cubeid>")
 add_dependencies(cubeid_operator_chain_test cubed cube-balancer cubestat cubeid)
 set_tests_properties(cubeid_operator_chain_test PROPERTIES RUN_SERIAL TRUE)
+# They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
+cubed_tests_spawn(cubeid_cli_test cubeid_operator_chain_test)

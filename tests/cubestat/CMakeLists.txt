@@ -19,4 +19,7 @@ if(TARGET cubed)
   target_compile_definitions(cubestat_end_to_end_test PRIVATE CUBED_SERVICE_BINARY="$<TARGET_FILE:cubed>"
                              CUBED_SIM_CONFIG="${CUBED_CONFIG_DIR}/sim.toml")
   add_dependencies(cubestat_end_to_end_test cubed)
+  cubed_tests_spawn(cubestat_end_to_end_test)
 endif()
+# They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
+cubed_tests_spawn(cubestat_golden_test cubestat_exit_status_test cubestat_record_test cubestat_watch_test cubestat_json_test)

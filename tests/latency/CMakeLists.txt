@@ -9,3 +9,5 @@ target_compile_definitions(latency_test PRIVATE CUBED_EXE="$<TARGET_FILE:cubed>"
                            CUBED_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}"
                            CUBED_BINARY_DIR_FALLBACK="${PROJECT_BINARY_DIR}")
 add_dependencies(latency_test cubed)
+# They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
+cubed_tests_spawn(latency_test)

@@ -7,3 +7,5 @@ cubed_add_gtest(NAME loop_syscall_test SOURCES syscall_test.cpp strace_counts.cp
 target_compile_definitions(loop_syscall_test PRIVATE CUBED_EXE="$<TARGET_FILE:cubed>"
                            CUBED_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
 add_dependencies(loop_syscall_test cubed)
+# They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
+cubed_tests_spawn(loop_syscall_test)

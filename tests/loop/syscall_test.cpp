@@ -63,6 +63,10 @@ ThreadTrace traced_loop_thread(uint64_t cycles) {
 
 TEST(LoopSyscalls, OnlyTheEdgeWaitAndTheBurstGrowWithTheCycles) {
   if (run_shell("command -v strace >/dev/null 2>&1") != 0) GTEST_SKIP() << "strace is not installed";
+  if (const char* emulator = std::getenv("CUBED_TEST_EMULATOR"); emulator != nullptr && *emulator != '\0') {
+    GTEST_SKIP() << "under " << emulator << ": strace sees the translator's own system calls (its locks, its "
+                 << "signal handling) beside cubed's, so the count measures qemu, not the loop";
+  }
   if (run_shell("strace -f -o /dev/null true >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "strace cannot trace here (ptrace not permitted: container seccomp or yama ptrace_scope)";
 

@@ -11,8 +11,11 @@ if(CUBED_SANITIZER STREQUAL "")
   add_test(NAME shm_install_test COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR} -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -DGENERATOR=${CMAKE_GENERATOR}
+    -DTOOLCHAIN_FILE=${CMAKE_TOOLCHAIN_FILE}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
   set_tests_properties(shm_install_test PROPERTIES TIMEOUT 300)
+  # It builds an outside consumer (with this build's toolchain file) and runs it.
+  cubed_tests_spawn(shm_install_test)
 endif()
 
 # The real-time side of a channel that a helper thread (re)opens.

@@ -25,3 +25,5 @@ set_tests_properties(systemd_run_as_unit_test PROPERTIES RUN_SERIAL TRUE)
 target_compile_definitions(systemd_run_as_unit_test PRIVATE CUBED_EXE="$<TARGET_FILE:cubed>"
                            CUBESTAT_EXE="$<TARGET_FILE:cubestat>")
 add_dependencies(systemd_run_as_unit_test cubed cubestat)
+# They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
+cubed_tests_spawn(systemd_install_test systemd_run_as_unit_test)

@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -299,6 +300,10 @@ TEST_F(RunAsUnit, StartsPublishesAndGuardsItsSegmentWithOnlyTheLoopAtSchedFifo) 
 
 TEST_F(RunAsUnit, HelpersStaySchedOtherWhenTheWholeProcessStartsFifo) {
   // What the earlier unit did (CPUSchedulingPolicy=fifo, priority 80): every thread inherits it.
+  if (const char* emulator = std::getenv("CUBED_TEST_EMULATOR"); emulator != nullptr && *emulator != '\0') {
+    GTEST_SKIP() << "under " << emulator << ": qemu-user starts a thread of its own (RCU) before cubed's main, "
+                 << "so it keeps chrt's SCHED_FIFO and cubed cannot reach it; on the Pi there is no such thread";
+  }
   start_service("chrt --fifo 80 ");
   ASSERT_TRUE(wait_published(50).has_value());
   int helpers = 0;
