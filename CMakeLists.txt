@@ -10,11 +10,17 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(CUBED_WERROR "Treat warnings as errors (CI turns this on)" OFF)
-option(CUBED_BUILD_TESTS "Build the test suite" ON)
-option(CUBED_BUILD_BENCH "Build the benchmarks" ON)
+# The test toolchain (GoogleTest, Google Benchmark) is needed only with these on; a production
+# build (`-DBUILD_TESTING=OFF`, the package presets) needs neither.
+option(BUILD_TESTING "Build the test suite and the benchmarks" ON)
+option(CUBED_BUILD_TESTS "Build the test suite" ${BUILD_TESTING})
+option(CUBED_BUILD_BENCH "Build the benchmarks" ${BUILD_TESTING})
 set(CUBED_SANITIZER "" CACHE STRING "Sanitizer build: '', 'address' (ASan+UBSan) or 'thread' (TSan)")
 
 include(GNUInstallDirs)
+# Install rules that name no component belong to the service's package (packaging/cpack.cmake);
+# the client library's rules say `shm`.
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)
 include(CMakePackageConfigHelpers)
 
 # --- Dependencies: all Debian bookworm packages (scripts/install-deps.sh), none vendored.
@@ -78,3 +84,6 @@ add_subdirectory(systemd)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} OPTIONAL)
 
 # The cubed::shm package (cubedConfig.cmake, exported targets) is installed by shm/CMakeLists.txt.
+
+# Debian packages cubed and cubed-dev (cpack -G DEB; `make packages`).
+include(packaging/cpack.cmake)

@@ -8,7 +8,8 @@ JOBS     ?= $(shell nproc)
 # CI builds with -Werror; developers get the same warnings without the hard stop.
 WERROR   := $(if $(CI),ON,OFF)
 
-.PHONY: all deps configure build test test-default test-tsan demo bench accuracy install clean help
+.PHONY: all deps configure build test test-default test-tsan demo bench accuracy install clean help \
+	cube cube-deps test-gpiod2 test-arm64 packages
 
 all: build
 
@@ -18,6 +19,8 @@ help:
 	@echo "make bench              shared-memory and latency benchmarks"
 	@echo "make accuracy           estimator accuracy against the simulator's ground truth"
 	@echo "make install [PREFIX=/usr/local] [DESTDIR=]  binaries, config, systemd units, cubed::shm package"
+	@echo "make cube               the cube's platform: libgpiod 2 backend, arm64 tests under qemu, .deb packages"
+	@echo "make packages           cubed and cubed-dev .deb for amd64 and arm64, checked (build/package*/packages)"
 
 deps:
 	@scripts/install-deps.sh
@@ -53,6 +56,39 @@ accuracy: build
 PREFIX ?= /usr/local
 install: build
 	DESTDIR=$(DESTDIR) cmake --install $(BUILD) --prefix $(PREFIX)
+
+# --- The cube's platform (CI runs `make cube` after `make test`).
+cube: test-gpiod2 test-arm64 packages
+
+cube-deps: deps
+	@scripts/install-cube-deps.sh
+
+# The libgpiod 2 backend, built against bookworm-backports' libgpiod 2.1 unpacked into
+# build/deps (the system keeps its 1.6), and its tests against the v2 double.
+GPIOD2_TARGETS := cubed cube-balancer cubed_gpiod_tests
+test-gpiod2: deps
+	@scripts/fetch-libgpiod2.sh
+	@cmake --preset gpiod2 -DCUBED_WERROR=$(WERROR) >/dev/null
+	cmake --build --preset gpiod2 -j $(JOBS) --target $(GPIOD2_TARGETS)
+	ctest --preset gpiod2
+	build/gpiod2/service/loop/cubed --version
+
+# The cross build for the cube (aarch64), its unit tests run as aarch64 binaries under qemu-user.
+test-arm64: cube-deps
+	@cmake --preset arm64 -DCUBED_WERROR=$(WERROR) >/dev/null
+	cmake --build --preset arm64 -j $(JOBS)
+	@scripts/test-arm64.sh
+
+# Production builds (no test toolchain) packaged with CPack, then checked as installed.
+packages: cube-deps
+	@for p in package package-arm64; do \
+	  cmake --preset $$p -DCUBED_WERROR=$(WERROR) >/dev/null && \
+	  cmake --build --preset $$p -j $(JOBS) && \
+	  (cd build/$$p && cpack -G DEB >cpack.log 2>&1 || { cat cpack.log; exit 1; }) || exit 1; \
+	done
+	tests/package/check_packages.sh build/package/packages amd64 build/package/check
+	tests/package/check_packages.sh build/package-arm64/packages arm64 build/package-arm64/check
+	@ls -l build/package/packages/*.deb build/package-arm64/packages/*.deb
 
 clean:
 	rm -rf build

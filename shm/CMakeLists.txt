@@ -32,3 +32,9 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/cubedConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/cubedConfig.cmake ${PROJECT_BINARY_DIR}/cubedConfigVersion.cmake
   DESTINATION ${CUBED_CMAKE_DIR} COMPONENT shm)
+
+# cubed-shm.pc for controllers not built with CMake. Relocatable: the prefix is found from the
+# file's own place, so the package unpacked anywhere (dpkg -x, a sysroot) still points at itself.
+file(RELATIVE_PATH CUBED_PC_TO_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cubed-shm.pc.in ${PROJECT_BINARY_DIR}/cubed-shm.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/cubed-shm.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT shm)
