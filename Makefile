@@ -79,16 +79,20 @@ test-arm64: cube-deps
 	cmake --build --preset arm64 -j $(JOBS)
 	@scripts/test-arm64.sh
 
-# Production builds (no test toolchain) packaged with CPack, then checked as installed.
+# The packages: amd64 from a production build (no test toolchain: the path an operator's own
+# build takes), arm64 from the cross build whose binaries test-arm64 ran under qemu (preset
+# package-arm64 is the production-only equivalent). Then both are checked as installed.
 packages: cube-deps
-	@for p in package package-arm64; do \
-	  cmake --preset $$p -DCUBED_WERROR=$(WERROR) >/dev/null && \
-	  cmake --build --preset $$p -j $(JOBS) && \
-	  (cd build/$$p && cpack -G DEB >cpack.log 2>&1 || { cat cpack.log; exit 1; }) || exit 1; \
+	@cmake --preset package -DCUBED_WERROR=$(WERROR) >/dev/null
+	cmake --build --preset package -j $(JOBS)
+	@cmake --preset arm64 -DCUBED_WERROR=$(WERROR) >/dev/null
+	cmake --build --preset arm64 -j $(JOBS)
+	@for b in build/package build/arm64; do \
+	  (cd $$b && cpack -G DEB >cpack.log 2>&1) || { cat $$b/cpack.log; exit 1; }; \
 	done
 	tests/package/check_packages.sh build/package/packages amd64 build/package/check
-	tests/package/check_packages.sh build/package-arm64/packages arm64 build/package-arm64/check
-	@ls -l build/package/packages/*.deb build/package-arm64/packages/*.deb
+	tests/package/check_packages.sh build/arm64/packages arm64 build/arm64/check
+	@ls -l build/package/packages/*.deb build/arm64/packages/*.deb
 
 clean:
 	rm -rf build

@@ -17,3 +17,6 @@ set(ENV{PKG_CONFIG_LIBDIR} "/usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgc
 set(ENV{PKG_CONFIG_PATH} "")
 # The Debian architecture of the packages CPack builds from this tree.
 set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64 CACHE STRING "Debian architecture of the packages")
+# Debian's multiarch library directory, which GNUInstallDirs picks by itself only for native
+# builds: the cubed-dev package puts libcubed_shm.a, the CMake package and cubed-shm.pc there.
+set(CMAKE_INSTALL_LIBDIR "lib/${CMAKE_LIBRARY_ARCHITECTURE}" CACHE PATH "object code libraries (multiarch)")
