@@ -51,7 +51,16 @@ struct DataReadyParams {
   Kind kind = Kind::gpio;       // "gpio" (the IMU's DRDY line) | "timer" (timerfd at period_ms); required
   std::string chip;             // gpio: "/dev/gpiochip0", "gpiochip0" or a label ("pinctrl-bcm2711"); required
   uint32_t line = 0;            // gpio: line offset on that chip, [0, 1023]; required
-  uint32_t timeout_periods = 2; // periods without an edge before polling the status registers, [1, 100]
+  // No edge by this many periods after the last one (or the last poll): poll the sensors by
+  // their STATUS registers instead. The LSM9DS0's data-ready is a level that stays high until
+  // the data are read, so after one lost edge no further edge comes until the poll reads them:
+  // the poll must come soon (a quarter period late), not after whole periods. (1, 100], 1.25.
+  double timeout_periods = 1.25;
+  // timer only, fault injection for tests: drop this fraction of edges at random (the
+  // interrupt is lost, the level stays high), [0, 0.5], default 0; and/or every n-th edge,
+  // [0, 1000000], 0 = none.
+  double drop_fraction = 0.0;
+  uint32_t drop_every_nth = 0;
 };
 
 // [sim]: only read when bus.kind = "fake". The plant and sensor model are [sim.plant] and

@@ -30,7 +30,7 @@ class DataReady {
  public:
   virtual ~DataReady() = default;
 
-  // Blocks for at most timeout_ns. Never allocates, never throws; the only syscalls are the
+  // Blocks for at most timeout_ns; 0 (or less) looks once without blocking. Never allocates, never throws; the only syscalls are the
   // wait (ppoll) and the read of the event. A signal that interrupts the wait ends it at once:
   // Kind::error with error EINTR (the caller checks its stop flag).
   virtual Edge wait(int64_t timeout_ns) noexcept = 0;

@@ -62,9 +62,11 @@ template <class ReadBatch>
 Edge wait_for_edge(int fd, int64_t timeout_ns, const sigset_t* wait_mask, EdgeGaps& gaps,
                    ReadBatch&& read_batch) noexcept {
   const int64_t deadline = shm::monotonic_ns() + (timeout_ns > 0 ? timeout_ns : 0);
-  for (;;) {
-    const int64_t left = deadline - shm::monotonic_ns();
-    if (left <= 0) return Edge{Edge::Kind::timeout, shm::monotonic_ns(), 0, 0};
+  for (bool first = true;; first = false) {
+    int64_t left = deadline - shm::monotonic_ns();
+    // A timeout already spent still looks once: an edge queued meanwhile is taken, not polled over.
+    if (left <= 0 && !first) return Edge{Edge::Kind::timeout, shm::monotonic_ns(), 0, 0};
+    if (left < 0) left = 0;
     pollfd pfd{fd, POLLIN | POLLPRI, 0};
     const timespec ts{static_cast<time_t>(left / kNsPerS), static_cast<long>(left % kNsPerS)};
     const int r = ::ppoll(&pfd, 1, &ts, wait_mask);

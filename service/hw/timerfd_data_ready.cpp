@@ -5,8 +5,10 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -28,11 +30,18 @@ Edge wait_error(int err, uint32_t skipped) noexcept {
 
 }  // namespace
 
-TimerfdDataReady::TimerfdDataReady(int64_t period_ns, uint32_t drop_every_nth)
-    : period_ns_(period_ns), drop_every_nth_(drop_every_nth) {
+TimerfdDataReady::TimerfdDataReady(int64_t period_ns, TimerfdDataReadyOptions options)
+    : period_ns_(period_ns), options_(std::move(options)), rng_(options_.drop_seed) {
   if (period_ns_ <= 0) {
     throw std::invalid_argument(fmt::format("timerfd data-ready: period must be > 0 ns, got {}", period_ns_));
   }
+  if (!(options_.drop_fraction >= 0.0 && options_.drop_fraction <= 1.0)) {
+    throw std::invalid_argument(
+        fmt::format("timerfd data-ready: drop fraction must be in [0, 1], got {}", options_.drop_fraction));
+  }
+  drop_threshold_ = options_.drop_fraction >= 1.0
+                        ? UINT64_MAX
+                        : static_cast<uint64_t>(std::ldexp(options_.drop_fraction, 64));
   fmt::format_to_n(name_, sizeof(name_) - 1, "timerfd {} us", period_ns_ / 1000);
   fd_ = ::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK);
   if (fd_ < 0) {
@@ -55,12 +64,44 @@ TimerfdDataReady::~TimerfdDataReady() {
   if (fd_ >= 0) ::close(fd_);
 }
 
+bool TimerfdDataReady::drop(uint64_t k) noexcept {
+  bool lost = options_.drop_every_nth != 0 && k % options_.drop_every_nth == 0;
+  if (drop_threshold_ != 0) {
+    // splitmix64 (Steele, Lea, Flood 2014): one draw per edge, so the pattern depends only on
+    // the seed and the edge number, never on the timing of the waits.
+    uint64_t z = (rng_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    lost = lost || z < drop_threshold_;
+  }
+  if (lost) ++dropped_;
+  return lost;
+}
+
+bool TimerfdDataReady::rises(uint64_t k) noexcept {
+  const int64_t t = edge_time_ns(k);
+  // The host's read falls the level only if it came after the level rose and before this
+  // conversion (a read after it finds the level high at this conversion: no edge now).
+  const int64_t read_ns = options_.data_read_ns();
+  if (level_high_ && read_ns >= high_since_ns_ && read_ns < t) level_high_ = false;
+  if (level_high_) {
+    ++no_edge_conversions_;
+    return false;
+  }
+  level_high_ = true;
+  high_since_ns_ = t;
+  return true;
+}
+
 Edge TimerfdDataReady::wait(int64_t timeout_ns) noexcept {
   const int64_t deadline = shm::monotonic_ns() + (timeout_ns > 0 ? timeout_ns : 0);
+  const bool level = static_cast<bool>(options_.data_read_ns);
   uint32_t skipped = 0;
-  for (;;) {
-    const int64_t left = deadline - shm::monotonic_ns();
-    if (left <= 0) break;
+  for (bool first = true;; first = false) {
+    int64_t left = deadline - shm::monotonic_ns();
+    if (left <= 0 && !first) break;  // a spent timeout still looks once
+    if (left < 0) left = 0;
     pollfd pfd{fd_, POLLIN, 0};
     const timespec ts = to_timespec(left);
     const int r = ::ppoll(&pfd, 1, &ts, wait_mask());
@@ -73,12 +114,19 @@ Edge TimerfdDataReady::wait(int64_t timeout_ns) noexcept {
     }
     const uint64_t first_new = expirations_ + 1;
     expirations_ += count;
-    // The newest edge that was not swallowed by fault injection.
-    uint64_t k = expirations_;
-    while (k >= first_new && drop_every_nth_ != 0 && k % drop_every_nth_ == 0) --k;
-    if (k < first_new) continue;  // every new edge was dropped: keep waiting
-    skipped += static_cast<uint32_t>(k - first_new);
-    return Edge{Edge::Kind::edge, edge_time_ns(k), skipped, 0};
+    // In order: each expiry is a conversion; it raises an edge (level model: only from a low
+    // level), whose interrupt fault injection may lose. The newest edge that got through wins.
+    uint64_t newest = 0;
+    uint32_t edges = 0;
+    for (uint64_t k = first_new; k <= expirations_; ++k) {
+      if (level && !rises(k)) continue;
+      if (drop(k)) continue;
+      newest = k;
+      ++edges;
+    }
+    if (edges == 0) continue;  // no edge reached the line: keep waiting
+    skipped += edges - 1;
+    return Edge{Edge::Kind::edge, edge_time_ns(newest), skipped, 0};
   }
   return Edge{Edge::Kind::timeout, shm::monotonic_ns(), skipped, 0};
 }

@@ -1,25 +1,46 @@
 // The fake data-ready line: a timerfd on CLOCK_MONOTONIC whose expiries fall exactly on
 // k·period, the instants at which the simulated sensor-1 accelerometer converts, so the fake
 // chip always has a fresh sample at the edge, like the real DRDY.
+//
+// The LSM9DS0's data-ready (INT1_XM with P1_DRDYA, CTRL_REG3_XM bit 2) is a level: it rises
+// when a conversion completes and falls when the host reads the output registers. The GPIO
+// line sees a rising edge only if the host read the previous sample before the next
+// conversion. Given the chip's read time (TimerfdDataReadyOptions::data_read_ns), this fake
+// models exactly that: a lost interrupt (fault injection) leaves the level high, and no edge
+// comes until the loop polls and reads the data; a loop that is late takes the one queued
+// edge (its old timestamp) and the next edge follows the next conversion after its read.
+// Without it, every expiry is an edge (older ones since the last wait count as skipped).
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "hw/data_ready.hpp"
 
 namespace cubed::hw {
 
+struct TimerfdDataReadyOptions {
+  // Fault injection: the interrupt of an edge is lost, at random with this probability
+  // (deterministic from drop_seed), and/or for every n-th edge (0: none).
+  double drop_fraction = 0.0;
+  uint32_t drop_every_nth = 0;
+  uint64_t drop_seed = 1;
+  // When the host last read the data that raise the level (CLOCK_MONOTONIC ns, 0 = never);
+  // empty = no level model. Called from wait() only; must not allocate.
+  std::function<int64_t()> data_read_ns;
+};
+
 class TimerfdDataReady final : public DataReady {
  public:
-  // period_ns > 0. drop_every_nth > 0 swallows every n-th edge (fault injection: the loop must
-  // time out and poll); 0 drops none. Throws std::runtime_error if the timer cannot be created.
-  explicit TimerfdDataReady(int64_t period_ns, uint32_t drop_every_nth = 0);
+  // period_ns > 0. Throws std::invalid_argument for a bad period or drop_fraction outside
+  // [0, 1], std::runtime_error if the timer cannot be created.
+  explicit TimerfdDataReady(int64_t period_ns, TimerfdDataReadyOptions options = {});
   ~TimerfdDataReady() override;
   TimerfdDataReady(const TimerfdDataReady&) = delete;
   TimerfdDataReady& operator=(const TimerfdDataReady&) = delete;
 
-  // Edge time = the scheduled expiry time of the newest expiration (the kernel's schedule,
-  // not the wake-up time); older expirations since the last wait count as `skipped`.
+  // Edge time = the scheduled expiry time of the edge (the kernel's schedule, not the
+  // wake-up time).
   Edge wait(int64_t timeout_ns) noexcept override;
   const char* name() const noexcept override { return name_; }
 
@@ -28,13 +49,27 @@ class TimerfdDataReady final : public DataReady {
   int64_t edge_time_ns(uint64_t k) const noexcept {
     return first_edge_ns_ + static_cast<int64_t>(k - 1) * period_ns_;
   }
+  // Interrupts lost to fault injection so far, and conversions that raised no edge because
+  // the level was still high (level model only).
+  uint64_t dropped() const noexcept { return dropped_; }
+  uint64_t no_edge_conversions() const noexcept { return no_edge_conversions_; }
 
  private:
+  bool drop(uint64_t k) noexcept;
+  // The level model for expiry k: does it raise an edge?
+  bool rises(uint64_t k) noexcept;
+
   int64_t period_ns_;
-  uint32_t drop_every_nth_;
+  TimerfdDataReadyOptions options_;
+  uint64_t drop_threshold_ = 0;  // drop_fraction as a 64-bit fraction of the generator's range
+  uint64_t rng_;
   int fd_ = -1;
   int64_t first_edge_ns_ = 0;
   uint64_t expirations_ = 0;  // edges the kernel has reported so far
+  bool level_high_ = false;   // the level model's DRDY
+  int64_t high_since_ns_ = 0;
+  uint64_t dropped_ = 0;
+  uint64_t no_edge_conversions_ = 0;
   char name_[40] = {};
 };
 

@@ -1,6 +1,7 @@
 #include "loop/hardware.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include <cubed/shm/clock.hpp>
 
@@ -41,7 +42,17 @@ Hardware open_hardware(const config::Config& config) {
   }
 
   if (config.data_ready.kind == config::DataReadyParams::Kind::timer) {
-    hw.data_ready = std::make_unique<hw::TimerfdDataReady>(period_ns);
+    hw::TimerfdDataReadyOptions timer;
+    timer.drop_fraction = config.data_ready.drop_fraction;
+    timer.drop_every_nth = config.data_ready.drop_every_nth;
+    timer.drop_seed = config.sensors.seed;
+    // On the simulated cube the line follows the fake chip's data-ready level: sensor 1's
+    // accelerometer drives it (INT1_XM), and it falls when the loop reads that die's data.
+    if (auto* fake = dynamic_cast<lsm9ds0::FakeLsm9ds0Bus*>(hw.bus.get())) {
+      const lsm9ds0::FakeDie* die = &fake->die(0, lsm9ds0::Die::accel);
+      timer.data_read_ns = [die] { return die->data_read_ns(); };
+    }
+    hw.data_ready = std::make_unique<hw::TimerfdDataReady>(period_ns, std::move(timer));
   } else {
     hw::GpioDataReadyParams gpio;
     gpio.chip = config.data_ready.chip;

@@ -59,9 +59,20 @@ void Loop::run(const std::atomic<bool>& stop) noexcept {
 }
 
 void Loop::cycle() noexcept {
-  // 1. Wait for the data-ready edge; its kernel timestamp is the sample time.
-  const hw::Edge edge = data_ready_.wait(params_.period_ns * params_.timeout_periods);
+  // 1. Wait for the data-ready edge; its kernel timestamp is the sample time. Without one by
+  // timeout_periods after the last edge (a lost edge), poll: a quarter period late, no sample lost.
+  const auto poll_after_ns = static_cast<int64_t>(static_cast<double>(params_.period_ns) * params_.timeout_periods);
+  const int64_t timeout_ns = next_poll_ns_ == 0 ? poll_after_ns : next_poll_ns_ - shm::monotonic_ns();
+  const hw::Edge edge = data_ready_.wait(timeout_ns);
   const int64_t wake_ns = shm::monotonic_ns();
+  if (edge.kind == hw::Edge::Kind::edge) {
+    next_poll_ns_ = edge.edge_time_ns + poll_after_ns;
+  } else if (!(edge.kind == hw::Edge::Kind::error && edge.error == EINTR)) {
+    // Polled: the next poll one period on, but never sooner than half a period from now (a
+    // loop that fell far behind must not poll back to back for samples that are not there).
+    const int64_t next = next_poll_ns_ == 0 ? wake_ns + params_.period_ns : next_poll_ns_ + params_.period_ns;
+    next_poll_ns_ = next > wake_ns + params_.period_ns / 2 ? next : wake_ns + params_.period_ns / 2;
+  }
   if (edge.kind == hw::Edge::Kind::error) {
     if (edge.error == EINTR) return;  // a signal: run() checks the stop flag
     ++edge_errors_;
@@ -188,7 +199,8 @@ void Loop::log_faults(const lsm9ds0::BurstResult& burst, const rt::CycleVerdict&
     log_.log(Severity::warning, now_ns, "LSM9DS0 register read back wrong; reconfigured (mismatches so far {})",
              sensors_.counters().register_mismatches);
   } else if (edge_missed) {
-    log_.log(Severity::warning, now_ns, "no data-ready edge for {} periods: polling the sensors (timeouts so far {})",
+    log_.log(Severity::warning, now_ns,
+             "no data-ready edge {:.2f} periods after the last: polled the sensors (timeouts so far {})",
              params_.timeout_periods, edge_timeouts_);
   } else if (verdict.lost_edges > 0) {
     log_.log(Severity::warning, now_ns, "{} data-ready edges lost before this one (missed so far {})",

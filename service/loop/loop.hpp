@@ -26,7 +26,10 @@ namespace cubed::service {
 struct LoopParams {
   int64_t period_ns = 5'000'000;
   int64_t deadline_ns = 1'000'000;
-  uint32_t timeout_periods = 2;  // no edge for this long: poll the sensors by status
+  // No edge by this many periods after the last one: poll the sensors by STATUS (config key
+  // data_ready.timeout_periods: the LSM9DS0's level-triggered data-ready gives no further
+  // edge after a lost one until the data are read, so the poll must come early).
+  double timeout_periods = 1.25;
   uint64_t max_cycles = 0;       // 0 = run until stopped (tests and benchmarks set a count)
 };
 
@@ -69,6 +72,9 @@ class Loop {
 
   shm::Stats stats_{};       // built up in place, published every cycle
   uint64_t sample_seq_ = 0;
+  // When the next poll is due if no edge comes: timeout_periods after the last edge, then
+  // one period after each poll (0 before the first cycle).
+  int64_t next_poll_ns_ = 0;
   uint64_t edge_timeouts_ = 0;   // waits that ended without an edge (sensors polled)
   uint64_t edge_errors_ = 0;     // waits that failed outright
   uint64_t overruns_ = 0;        // edges the loop was too late to take (queued, skipped)

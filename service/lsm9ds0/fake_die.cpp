@@ -92,7 +92,10 @@ void FakeDie::read(std::span<uint8_t> out, SampleSource& source, int64_t now_ns)
     if (auto_increment_) address_pointer_ = static_cast<uint8_t>((address_pointer_ + 1) & 0x7F);
   }
   // ZYXDA clears once the newest data has been read out (through OUT_Z_H).
-  if (read_z_high) last_read_index_ = c.sample_index;
+  if (read_z_high) {
+    last_read_index_ = c.sample_index;
+    data_read_ns_ = now_ns;  // the data-ready level falls with ZYXDA
+  }
 }
 
 }  // namespace cubed::lsm9ds0

@@ -32,6 +32,10 @@ class FakeDie {
   // The register ignores writes (a damaged or wrong chip): configuration cannot verify.
   void set_stuck(uint8_t reg, bool stuck) noexcept { stuck_[reg] = stuck; }
 
+  // When the host last read the newest data out (through OUT_Z_H: ZYXDA and the data-ready
+  // level fall), 0 = never. The fake data-ready's level model reads it.
+  int64_t data_read_ns() const noexcept { return data_read_ns_; }
+
   // The ODR the die's control register selects now (0 = powered down).
   double odr_hz() const noexcept;
   uint8_t reset_value(uint8_t reg) const noexcept;
@@ -49,6 +53,7 @@ class FakeDie {
   bool frozen_ = false;
   DieReading last_served_{};
   uint64_t last_read_index_ = 0;  // index of the conversion the host last read completely
+  int64_t data_read_ns_ = 0;
 };
 
 }  // namespace cubed::lsm9ds0

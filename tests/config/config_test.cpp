@@ -105,7 +105,7 @@ TEST(Defaults, AbsentKeysKeepTheStructsDefaults) {
   EXPECT_EQ(c.service.cpu, s.cpu);
   EXPECT_EQ(c.service.allow_non_rt, s.allow_non_rt);
   EXPECT_EQ(c.shm.name, "/cubed.state");
-  EXPECT_EQ(c.data_ready.timeout_periods, 2U);
+  EXPECT_EQ(c.data_ready.timeout_periods, 1.25);
   const lsm9ds0::Params l;
   EXPECT_EQ(c.lsm9ds0.i2c_device, l.i2c_device);
   EXPECT_EQ(c.lsm9ds0.sensors[1].accel_address, l.sensors[1].accel_address);
@@ -199,6 +199,12 @@ TEST(Errors, InconsistentValues) {
                   "test.toml:3:1: bus.emulate_bus_time: applies only to bus.kind = \"fake\"");
   EXPECT_CONTAINS(error_of(kMinimal + "chip = \"gpiochip0\"\n"),
                   "test.toml:5:1: data_ready.chip: applies only to data_ready.kind = \"gpio\"");
+  EXPECT_CONTAINS(error_of("[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"gpio\"\nchip = \"gpiochip0\"\nline = 4\n"
+                           "drop_fraction = 0.01\n"),
+                  "test.toml:7:1: data_ready.drop_fraction: applies only to data_ready.kind = \"timer\"");
+  EXPECT_CONTAINS(error_of(kMinimal + "timeout_periods = 1\n"),
+                  "data_ready.timeout_periods = 1: expected a number of periods in (1, 100]");
+  EXPECT_CONTAINS(error_of(kMinimal + "drop_fraction = 0.6\n"), "data_ready.drop_fraction = 0.6");
   // period 100 ms: the default max_gap_s (0.05 s) is now below 2 periods.
   EXPECT_CONTAINS(error_of(kMinimal + "[service]\nperiod_ms = 100\n"), "estimator.max_gap_s");
 }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <thread>
 
 #include <cubed/shm/clock.hpp>
@@ -48,7 +49,7 @@ TEST(TimerfdDataReady, StallCountsSkippedEdgesAndReturnsTheNewest) {
 }
 
 TEST(TimerfdDataReady, AllEdgesDroppedTimesOut) {
-  TimerfdDataReady dr(kPeriod, 1);  // swallow every edge
+  TimerfdDataReady dr(kPeriod, {.drop_every_nth = 1});  // swallow every edge
   const int64_t t0 = shm::monotonic_ns();
   const Edge e = dr.wait(30'000'000);
   EXPECT_EQ(e.kind, Edge::Kind::timeout);
@@ -57,13 +58,82 @@ TEST(TimerfdDataReady, AllEdgesDroppedTimesOut) {
 }
 
 TEST(TimerfdDataReady, EveryOtherEdgeDroppedLeavesTheOddOnes) {
-  TimerfdDataReady dr(kPeriod, 2);
+  TimerfdDataReady dr(kPeriod, {.drop_every_nth = 2});
   for (int i = 0; i < 10; ++i) {
     const Edge e = dr.wait(kLongWait);
     ASSERT_EQ(e.kind, Edge::Kind::edge);
     const int64_t k = (e.edge_time_ns - dr.edge_time_ns(1)) / kPeriod + 1;
     EXPECT_EQ(k % 2, 1) << "edge " << k << " should have been dropped";
   }
+}
+
+TEST(TimerfdDataReady, RandomDropsLoseAboutTheGivenFractionDeterministically) {
+  // 1 ms period: 400 edges in 0.4 s. The pattern depends on the seed only.
+  constexpr int64_t kFast = 1'000'000;
+  TimerfdDataReady a(kFast, {.drop_fraction = 0.1, .drop_seed = 7});
+  uint64_t edges = 0, lost = 0;
+  int64_t previous = 0;
+  while (edges < 400) {
+    const Edge e = a.wait(kLongWait);
+    ASSERT_EQ(e.kind, Edge::Kind::edge);
+    if (previous != 0) lost += static_cast<uint64_t>((e.edge_time_ns - previous) / kFast - 1 - e.skipped);
+    previous = e.edge_time_ns;
+    ++edges;
+  }
+  EXPECT_EQ(lost, a.dropped()) << "every dropped edge is a gap in the edge times";
+  const double fraction = static_cast<double>(a.dropped()) / static_cast<double>(edges + a.dropped());
+  std::printf("dropped %llu of %llu edges (%.3f, asked 0.1)\n", static_cast<unsigned long long>(a.dropped()),
+              static_cast<unsigned long long>(edges + a.dropped()), fraction);
+  EXPECT_GT(fraction, 0.05);  // binomial(440, 0.1): sd 0.014, so 3.5 sd either side
+  EXPECT_LT(fraction, 0.15);
+  EXPECT_THROW(TimerfdDataReady(kFast, {.drop_fraction = 1.5}), std::invalid_argument);
+}
+
+TEST(TimerfdDataReady, ASpentTimeoutStillTakesAQueuedEdge) {
+  TimerfdDataReady dr(kPeriod);
+  ASSERT_EQ(dr.wait(kLongWait).kind, Edge::Kind::edge);
+  std::this_thread::sleep_for(std::chrono::milliseconds(7));  // the next expiry has passed
+  EXPECT_EQ(dr.wait(0).kind, Edge::Kind::edge);
+}
+
+// The level model: the line rises at a conversion only from low, and falls when the host reads.
+TEST(TimerfdDataReady, LevelModelALostInterruptMeansNoEdgeUntilTheDataAreRead) {
+  int64_t read_ns = 0;
+  TimerfdDataReady dr(kPeriod, {.drop_every_nth = 3, .data_read_ns = [&read_ns] { return read_ns; }});
+  // Edges 1 and 2 arrive (each read at once, as the loop does); edge 3's interrupt is lost.
+  for (uint64_t k = 1; k <= 2; ++k) {
+    const Edge e = dr.wait(kLongWait);
+    ASSERT_EQ(e.kind, Edge::Kind::edge);
+    EXPECT_EQ(e.edge_time_ns, dr.edge_time_ns(k));
+    read_ns = shm::monotonic_ns();
+  }
+  // Unread since edge 3, the level stays high through conversions 4, 5, ...: no edge at all.
+  const Edge none = dr.wait(4 * kPeriod);
+  ASSERT_EQ(none.kind, Edge::Kind::timeout);
+  EXPECT_GE(dr.no_edge_conversions(), 2u);
+  EXPECT_EQ(dr.dropped(), 1u);
+  // The poll reads the data: the next conversion rises again, one period later at most.
+  read_ns = shm::monotonic_ns();
+  const Edge next = dr.wait(kLongWait);
+  ASSERT_EQ(next.kind, Edge::Kind::edge);
+  EXPECT_GT(next.edge_time_ns, read_ns);
+  EXPECT_LE(next.edge_time_ns, read_ns + kPeriod);
+  EXPECT_EQ(next.skipped, 0u);
+}
+
+TEST(TimerfdDataReady, LevelModelALateHostGetsTheOneQueuedEdgeWithItsTime) {
+  int64_t read_ns = 0;
+  TimerfdDataReady dr(kPeriod, {.data_read_ns = [&read_ns] { return read_ns; }});
+  const Edge first = dr.wait(kLongWait);
+  ASSERT_EQ(first.kind, Edge::Kind::edge);
+  read_ns = shm::monotonic_ns();
+  std::this_thread::sleep_for(std::chrono::milliseconds(23));  // late: 4 or more conversions
+  const Edge late = dr.wait(kLongWait);
+  ASSERT_EQ(late.kind, Edge::Kind::edge);
+  // The conversion after the read raised the line; the later ones found it high.
+  EXPECT_EQ(late.edge_time_ns, first.edge_time_ns + kPeriod);
+  EXPECT_EQ(late.skipped, 0u);
+  EXPECT_GE(dr.no_edge_conversions(), 3u);
 }
 
 TEST(TimerfdDataReady, SlowPeriodTimesOut) {
