@@ -79,7 +79,22 @@ bip::mapped_region map_validated(const std::string& name) {
 
 SegmentReader::SegmentReader(std::string name, bip::mapped_region region) noexcept
     : name_(std::move(name)), region_(std::move(region)),
-      seg_(static_cast<const Segment*>(region_.get_address())) {}
+      seg_(static_cast<const Segment*>(region_.get_address())),
+      writer_(identify_process(static_cast<pid_t>(seg_->header.writer_pid))) {}
+
+const char* to_string(WriterCheck c) noexcept {
+  switch (c) {
+    case WriterCheck::alive: return "alive";
+    case WriterCheck::stopped: return "stopped";
+    case WriterCheck::gone: return "gone";
+  }
+  return "unknown";
+}
+
+WriterCheck SegmentReader::check_writer() const noexcept {
+  if (writer_state() == WriterState::stopped) return WriterCheck::stopped;
+  return check_process(writer_) == ProcessCheck::gone ? WriterCheck::gone : WriterCheck::alive;
+}
 
 SegmentReader SegmentReader::open(std::string name) {
   bip::mapped_region region = map_validated(name);
@@ -114,6 +129,7 @@ bool SegmentReader::generation_changed() const {
 void SegmentReader::reopen() {
   region_ = map_validated(name_);
   seg_ = static_cast<const Segment*>(region_.get_address());
+  writer_ = identify_process(static_cast<pid_t>(seg_->header.writer_pid));
 }
 
 RingCursor SegmentReader::ring_cursor() const noexcept {

@@ -21,3 +21,6 @@ endif()
 # The real-time side of a channel that a helper thread (re)opens.
 cubed_add_gtest(NAME shm_channel_follower_test SOURCES channel_follower_test.cpp LIBS cubed::shm
                 LABELS concurrency TIMEOUT 60)
+
+# A late writer told from a lost one (its process: alive, stopped by a signal, killed, reaped).
+cubed_add_gtest(NAME shm_writer_check_test SOURCES writer_check_test.cpp LIBS cubed::shm TIMEOUT 60)

@@ -11,6 +11,7 @@
 
 #include <cubed/shm/layout.hpp>
 #include <cubed/shm/ring_cursor.hpp>
+#include <cubed/shm/writer_process.hpp>
 
 namespace cubed::shm {
 
@@ -29,6 +30,14 @@ struct LivenessReport {
 };
 
 enum class WaitResult : uint8_t { sample, timeout };
+
+// A late writer, or a lost one? (SegmentReader::check_writer)
+enum class WriterCheck : uint8_t {
+  alive,    // its process lives (it may be stopped by a signal or starved): merely late
+  stopped,  // it marked the segment stopped: a clean shutdown
+  gone,     // its process exited or was killed (a zombie counts), or the pid is another's
+};
+const char* to_string(WriterCheck c) noexcept;
 
 class SegmentReader {
  public:
@@ -49,6 +58,11 @@ class SegmentReader {
     return static_cast<WriterState>(seg_->header.writer_state.load(std::memory_order_acquire));
   }
   [[nodiscard]] LivenessReport liveness(int64_t now_ns) const noexcept;
+
+  // For a controller whose samples stopped coming: is the writer alive? The segment's
+  // writer_state, then the writer's process (writer_process.hpp: /proc, its start time as
+  // identified when this reader opened the segment). Syscalls, no allocation: the late path only.
+  [[nodiscard]] WriterCheck check_writer() const noexcept;
 
   // Writer restart: a new writer unlinks the old segment and creates a new one, so this
   // mapping never changes. These two open the name again — syscalls, for the stale path only.
@@ -81,6 +95,7 @@ class SegmentReader {
   std::string name_;
   boost::interprocess::mapped_region region_;
   const Segment* seg_ = nullptr;
+  ProcessIdentity writer_;  // writer_pid's process as found at open()/reopen()
 };
 
 }  // namespace cubed::shm
