@@ -29,6 +29,7 @@ void read_channels(TableReader& root, ChannelNames& c) {
   t.string("state", c.state, shm_name, kShmName);
   t.string("command", c.command, shm_name_or_empty, "\"\" (state + \".command\") or a POSIX shm name");
   t.string("motor", c.motor, shm_name_or_empty, "\"\" (state + \".motor\") or a POSIX shm name");
+  t.string("controller", c.controller, shm_name_or_empty, "\"\" (state + \".controller\") or a POSIX shm name");
   t.finish();
 }
 
@@ -47,6 +48,7 @@ void read_limits(TableReader& root, Limits& l) {
   t.number("max_balance_phi_deg", l.max_balance_phi_deg, {0, 45, true}, "degrees");
   t.number("max_phi_dot_rad_s", l.max_phi_dot_rad_s, {0, 100, true}, "rad/s");
   t.integer("max_rejected_samples", l.max_rejected_samples, 0, 10, "number of samples");
+  t.integer("max_late_periods", l.max_late_periods, 0, 20, "number of periods");
   t.finish();
 }
 

@@ -14,6 +14,7 @@ struct ChannelNames {            // [channels]
   std::string state = "/cubed.state";  // the cubed state segment (read-only)
   std::string command;           // "" = state + ".command" (written: the motor command)
   std::string motor;             // "" = state + ".motor" (read: the motor driver's report)
+  std::string controller;        // "" = state + ".controller" (written: shm::ControllerStatus)
 };
 
 struct Gains {                   // [gains]: u = -(k_phi·phi + k_phi_dot·phi_dot + k_wheel·psi_dot)
@@ -30,6 +31,10 @@ struct Limits {                  // [limits]
   // Balancing, up to this many samples in a row that are not valid or implausible are ridden
   // through with the last command held; one more faults. Stale always faults. [0, 10]
   uint32_t max_rejected_samples = 2;
+  // No new sample within 2 periods, but its writer (cubed) alive: the sample is late, not
+  // lost; the last command is held for up to this many periods more, then the motor goes
+  // off. A writer found gone (stopped, exited, killed) turns it off at once. [0, 20]
+  uint32_t max_late_periods = 3;
 };
 
 struct JumpUp {                  // [jump_up]
@@ -90,6 +95,9 @@ struct BalancerConfig {
   }
   [[nodiscard]] std::string motor_channel() const {
     return channels.motor.empty() ? channels.state + ".motor" : channels.motor;
+  }
+  [[nodiscard]] std::string controller_channel() const {
+    return channels.controller.empty() ? channels.state + ".controller" : channels.controller;
   }
 };
 

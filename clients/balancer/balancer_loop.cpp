@@ -6,9 +6,71 @@
 namespace cubed::balancer {
 
 BalancerLoop::BalancerLoop(const BalancerConfig& config, shm::SegmentReader& state, Actuator& actuator,
-                           Requests& requests, rt::LoopLogQueue* log) noexcept
-    : state_(state), actuator_(actuator), requests_(requests), log_(log), machine_(config),
-      started_ns_(shm::monotonic_ns()) {}
+                           Requests& requests, rt::LoopLogQueue* log,
+                           shm::ChannelWriter<shm::ControllerStatus>* status) noexcept
+    : state_(state), actuator_(actuator), requests_(requests), log_(log), status_channel_(status),
+      max_late_periods_(config.limits.max_late_periods), machine_(config), started_ns_(shm::monotonic_ns()) {}
+
+void BalancerLoop::note_sample(const shm::State& s, int64_t now_ns) noexcept {
+  if (last_seq_ != 0) {
+    const int64_t gap_ns = s.publish_time_ns - last_.publish_time_ns;
+    if (gap_ns > status_.longest_gap_ns) status_.longest_gap_ns = gap_ns;
+    if (late_periods_ > 0) {
+      ++status_.late_samples;
+      if (log_ != nullptr)
+        log_->log(rt::Severity::notice, now_ns,
+                  "late sample {} came {:.2f} ms after the one before (output held {} periods; late samples so far {})",
+                  s.sample_seq, static_cast<double>(gap_ns) * 1e-6, late_periods_, status_.late_samples);
+    }
+  }
+  late_periods_ = 0;
+  writer_lost_ = false;
+}
+
+void BalancerLoop::judge_missing_sample(Observation& obs, int64_t now_ns) noexcept {
+  if (last_seq_ == 0) return;  // nothing yet to be late: stale
+  if (writer_lost_) {
+    obs.writer_lost = true;
+    return;
+  }
+  const shm::WriterCheck writer = state_.check_writer();
+  const double age_ms = static_cast<double>(now_ns - last_.publish_time_ns) * 1e-6;
+  if (writer != shm::WriterCheck::alive) {
+    writer_lost_ = true;
+    obs.writer_lost = true;
+    ++status_.writer_lost;
+    if (log_ != nullptr)
+      log_->log(rt::Severity::warning, now_ns,
+                "cubed (pid {}) is {} (1 stopped, 2 gone): last sample {} was {:.2f} ms ago; motor off",
+                state_.header().writer_pid, static_cast<uint32_t>(writer), last_.sample_seq, age_ms);
+    return;
+  }
+  ++late_periods_;
+  obs.late = late_periods_ <= max_late_periods_;
+  if (late_periods_ == 1 && log_ != nullptr)
+    log_->log(rt::Severity::notice, now_ns,
+              "no sample for {:.2f} ms, cubed (pid {}) alive: late, holding the output up to {} periods more",
+              age_ms, state_.header().writer_pid, max_late_periods_);
+}
+
+void BalancerLoop::publish_status(const MotorOutput& out, const Observation& obs, int64_t now_ns) noexcept {
+  shm::ControllerStatus& st = status_;
+  ++st.seq;
+  st.time_ns = now_ns;
+  st.sample_seq = last_seq_;
+  st.torque_nm = out.motor_enabled ? out.torque_nm : 0.0;
+  st.flags = (out.motor_enabled ? shm::kControllerMotorEnabled : 0U) | (out.brake ? shm::kControllerBrakeOn : 0U) |
+             (!obs.fresh && obs.late ? shm::kControllerHolding : 0U) |
+             (obs.writer_lost ? shm::kControllerWriterLost : 0U);
+  st.mode = static_cast<uint32_t>(machine_.mode());
+  st.reason = static_cast<uint32_t>(machine_.reason());
+  shm::set_text(st.mode_text, to_string(machine_.mode()));
+  shm::set_text(st.reason_text, to_string(machine_.reason()));
+  st.held_cycles = machine_.held_cycles();
+  st.rejected_ridden = machine_.rejected_ridden();
+  st.faults = machine_.faults();
+  if (status_channel_ != nullptr) status_channel_->publish(st);
+}
 
 void BalancerLoop::recover_inputs(int64_t now_ns) noexcept {
   // The stale path, motor already off: find a restarted cubed (new generation) and the
@@ -20,6 +82,8 @@ void BalancerLoop::recover_inputs(int64_t now_ns) noexcept {
       state_.reopen();
       last_seq_ = 0;
       last_ = shm::State{};
+      late_periods_ = 0;
+      writer_lost_ = false;
       if (log_) log_->log(rt::Severity::notice, now_ns, "state segment reopened: cubed restarted");
     }
   } catch (const std::exception&) {
@@ -31,16 +95,22 @@ void BalancerLoop::recover_inputs(int64_t now_ns) noexcept {
 bool BalancerLoop::cycle() noexcept {
   ++cycles_;
   const int64_t period_ns = state_.header().period_ns;
-  // Stale = no new sample within 2 periods of the last one (or of our start, before any).
+  // Due: 2 periods after the last sample (or our start, before any), then one period more per
+  // late period while its writer lives.
   const int64_t reference_ns = last_seq_ != 0 ? last_.publish_time_ns : started_ns_;
   const int64_t now0 = shm::monotonic_ns();
-  const int64_t deadline_ns = reference_ns + 2 * period_ns > now0 ? reference_ns + 2 * period_ns : now0 + period_ns;
+  const int64_t due_ns = reference_ns + (2 + int64_t{late_periods_}) * period_ns;
+  const int64_t deadline_ns = due_ns > now0 ? due_ns : now0 + period_ns;
   shm::State s{};
   const bool fresh = state_.wait_for_new_sample(last_seq_, deadline_ns, s) == shm::WaitResult::sample;
   const int64_t now_ns = shm::monotonic_ns();
+  Observation obs;
   if (fresh) {
+    note_sample(s, now_ns);
     last_ = s;
     last_seq_ = s.sample_seq;
+  } else {
+    judge_missing_sample(obs, now_ns);
   }
 
   Request request = Request::none;
@@ -63,17 +133,18 @@ bool BalancerLoop::cycle() noexcept {
   const Mode before = machine_.mode();
   const uint64_t ridden_before = machine_.rejected_ridden();
   const ExcitationPhase phase_before = machine_.excitation().phase();
-  Observation obs;
   obs.now_ns = now_ns;
   obs.period_ns = period_ns;
   obs.fresh = fresh;
   obs.state = last_;
   obs.wheel = actuator_.wheel_speed(now_ns);
-  const MotorOutput out = machine_.step(obs, request);
+  MotorOutput out = machine_.step(obs, request);
   if (!actuator_.apply(out, machine_.mode(), machine_.reason(), now_ns)) {
     machine_.actuator_failed();
     actuator_.disable(FaultReason::actuator_error, now_ns);
+    out = MotorOutput{};
   }
+  publish_status(out, obs, now_ns);
   const Mode after = machine_.mode();
   if (machine_.rejected_ridden() != ridden_before && log_ != nullptr)
     log_->log(rt::Severity::notice, now_ns,

@@ -1,16 +1,22 @@
 // The balancer's cycle, driven by the estimator's samples: wait for the next sample (bounded
 // spin, then sleep: shm::SegmentReader::wait_for_new_sample, deadline = the last sample's
-// publish time + 2 periods), read the wheel speed, step the mode machine, command the actuator.
-// A timeout is a stale state: the motor goes off within 2 periods of the last sample (kill -9
-// of cubed included). Requests (start/stop/terminate) come from signal handlers as atomics.
-// Per cycle: no allocation, no syscall but the wait's sleep phase and the actuator's own I/O
-// (none for the simulator's channels). Transitions, and the identification experiment's
-// phases, are logged through the lock-free queue.
+// publish time + 2 periods), read the wheel speed, step the mode machine, command the actuator,
+// publish its status (shm::ControllerStatus, for cubestat).
+// No sample by the deadline: is its writer alive (SegmentReader::check_writer)? Gone (stopped,
+// exited, kill -9) → the motor off at once, within 2 periods of the last sample. Alive → the
+// sample is late: the output is held and the wait goes on one period at a time, up to
+// limits.max_late_periods more; then stale, motor off. Requests (start/stop/terminate) come
+// from signal handlers as atomics. Per cycle: no allocation, no syscall but the wait's sleep
+// phase and the actuator's own I/O (none for the simulator's channels), plus the writer check
+// (/proc) once per period while a sample is late. Transitions, late samples and the
+// identification experiment's phases are logged through the lock-free queue.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 
+#include <cubed/shm/channel.hpp>
+#include <cubed/shm/controller_status.hpp>
 #include <cubed/shm/reader.hpp>
 
 #include "actuator.hpp"
@@ -34,8 +40,9 @@ class BalancerLoop {
   // While stale, how often the segment is checked for a restarted cubed (syscalls).
   static constexpr int64_t kReopenEveryNs = 500'000'000;
 
+  // status: where each cycle's shm::ControllerStatus goes (null: nowhere).
   BalancerLoop(const BalancerConfig& config, shm::SegmentReader& state, Actuator& actuator, Requests& requests,
-               rt::LoopLogQueue* log = nullptr) noexcept;
+               rt::LoopLogQueue* log = nullptr, shm::ChannelWriter<shm::ControllerStatus>* status = nullptr) noexcept;
 
   // One cycle; returns false once terminate was requested (the motor is then off).
   bool cycle() noexcept;
@@ -46,16 +53,27 @@ class BalancerLoop {
   [[nodiscard]] FaultReason reason() const noexcept { return machine_.reason(); }
   [[nodiscard]] uint64_t cycles() const noexcept { return cycles_; }
   [[nodiscard]] const Excitation& excitation() const noexcept { return machine_.excitation(); }
+  // The last status published (also kept without a channel, for tests and the exit summary).
+  [[nodiscard]] const shm::ControllerStatus& status() const noexcept { return status_; }
 
  private:
   void recover_inputs(int64_t now_ns) noexcept;
   void log_excitation(ExcitationPhase before, int64_t now_ns) noexcept;
+  // The wait's outcome without a sample: late (writer alive, within max_late_periods), lost, stale.
+  void judge_missing_sample(Observation& obs, int64_t now_ns) noexcept;
+  void note_sample(const shm::State& s, int64_t now_ns) noexcept;
+  void publish_status(const MotorOutput& out, const Observation& obs, int64_t now_ns) noexcept;
 
   shm::SegmentReader& state_;
   Actuator& actuator_;
   Requests& requests_;
   rt::LoopLogQueue* log_;
+  shm::ChannelWriter<shm::ControllerStatus>* status_channel_;
+  uint32_t max_late_periods_;
   ModeMachine machine_;
+  shm::ControllerStatus status_{};
+  uint32_t late_periods_ = 0;   // deadlines passed since the last sample, its writer alive
+  bool writer_lost_ = false;    // the writer was found gone; cleared by a sample or a reopen
   shm::State last_{};
   uint64_t last_seq_ = 0;
   int64_t started_ns_;

@@ -16,7 +16,9 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include <cubed/shm/channel.hpp>
 #include <cubed/shm/clock.hpp>
+#include <cubed/shm/controller_status.hpp>
 #include <cubed/shm/reader.hpp>
 #include <cubed/shm/segment_error.hpp>
 
@@ -163,7 +165,9 @@ int main(int argc, char** argv) {
     block_signals(false);
     if (auto_start) g_requests.start.store(true);
     if (identify) g_requests.identify.store(true);
-    balancer::BalancerLoop loop(cfg, state, *actuator, g_requests, &log);
+    // The controller's status for monitors (cubestat): mode, reason, late and lost samples.
+    auto status = shm::ChannelWriter<shm::ControllerStatus>::create(cfg.controller_channel(), period_ns);
+    balancer::BalancerLoop loop(cfg, state, *actuator, g_requests, &log, &status);
     say(auto_start ? "running; starting at the first valid sample" : "running, motor off; start with SIGUSR1");
     if (identify)
       say(fmt::format("identification experiment once balancing: steps of {} N m for {} s, falls to {} deg, for {} s "
@@ -171,8 +175,12 @@ int main(int argc, char** argv) {
                       cfg.identify.step_nm, cfg.identify.steps_s, cfg.identify.fall_deg, cfg.identify.duration_s));
     loop.run(cycles);
     drain.reset();  // flush the transitions
-    say(fmt::format("stopped after {} cycles, motor off (last mode {}, reason: {})", loop.cycles(),
-                    balancer::to_string(loop.mode()), balancer::to_string(loop.reason())));
+    const shm::ControllerStatus& st = loop.status();
+    say(fmt::format("stopped after {} cycles, motor off (last mode {}, reason: {}); late samples {} (output held "
+                    "{} cycles), writer lost {}, longest gap {:.2f} ms, rejected ridden through {}, faults {}",
+                    loop.cycles(), balancer::to_string(loop.mode()), balancer::to_string(loop.reason()),
+                    st.late_samples, st.held_cycles, st.writer_lost, static_cast<double>(st.longest_gap_ns) * 1e-6,
+                    st.rejected_ridden, st.faults));
     return 0;
   } catch (const shm::SegmentError& e) {
     say(e.what());

@@ -34,6 +34,7 @@ ModeMachine::ModeMachine(const BalancerConfig& c) noexcept
       max_phi_rad_(c.limits.max_balance_phi_deg * kDegToRad) {}
 
 void ModeMachine::enter_fault(FaultReason r) noexcept {
+  if (mode_ != Mode::fault) ++faults_;
   mode_ = Mode::fault;
   reason_ = r;
   excitation_.end(ExcitationEnd::fault);
@@ -69,11 +70,30 @@ MotorOutput ModeMachine::step(const Observation& obs, Request request) noexcept 
     excitation_.end(ExcitationEnd::stopped);
     return off;
   }
-  const FaultReason state_verdict =
-      obs.fresh ? check_state(obs.state, obs.now_ns, obs.period_ns, limits_) : FaultReason::stale_state;
+  const FaultReason state_verdict = obs.fresh         ? check_state(obs.state, obs.now_ns, obs.period_ns, limits_)
+                                    : obs.writer_lost ? FaultReason::writer_lost
+                                                      : FaultReason::stale_state;
   if (request == Request::start && (mode_ == Mode::idle || mode_ == Mode::fault)) start(obs, state_verdict);
 
   if (mode_ == Mode::idle || mode_ == Mode::fault) return off;
+  if (!obs.fresh && obs.late) {
+    // A late sample, its writer alive (a lost edge polled late, a stalled loop): nothing new
+    // to act on and nothing wrong yet. Hold the output, as for a rejected sample; the wheel
+    // must still be in its limits (its report may be as late as the sample on the simulated
+    // cube, whose driver runs inside cubed).
+    const FaultReason wheel_verdict = check_wheel(obs.wheel, obs.now_ns, obs.period_ns, limits_,
+                                                  2 + int64_t{limits_.max_late_periods});
+    if (wheel_verdict != FaultReason::none) {
+      enter_fault(wheel_verdict);
+      return off;
+    }
+    ++held_cycles_;
+    switch (mode_) {
+      case Mode::spin_up: return {true, spin_torque_nm_, false};
+      case Mode::brake: return {false, 0.0, true};
+      default: return last_balance_;
+    }
+  }
   // Active modes: every cycle must pass every check, or the motor goes off for good.
   if (state_verdict != FaultReason::none) {
     // Braking: the motor is already off and the jump is under way. The brake's jolt (~8 N m,

@@ -9,7 +9,9 @@
 // In brake, samples flagged invalid or implausible (the brake's jolt saturates the
 // accelerometers) are sat out with the motor off and the brake on, up to brake_timeout_s;
 // balance starts only on a valid sample. In balance, up to limits.max_rejected_samples such
-// samples in a row are ridden through with the last command held. Stale always faults.
+// samples in a row are ridden through with the last command held. A late sample (its writer
+// alive) is waited for with the output held, up to limits.max_late_periods; a stale state
+// beyond that, or a writer found gone, faults.
 // The motor is on only in spin_up and balance, and only while every check passes; fault and
 // idle keep it off until the next start command (no automatic re-enable). Pure logic over
 // the cycle's inputs: no clock, no I/O, so every transition is unit-tested.
@@ -37,6 +39,10 @@ struct Observation {
   int64_t now_ns = 0;
   int64_t period_ns = 5'000'000;
   bool fresh = false;  // a new sample arrived before the wait's deadline (2 periods)
+  // Not fresh: the writer is alive and the sample merely late, within limits.max_late_periods
+  // (hold the last command); or the writer is gone (motor off at once). Neither: stale.
+  bool late = false;
+  bool writer_lost = false;
   shm::State state{};
   WheelReading wheel{};
 };
@@ -62,6 +68,9 @@ class ModeMachine {
   [[nodiscard]] const Excitation& excitation() const noexcept { return excitation_; }
   // Samples balance rode through (limits.max_rejected_samples), for the log and tests.
   [[nodiscard]] uint64_t rejected_ridden() const noexcept { return rejected_ridden_; }
+  // Cycles an active mode held its output for a late sample; entries into fault.
+  [[nodiscard]] uint64_t held_cycles() const noexcept { return held_cycles_; }
+  [[nodiscard]] uint64_t faults() const noexcept { return faults_; }
 
  private:
   void enter_fault(FaultReason r) noexcept;
@@ -81,6 +90,8 @@ class ModeMachine {
   MotorOutput last_balance_{};    // the last command balancing gave, held through a rejected sample
   uint32_t rejected_run_ = 0;     // rejected samples in a row while balancing
   uint64_t rejected_ridden_ = 0;  // ... ridden through since construction
+  uint64_t held_cycles_ = 0;
+  uint64_t faults_ = 0;
 };
 
 }  // namespace cubed::balancer

@@ -8,7 +8,7 @@ namespace cubed::balancer {
 const char* to_string(FaultReason r) noexcept {
   switch (r) {
     case FaultReason::none: return "none";
-    case FaultReason::stale_state: return "stale state (no new sample within 2 periods)";
+    case FaultReason::stale_state: return "stale state (cubed alive, no sample within 2 + max_late_periods)";
     case FaultReason::invalid_state: return "invalid state (kValid clear)";
     case FaultReason::implausible_state: return "implausible state";
     case FaultReason::tilt_limit: return "tilt limit";
@@ -18,6 +18,7 @@ const char* to_string(FaultReason r) noexcept {
     case FaultReason::start_refused: return "start refused (neither lying on a face nor upright)";
     case FaultReason::jump_failed: return "jump-up failed (no catch before the brake timeout)";
     case FaultReason::stopped: return "stopped";
+    case FaultReason::writer_lost: return "writer lost (cubed stopped, exited or was killed)";
   }
   return "unknown";
 }
@@ -32,8 +33,9 @@ FaultReason check_state(const shm::State& s, int64_t now_ns, int64_t period_ns, 
   return FaultReason::none;
 }
 
-FaultReason check_wheel(const WheelReading& w, int64_t now_ns, int64_t period_ns, const Limits& limits) noexcept {
-  if (!w.ok || now_ns - w.time_ns > 2 * period_ns || !std::isfinite(w.speed_rad_s))
+FaultReason check_wheel(const WheelReading& w, int64_t now_ns, int64_t period_ns, const Limits& limits,
+                        int64_t max_age_periods) noexcept {
+  if (!w.ok || now_ns - w.time_ns > max_age_periods * period_ns || !std::isfinite(w.speed_rad_s))
     return FaultReason::wheel_report_stale;
   if (std::abs(w.speed_rad_s) > limits.max_wheel_speed_rad_s) return FaultReason::wheel_speed_limit;
   return FaultReason::none;

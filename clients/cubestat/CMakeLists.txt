@@ -14,7 +14,8 @@ add_library(cubestat_core STATIC
   recorder.cpp
   watch.cpp
   table_mode.cpp
-  options.cpp)
+  options.cpp
+  controller_view.cpp)
 target_include_directories(cubestat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cubestat_core PUBLIC cubed::shm cubed_logfmt fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11)
 

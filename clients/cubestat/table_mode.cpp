@@ -10,6 +10,7 @@
 
 #include <cubed/shm/clock.hpp>
 
+#include "controller_view.hpp"
 #include "histogram_text.hpp"
 #include "json_report.hpp"
 #include "rate_window.hpp"
@@ -40,6 +41,7 @@ int run_table(shm::SegmentReader& reader, const Options& opt) {
   const uint64_t lines = opt.once ? 1 : opt.count.value_or(0);  // 0: until Ctrl-C
   int worst = kExitHealthy;
   Snapshot prev;
+  ControllerChannel controller(reader.name());
   const int64_t start_ns = shm::monotonic_ns();
   for (uint64_t k = 0; lines == 0 || k < lines; ++k) {
     Snapshot snap = take_snapshot(reader);
@@ -54,11 +56,15 @@ int run_table(shm::SegmentReader& reader, const Options& opt) {
              static_cast<double>(snap.now_ns - prev.now_ns);
     }
     worst = std::max(worst, exit_code(snap.verdict));
+    const std::optional<ControllerView> ctrl = controller.read(snap.now_ns);
     if (opt.json) {
-      print_line(json_report(reader, snap, rate, window).dump());
+      nlohmann::ordered_json j = json_report(reader, snap, rate, window);
+      j["controller"] = ctrl ? controller_json(*ctrl) : nlohmann::ordered_json();
+      print_line(j.dump());
     } else {
       if (k == 0 || (tty && k % kHeaderEvery == 0)) print_line(table_header(table));
       print_line(table_row(snap, rate, window, table));
+      if (opt.once && ctrl) print_line(controller_line(*ctrl));  // the rows stay one per interval
     }
     prev = snap;
     if (lines != 0 && k + 1 >= lines) break;

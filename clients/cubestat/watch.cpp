@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
 
 #include <cubed/shm/clock.hpp>
 
+#include "controller_view.hpp"
 #include "counters.hpp"
 #include "rate_window.hpp"
 #include "snapshot.hpp"
@@ -41,7 +43,8 @@ std::string status_words(uint32_t status) {
   return w.empty() ? "none" : w;
 }
 
-std::string frame_text(const shm::SegmentReader& reader, const Snapshot& snap, const WatchOptions& opt, int columns) {
+std::string frame_text(const shm::SegmentReader& reader, const Snapshot& snap, const std::optional<ControllerView>& ctrl,
+                       const WatchOptions& opt, int columns) {
   const shm::Header& h = reader.header();
   const shm::State& s = snap.state;
   std::string f{kHome};
@@ -91,6 +94,7 @@ std::string frame_text(const shm::SegmentReader& reader, const Snapshot& snap, c
     counters += counters.empty() ? item : "  " + item;
   }
   line(f, counters);
+  line(f, ctrl ? controller_line(*ctrl) : "controller: none publishes (no cube-balancer running?)");
   line(f, "");
   const int64_t period = h.period_ns > 0 ? h.period_ns : 5'000'000;
   const auto span = static_cast<uint64_t>(opt.sparkline_ns / period);
@@ -108,13 +112,14 @@ std::string frame_text(const shm::SegmentReader& reader, const Snapshot& snap, c
 int run_watch(shm::SegmentReader& reader, const WatchOptions& opt) {
   int worst = kExitHealthy;
   FullScreen screen(stdout);
+  ControllerChannel controller(reader.name());
   int64_t next = shm::monotonic_ns();
   while (!stop_requested()) {
     if (screen.resized()) screen.refresh_size();
     Snapshot snap = take_snapshot(reader);
     if (follow_restart(reader, snap)) snap = take_snapshot(reader);
     worst = std::max(worst, exit_code(snap.verdict));
-    const std::string f = frame_text(reader, snap, opt, screen.columns());
+    const std::string f = frame_text(reader, snap, controller.read(snap.now_ns), opt, screen.columns());
     std::fwrite(f.data(), 1, f.size(), stdout);
     std::fflush(stdout);
     next += opt.refresh_ns;

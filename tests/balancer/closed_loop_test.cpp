@@ -111,40 +111,77 @@ TEST(ClosedLoop, JumpsUpFromAFaceBalancesAndRecoversFromATap) {
   EXPECT_TRUE(recovered) << "not back within 1° 2 s after the tap";
 }
 
-// kill -9 of the state's writer: the balancer turns the motor off within 2 periods of the
-// last sample. The writer is a forked child (a process, so kill -9 is real).
-TEST(ClosedLoop, KillMinus9OfTheServiceTurnsTheMotorOffWithinTwoPeriods) {
-  const std::string name = unique_name("kill");
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    try_realtime(89);
-    SimCube cube(name, "external:0");  // upright, so the balancer balances at once
-    std::atomic<bool> never{false};
-    cube.run(never, [](SimCube&) {});
-    _exit(0);
-  }
-  // Whatever ends this test (an ASSERT returns early), the simulated service must not outlive
-  // it: it would keep ctest's output pipe open until the test's timeout.
-  struct KillOnExit {
-    pid_t pid;
-    ~KillOnExit() {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, nullptr, 0);
+// The state's writer as a forked child (a process, so kill -9 and SIGSTOP are real): the
+// simulated cube upright, beside this process's balancer, which balances it for 1 s first.
+class BesideAForkedCube {
+ public:
+  explicit BesideAForkedCube(const char* what) : name_(unique_name(what)) {
+    child_ = ::fork();
+    if (child_ == 0) {
+      try_realtime(89);
+      SimCube cube(name_, "external:0");  // upright, so the balancer balances at once
+      std::atomic<bool> never{false};
+      cube.run(never, [](SimCube&) {});
+      _exit(0);
     }
-  } kill_on_exit{child};
-  shm::SegmentReader reader = [&] {
+  }
+  // Whatever ends the test (an ASSERT returns early), the simulated service must not outlive
+  // it: it would keep ctest's output pipe open until the test's timeout.
+  ~BesideAForkedCube() {
+    if (child_ > 0) {
+      ::kill(child_, SIGKILL);
+      ::waitpid(child_, nullptr, 0);
+    }
+  }
+  pid_t child() const { return child_; }
+  const std::string& name() const { return name_; }
+
+  shm::SegmentReader open_state() const {
     for (int i = 0;; ++i) {
       try {
-        return shm::SegmentReader::open(name);
+        return shm::SegmentReader::open(name_);
       } catch (const shm::SegmentError&) {
         if (i > 200) throw;
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
     }
-  }();
+  }
+
+  // Balancing for 1 s without a fault. A stall of this shared machine can make the balancer
+  // fault on a stale state (as it must) before that; start it again then, up to 10 s: what
+  // is measured is what comes next, not the machine.
+  static void balance_for_a_second(balancer::BalancerLoop& loop, balancer::Requests& requests) {
+    int64_t balancing_since = 0;
+    int restarts = 0;
+    requests.start = true;
+    for (const int64_t give_up = shm::monotonic_ns() + 10'000'000'000; shm::monotonic_ns() < give_up;) {
+      if (loop.mode() == balancer::Mode::fault) {
+        requests.start = true;
+        ++restarts;
+        balancing_since = 0;
+      }
+      loop.cycle();
+      const int64_t now = shm::monotonic_ns();
+      if (loop.mode() == balancer::Mode::balance && balancing_since == 0) balancing_since = now;
+      if (balancing_since != 0 && now - balancing_since >= 1'000'000'000) break;
+    }
+    if (restarts > 0) std::printf("note: %d restarts before 1 s of balancing (faults on this machine)\n", restarts);
+  }
+
+ private:
+  std::string name_;
+  pid_t child_ = -1;
+};
+
+// kill -9 of the state's writer: the balancer finds it gone (not late) and turns the motor
+// off within 2 periods of the last sample (a zombie until this test reaps it: gone too).
+TEST(ClosedLoop, KillMinus9OfTheServiceTurnsTheMotorOffWithinTwoPeriods) {
+  BesideAForkedCube cube("kill");
+  const pid_t child = cube.child();
+  ASSERT_GT(child, 0);
+  shm::SegmentReader reader = cube.open_state();
   balancer::BalancerConfig cfg = shipped_config();
-  cfg.channels.state = name;
+  cfg.channels.state = cube.name();
   balancer::SimActuator actuator(cfg.command_channel(), cfg.motor_channel(), SimCube::kPeriodNs);
   for (int i = 0; !actuator.reopen_motor_channel(); ++i) {
     ASSERT_LT(i, 500) << "the simulated motor driver's channel did not appear within 5 s";
@@ -153,24 +190,7 @@ TEST(ClosedLoop, KillMinus9OfTheServiceTurnsTheMotorOffWithinTwoPeriods) {
   balancer::Requests requests;
   balancer::BalancerLoop loop(cfg, reader, actuator, requests);
   try_realtime(88);
-  // Balancing for 1 s without a fault before the kill. A stall of this shared machine can make
-  // the balancer fault on a stale state (as it must) before that; start it again then, up to
-  // 10 s: what is measured is the kill, not the machine.
-  int64_t balancing_since = 0;
-  int restarts = 0;
-  requests.start = true;
-  for (const int64_t give_up = shm::monotonic_ns() + 10'000'000'000; shm::monotonic_ns() < give_up;) {
-    if (loop.mode() == balancer::Mode::fault) {
-      requests.start = true;
-      ++restarts;
-      balancing_since = 0;
-    }
-    loop.cycle();
-    const int64_t now = shm::monotonic_ns();
-    if (loop.mode() == balancer::Mode::balance && balancing_since == 0) balancing_since = now;
-    if (balancing_since != 0 && now - balancing_since >= 1'000'000'000) break;
-  }
-  if (restarts > 0) std::printf("note: %d restarts before 1 s of balancing (stale-state faults on this machine)\n", restarts);
+  BesideAForkedCube::balance_for_a_second(loop, requests);
   const balancer::WheelReading wheel = actuator.wheel_speed(0);
   ASSERT_EQ(loop.mode(), balancer::Mode::balance)
       << balancer::to_string(loop.reason()) << "; wheel report ok " << wheel.ok << ", age "
@@ -182,6 +202,7 @@ TEST(ClosedLoop, KillMinus9OfTheServiceTurnsTheMotorOffWithinTwoPeriods) {
     try_realtime(88);
     while (!done.load()) loop.cycle();
   });
+  const uint64_t held_before = loop.status().held_cycles;
   ::kill(child, SIGKILL);
   const int64_t killed_ns = shm::monotonic_ns();
   shm::MotorCommand c{};
@@ -202,12 +223,85 @@ TEST(ClosedLoop, KillMinus9OfTheServiceTurnsTheMotorOffWithinTwoPeriods) {
   std::printf("kill -9 -> motor off: %.3f ms (last sample -> off command: %.3f ms; 2 periods = 10 ms)\n",
               kill_to_off_ms, last_sample_to_off_ms);
   EXPECT_EQ(loop.mode(), balancer::Mode::fault);
-  EXPECT_EQ(loop.reason(), balancer::FaultReason::stale_state);
-  EXPECT_EQ(c.reason, static_cast<uint32_t>(balancer::FaultReason::stale_state));
+  EXPECT_EQ(loop.reason(), balancer::FaultReason::writer_lost) << "a killed writer is lost, not late";
+  EXPECT_EQ(c.reason, static_cast<uint32_t>(balancer::FaultReason::writer_lost));
+  EXPECT_EQ(loop.status().writer_lost, 1u);
+  EXPECT_EQ(loop.status().held_cycles, held_before) << "nothing held for a dead writer";
   // The logic's bound: the deadline is 2 periods after the last sample, plus one sleep step
   // (100 µs) and some scheduling slack on a loaded machine.
   EXPECT_LT(last_sample_to_off_ms, 10.0 + 5.0);
   EXPECT_LT(kill_to_off_ms, 50.0);
+}
+
+// A writer that is alive but late (stopped by SIGSTOP: a stall, a debugger): a short stall
+// is ridden through with the output held; a long one turns the motor off as a stale state,
+// max_late_periods after the 2-period deadline, never as a lost writer.
+TEST(ClosedLoop, ALateServiceIsRiddenThroughAndAHungOneTurnsTheMotorOff) {
+  BesideAForkedCube cube("late");
+  const pid_t child = cube.child();
+  ASSERT_GT(child, 0);
+  shm::SegmentReader reader = cube.open_state();
+  balancer::BalancerConfig cfg = shipped_config();
+  cfg.channels.state = cube.name();
+  balancer::SimActuator actuator(cfg.command_channel(), cfg.motor_channel(), SimCube::kPeriodNs);
+  for (int i = 0; !actuator.reopen_motor_channel(); ++i) {
+    ASSERT_LT(i, 500) << "the simulated motor driver's channel did not appear within 5 s";
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  balancer::Requests requests;
+  balancer::BalancerLoop loop(cfg, reader, actuator, requests);
+  try_realtime(88);
+  BesideAForkedCube::balance_for_a_second(loop, requests);
+  ASSERT_EQ(loop.mode(), balancer::Mode::balance) << balancer::to_string(loop.reason());
+
+  std::atomic<bool> done{false};
+  std::atomic<int64_t> fault_ns{0};
+  std::thread balancer_thread([&] {
+    try_realtime(88);
+    while (!done.load()) {
+      loop.cycle();
+      if (loop.mode() == balancer::Mode::fault && fault_ns.load() == 0) fault_ns = shm::monotonic_ns();
+    }
+  });
+  struct Join {
+    std::atomic<bool>& done;
+    std::thread& t;
+    ~Join() {
+      done = true;
+      t.join();
+    }
+  } join{done, balancer_thread};
+
+  // 14 ms stopped: the gap is 14..19 ms, over the 10 ms deadline, inside the 25 ms allowance.
+  const uint64_t late_before = loop.status().late_samples;
+  ::kill(child, SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(14));
+  ::kill(child, SIGCONT);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(fault_ns.load(), 0) << "a 14 ms stall faulted: " << balancer::to_string(loop.reason());
+  EXPECT_GT(loop.status().late_samples, late_before) << "the stall did not make a sample late";
+  std::printf("a 14 ms stall of the writer: late samples %llu, output held %llu cycles, longest gap %.2f ms\n",
+              static_cast<unsigned long long>(loop.status().late_samples),
+              static_cast<unsigned long long>(loop.status().held_cycles),
+              static_cast<double>(loop.status().longest_gap_ns) * 1e-6);
+
+  // Hung (stopped for good, as far as the balancer can tell): off, as stale, not lost.
+  ASSERT_EQ(loop.mode(), balancer::Mode::balance);
+  ::kill(child, SIGSTOP);
+  const int64_t stopped_ns = shm::monotonic_ns();
+  while (fault_ns.load() == 0 && shm::monotonic_ns() - stopped_ns < 1'000'000'000)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  shm::State last{};
+  ASSERT_EQ(reader.read_state(last), shm::ReadResult::ok);
+  ::kill(child, SIGCONT);
+  ASSERT_NE(fault_ns.load(), 0) << "the motor stayed on for 1 s with the writer stopped";
+  const double off_after_ms = static_cast<double>(fault_ns.load() - last.publish_time_ns) * 1e-6;
+  std::printf("writer stopped: motor off %.2f ms after its last sample (2 + %u periods = %d ms)\n", off_after_ms,
+              cfg.limits.max_late_periods, 5 * (2 + static_cast<int>(cfg.limits.max_late_periods)));
+  EXPECT_EQ(loop.reason(), balancer::FaultReason::stale_state) << "a stopped writer is late, not lost";
+  EXPECT_EQ(loop.status().writer_lost, 0u);
+  EXPECT_GE(off_after_ms, 5.0 * (2 + cfg.limits.max_late_periods) - 5.0);
+  EXPECT_LT(off_after_ms, 5.0 * (2 + cfg.limits.max_late_periods) + 15.0);
 }
 
 }  // namespace

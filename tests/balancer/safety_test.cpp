@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <cubed/shm/clock.hpp>
+#include <cubed/shm/controller_status.hpp>
 #include <cubed/shm/reader.hpp>
 #include <cubed/shm/segment_error.hpp>
 #include <cubed/shm/writer.hpp>
@@ -78,16 +79,76 @@ class Safety : public ::testing::Test {
   uint64_t seq_ = 0;
 };
 
-TEST_F(Safety, StaleStateTurnsTheMotorOffWithinTwoPeriods) {
+// The writer (this process) lives: no sample within 2 periods is a late sample. The output
+// is held for max_late_periods more periods, then the motor goes off: stale.
+TEST_F(Safety, ALateSampleIsHeldForMaxLatePeriodsThenTheStaleStateTurnsTheMotorOff) {
   balance();
+  publish(0.02, 0.0, shm::kValid);
+  loop_.cycle();
+  const double held = actuator_.torque_nm;
+  ASSERT_NE(held, 0.0);
   const int64_t last = shm::monotonic_ns();
-  loop_.cycle();  // no new sample: this cycle's wait times out at last publish + 2 periods
+  const uint32_t late = config_.limits.max_late_periods;
+  ASSERT_EQ(late, 3u) << "the shipped default";
+  for (uint32_t i = 0; i < late; ++i) {
+    loop_.cycle();  // each wait ends one period later: 2, 3, 4 periods after the last sample
+    EXPECT_TRUE(actuator_.enabled) << "late period " << i + 1;
+    EXPECT_EQ(actuator_.torque_nm, held) << "the last command is held";
+    EXPECT_EQ(loop_.mode(), Mode::balance);
+    EXPECT_NE(loop_.status().flags & shm::kControllerHolding, 0u);
+  }
+  loop_.cycle();
   const int64_t took = shm::monotonic_ns() - last;
   EXPECT_FALSE(actuator_.enabled);
   EXPECT_EQ(loop_.mode(), Mode::fault);
   EXPECT_EQ(loop_.reason(), FaultReason::stale_state);
+  EXPECT_EQ(loop_.status().held_cycles, late);
+  EXPECT_EQ(loop_.status().writer_lost, 0u);
+  EXPECT_GE(took, (2 + int64_t{late}) * kPeriod - kPeriod) << "declared stale before its time";
+  EXPECT_LE(took, (2 + int64_t{late}) * kPeriod + 20'000'000) << "the waits overran their deadlines badly";
+}
+
+TEST_F(Safety, ALateSampleThatComesIsActedOnAndCounted) {
+  balance();
+  loop_.cycle();  // late: held
+  ASSERT_TRUE(actuator_.enabled);
+  publish(0.01, 0.0, shm::kValid);
+  loop_.cycle();
+  EXPECT_TRUE(actuator_.enabled);
+  EXPECT_EQ(loop_.mode(), Mode::balance);
+  EXPECT_EQ(loop_.status().late_samples, 1u);
+  EXPECT_EQ(loop_.status().flags & shm::kControllerHolding, 0u);
+  EXPECT_GE(loop_.status().longest_gap_ns, 2 * kPeriod);
+}
+
+// A writer that marked its segment stopped is gone: the motor goes off at the 2-period
+// deadline, no late allowance.
+TEST_F(Safety, AStoppedWriterTurnsTheMotorOffWithinTwoPeriods) {
+  balance();
+  const int64_t last = shm::monotonic_ns();
+  writer_.mark_stopped();
+  loop_.cycle();
+  const int64_t took = shm::monotonic_ns() - last;
+  EXPECT_FALSE(actuator_.enabled);
+  EXPECT_EQ(loop_.mode(), Mode::fault);
+  EXPECT_EQ(loop_.reason(), FaultReason::writer_lost);
+  EXPECT_EQ(loop_.status().writer_lost, 1u);
+  EXPECT_NE(loop_.status().flags & shm::kControllerWriterLost, 0u);
+  EXPECT_STREQ(loop_.status().mode_text, "fault");
   EXPECT_LE(took, 2 * kPeriod + 20'000'000) << "the wait overran its 2-period deadline badly";
-  EXPECT_GE(took, kPeriod) << "declared stale before 2 periods had passed";
+  EXPECT_GE(took, kPeriod) << "declared lost before 2 periods had passed";
+}
+
+TEST_F(Safety, ZeroLatePeriodsFaultsAtTheFirstDeadline) {
+  config_.limits.max_late_periods = 0;
+  balancer::BalancerLoop strict(config_, reader_, actuator_, requests_);
+  publish(0.01, 0.0, shm::kValid);
+  requests_.start = true;
+  strict.cycle();
+  ASSERT_EQ(strict.mode(), Mode::balance);
+  strict.cycle();
+  EXPECT_FALSE(actuator_.enabled);
+  EXPECT_EQ(strict.reason(), FaultReason::stale_state);
 }
 
 TEST_F(Safety, InvalidStateTurnsTheMotorOffAfterTheRideThrough) {
