@@ -8,7 +8,7 @@ JOBS     ?= $(shell nproc)
 # CI builds with -Werror; developers get the same warnings without the hard stop.
 WERROR   := $(if $(CI),ON,OFF)
 
-.PHONY: all deps configure build test test-default test-tsan demo bench accuracy install clean help \
+.PHONY: all deps configure build test test-default test-tsan demo demo-trials bench accuracy install clean help \
 	cube cube-deps test-gpiod2 test-arm64 packages
 
 all: build
@@ -16,6 +16,7 @@ all: build
 help:
 	@echo "make demo [DURATION=S]  run cubed on the simulated cube and watch it with cubestat"
 	@echo "make test               build and run the whole test suite (default and TSan builds)"
+	@echo "make demo-trials [RUNS=10]  RUNS x make demo DURATION=30, idle and under stress-ng: how often it balances"
 	@echo "make bench              shared-memory and latency benchmarks"
 	@echo "make accuracy           estimator accuracy against the simulator's ground truth"
 	@echo "make install [PREFIX=/usr/local] [DESTDIR=]  binaries, config, systemd units, cubed::shm package"
@@ -45,6 +46,11 @@ test-tsan:
 
 demo: build
 	@scripts/demo.sh $(BUILD) $(DURATION)
+
+# A benchmark of the closed loop: RUNS x `make demo DURATION=30`, idle and under stress-ng.
+RUNS ?= 10
+demo-trials: build
+	@scripts/demo-trials.sh $(BUILD) $(RUNS) $(if $(filter 0,$(DURATION)),30,$(DURATION))
 
 bench: build
 	@scripts/bench.sh $(BUILD)

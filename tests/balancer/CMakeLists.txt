@@ -24,10 +24,17 @@ target_compile_definitions(balancer_jump_up_test PRIVATE CUBE_BALANCER_EXE="$<TA
                            CUBED_EXE="$<TARGET_FILE:cubed>")
 add_dependencies(balancer_jump_up_test cube-balancer cubed)
 set_tests_properties(balancer_jump_up_test PROPERTIES RUN_SERIAL TRUE)
+# 1 % of the data-ready edges lost, 60 s of balancing: the real binaries, alone.
+cubed_add_gtest(NAME balancer_dropped_edges_test SOURCES dropped_edges_test.cpp LIBS cubed_latency_probe cubed::shm
+                TIMEOUT 120)
+target_compile_definitions(balancer_dropped_edges_test PRIVATE CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>"
+                           CUBED_EXE="$<TARGET_FILE:cubed>")
+add_dependencies(balancer_dropped_edges_test cube-balancer cubed)
+set_tests_properties(balancer_dropped_edges_test PROPERTIES RUN_SERIAL TRUE)
 # The identification experiment: its logic and the [identify] loader on a synthetic clock.
 cubed_add_gtest(NAME balancer_excitation_test SOURCES excitation_test.cpp LIBS cubed_balancer TIMEOUT 30)
 # ... and closed around the simulated cube in real time, fitted with cubeid's own fit: alone.
 cubed_add_gtest(NAME balancer_identify_test SOURCES identify_test.cpp LIBS cubed_balancer cubed_sim cubeid_core TIMEOUT 90)
 set_tests_properties(balancer_identify_test PROPERTIES RUN_SERIAL TRUE)
 # They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
-cubed_tests_spawn(balancer_binaries_test balancer_jump_up_test)
+cubed_tests_spawn(balancer_binaries_test balancer_jump_up_test balancer_dropped_edges_test)
