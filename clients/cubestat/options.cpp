@@ -64,7 +64,11 @@ JSON (--json, one object per line; --once --json prints exactly one)
   counts ioctl(I2C_RDWR) calls}, deadline_ns, bus {device, adapter (the kernel's name of
   the I2C controller), transfer_plan (combined: one transfer a cycle; per_transaction: one
   per die, as on every Raspberry Pi), transfers_per_cycle, plan_trial (what the adapter
-  said to the combined form at start-up)}. Values that do not exist yet are null. With --hist also: histograms {wakeup,
+  said to the combined form at start-up)}, controller (null when no controller publishes
+  on <segment>.controller) {mode, reason, stopped, age_ns, torque_nm, motor_enabled, brake,
+  holding (no new sample: the last command held), sample_seq, late_samples (came after the
+  2-period deadline, writer alive), held_cycles, writer_lost (times the writer was found
+  stopped or gone), rejected_ridden, faults, longest_gap_ns}. Values that do not exist yet are null. With --hist also: histograms {wakeup,
   processing: {total, underflow, overflow, bins [{lo_ns, hi_ns, count}]}}.
 
 HISTOGRAMS (--hist)
@@ -90,8 +94,18 @@ RECORDING (--record FILE)
 
 WATCH (--watch)
   A full-screen view redrawn at 10 Hz: the latest sample, status, rate over --window,
-  every latency summary, every counter, and a sparkline of phi over the last 10 s from
-  the ring. Ctrl-C or SIGTERM end it; the terminal (cursor, alternate screen) is
+  every latency summary, every counter, the controller's status line (below), and a
+  sparkline of phi over the last 10 s from the ring.
+
+CONTROLLER
+  A controller beside cubed (cube-balancer) publishes its status on <segment>.controller;
+  --once prints it under the row, --watch and --json show it:
+    controller MODE (REASON)[, STOPPED], torque T N m[, HOLDING]; late N (held C),
+    writer lost W, ridden R, faults F, longest gap G ms
+  late: samples that came after the 2-period deadline while cubed lived (the controller
+  held its last command meanwhile, C cycles in all); writer lost: times cubed was found
+  stopped or gone (the motor then goes off at once); ridden: samples not valid or
+  implausible that were ridden through; longest gap: between two samples' publish times. Ctrl-C or SIGTERM end it; the terminal (cursor, alternate screen) is
   restored.
 
 EXIT STATUS

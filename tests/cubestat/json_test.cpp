@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cubed/shm/channel.hpp>
+#include <cubed/shm/clock.hpp>
+#include <cubed/shm/controller_status.hpp>
+
 #include "fixed_segment.hpp"
 #include "subprocess.hpp"
 
@@ -75,6 +79,60 @@ TEST(CubestatJson, OnceJsonIsExactlyOneObjectWithTheSegmentsValues) {
   EXPECT_EQ(bus.at("transfer_plan"), "per_transaction");
   EXPECT_EQ(bus.at("transfers_per_cycle"), 4);
   EXPECT_EQ(bus.at("plan_trial"), "combined refused: errno 95");
+}
+
+// A controller beside the state publishes its status on "<state>.controller": --json carries
+// it, --once prints it under the row; without one, "controller" is null.
+TEST(CubestatJson, TheControllersStatusIsShownWhenOnePublishes) {
+  const FixedSegment seg("json_ctrl");
+  {
+    const Output o = run({"--shm", seg.name, "--once", "--json"});
+    ASSERT_EQ(o.exit_status, 0) << o.err;
+    EXPECT_TRUE(nlohmann::json::parse(o.out).at("controller").is_null()) << o.out;
+  }
+  auto channel = shm::ChannelWriter<shm::ControllerStatus>::create(seg.name + ".controller", kGrid);
+  shm::ControllerStatus st{};
+  st.seq = 7;
+  st.time_ns = shm::monotonic_ns();
+  st.sample_seq = 400;
+  st.torque_nm = 0.125;
+  st.flags = shm::kControllerMotorEnabled | shm::kControllerHolding;
+  shm::set_text(st.mode_text, "balance");
+  shm::set_text(st.reason_text, "none");
+  st.late_samples = 3;
+  st.held_cycles = 4;
+  st.writer_lost = 1;
+  st.rejected_ridden = 2;
+  st.faults = 5;
+  st.longest_gap_ns = 14'500'000;
+  channel.publish(st);
+
+  const Output o = run({"--shm", seg.name, "--once", "--json"});
+  ASSERT_EQ(o.exit_status, 0) << o.err;
+  const auto c = nlohmann::json::parse(o.out).at("controller");
+  ASSERT_TRUE(c.is_object()) << o.out;
+  EXPECT_EQ(c.at("mode"), "balance");
+  EXPECT_EQ(c.at("reason"), "none");
+  EXPECT_EQ(c.at("stopped"), false);
+  EXPECT_DOUBLE_EQ(c.at("torque_nm").get<double>(), 0.125);
+  EXPECT_EQ(c.at("motor_enabled"), true);
+  EXPECT_EQ(c.at("brake"), false);
+  EXPECT_EQ(c.at("holding"), true);
+  EXPECT_EQ(c.at("sample_seq"), 400);
+  EXPECT_EQ(c.at("late_samples"), 3);
+  EXPECT_EQ(c.at("held_cycles"), 4);
+  EXPECT_EQ(c.at("writer_lost"), 1);
+  EXPECT_EQ(c.at("rejected_ridden"), 2);
+  EXPECT_EQ(c.at("faults"), 5);
+  EXPECT_EQ(c.at("longest_gap_ns"), 14'500'000);
+  EXPECT_GE(c.at("age_ns").get<int64_t>(), 0);
+
+  const Output once = run({"--shm", seg.name, "--once"});
+  ASSERT_EQ(once.exit_status, 0) << once.err;
+  EXPECT_NE(once.out.find("controller balance (none), torque 0.1250 N m, HOLDING; late 3 (held 4), writer lost 1, "
+                          "ridden 2, faults 5, longest gap 14.5 ms"),
+            std::string::npos)
+      << once.out;
 }
 
 TEST(CubestatJson, HistJsonCarriesTheBins) {
