@@ -9,3 +9,6 @@ target_compile_definitions(loop_syscall_test PRIVATE CUBED_EXE="$<TARGET_FILE:cu
 add_dependencies(loop_syscall_test cubed)
 # They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
 cubed_tests_spawn(loop_syscall_test)
+
+# A lost data-ready edge polled a quarter period late, the fake line's level kept high meanwhile.
+cubed_add_gtest(NAME loop_lost_edge_test SOURCES lost_edge_test.cpp LIBS cubed_service cubed_test_support TIMEOUT 60)
