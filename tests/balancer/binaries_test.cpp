@@ -21,11 +21,11 @@
 #include <cubed/shm/motor_messages.hpp>
 #include <cubed/shm/segment_error.hpp>
 
+#include "spawned_chain.hpp"
+
 namespace cubed::test {
 namespace {
 
-std::string source_dir() { return std::getenv("CUBED_SOURCE_DIR"); }
-std::string work_dir() { return std::string(std::getenv("CUBED_BINARY_DIR")) + "/tests/balancer"; }
 
 // fork + exec with stdout/stderr to `log`; returns the pid.
 pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
@@ -57,20 +57,7 @@ std::string slurp(const std::string& path) {
 
 // sim.toml with the external scenario (the cube lies on its face; only the balancer moves it).
 std::string external_sim_config() {
-  std::ifstream in(source_dir() + "/config/sim.toml");
-  std::stringstream out;
-  bool replaced = false;
-  for (std::string line; std::getline(in, line);) {
-    if (!replaced && line.rfind("scenario =", 0) == 0) {
-      line = "scenario = \"external:-45\"";
-      replaced = true;
-    }
-    out << line << '\n';
-  }
-  EXPECT_TRUE(replaced) << "config/sim.toml has no [sim] scenario line";
-  const std::string path = work_dir() + "/sim_external.toml";
-  std::ofstream(path) << out.str();
-  return path;
+  return sim_config_with("scenario", "scenario = \"external:-45\"", "sim_external.toml");
 }
 
 template <class T>

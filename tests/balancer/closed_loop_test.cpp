@@ -147,10 +147,33 @@ class BesideAForkedCube {
     }
   }
 
-  // Balancing for 1 s without a fault. A stall of this shared machine can make the balancer
-  // fault on a stale state (as it must) before that; start it again then, up to 10 s: what
-  // is measured is what comes next, not the machine.
-  static void balance_for_a_second(balancer::BalancerLoop& loop, balancer::Requests& requests) {
+ private:
+  std::string name_;
+  pid_t child_ = -1;
+};
+
+// ... and this process's balancer beside it on the shipped config, over the simulated driver.
+struct BalancerBesideAForkedCube {
+  explicit BalancerBesideAForkedCube(const char* what)
+      : cube(what), reader(cube.open_state()), cfg(config_for(cube.name())),
+        actuator(cfg.command_channel(), cfg.motor_channel(), SimCube::kPeriodNs),
+        loop(cfg, reader, actuator, requests) {}
+
+  static balancer::BalancerConfig config_for(const std::string& state) {
+    balancer::BalancerConfig c = shipped_config();
+    c.channels.state = state;
+    return c;
+  }
+
+  // The simulated driver's channel, then balancing for 1 s without a fault. A stall of this
+  // shared machine can make the balancer fault (as it must) before that; start it again then,
+  // up to 10 s: what is measured is what comes next, not the machine. "" or what failed.
+  std::string balance_for_a_second() {
+    for (int i = 0; !actuator.reopen_motor_channel(); ++i) {
+      if (i >= 500) return "the simulated motor driver's channel did not appear within 5 s";
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    try_realtime(88);
     int64_t balancing_since = 0;
     int restarts = 0;
     requests.start = true;
@@ -166,35 +189,31 @@ class BesideAForkedCube {
       if (balancing_since != 0 && now - balancing_since >= 1'000'000'000) break;
     }
     if (restarts > 0) std::printf("note: %d restarts before 1 s of balancing (faults on this machine)\n", restarts);
+    if (loop.mode() == balancer::Mode::balance) return "";
+    const balancer::WheelReading wheel = actuator.wheel_speed(0);
+    return std::string("not balancing: ") + balancer::to_string(loop.reason()) + "; wheel report ok " +
+           std::to_string(wheel.ok) + ", age " + std::to_string((shm::monotonic_ns() - wheel.time_ns) * 1e-6) + " ms";
   }
 
- private:
-  std::string name_;
-  pid_t child_ = -1;
+  BesideAForkedCube cube;
+  shm::SegmentReader reader;
+  balancer::BalancerConfig cfg;
+  balancer::SimActuator actuator;
+  balancer::Requests requests;
+  balancer::BalancerLoop loop;
 };
 
 // kill -9 of the state's writer: the balancer finds it gone (not late) and turns the motor
 // off within 2 periods of the last sample (a zombie until this test reaps it: gone too).
 TEST(ClosedLoop, KillMinus9OfTheServiceTurnsTheMotorOffWithinTwoPeriods) {
-  BesideAForkedCube cube("kill");
-  const pid_t child = cube.child();
+  BalancerBesideAForkedCube b("kill");
+  const pid_t child = b.cube.child();
   ASSERT_GT(child, 0);
-  shm::SegmentReader reader = cube.open_state();
-  balancer::BalancerConfig cfg = shipped_config();
-  cfg.channels.state = cube.name();
-  balancer::SimActuator actuator(cfg.command_channel(), cfg.motor_channel(), SimCube::kPeriodNs);
-  for (int i = 0; !actuator.reopen_motor_channel(); ++i) {
-    ASSERT_LT(i, 500) << "the simulated motor driver's channel did not appear within 5 s";
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  balancer::Requests requests;
-  balancer::BalancerLoop loop(cfg, reader, actuator, requests);
-  try_realtime(88);
-  BesideAForkedCube::balance_for_a_second(loop, requests);
-  const balancer::WheelReading wheel = actuator.wheel_speed(0);
-  ASSERT_EQ(loop.mode(), balancer::Mode::balance)
-      << balancer::to_string(loop.reason()) << "; wheel report ok " << wheel.ok << ", age "
-      << (shm::monotonic_ns() - wheel.time_ns) * 1e-6 << " ms";
+  const std::string why = b.balance_for_a_second();
+  ASSERT_EQ(why, "");
+  balancer::BalancerLoop& loop = b.loop;
+  shm::SegmentReader& reader = b.reader;
+  const balancer::BalancerConfig& cfg = b.cfg;
 
   auto command = shm::ChannelReader<shm::MotorCommand>::open(cfg.command_channel());
   std::atomic<bool> done{false};
@@ -237,22 +256,14 @@ TEST(ClosedLoop, KillMinus9OfTheServiceTurnsTheMotorOffWithinTwoPeriods) {
 // is ridden through with the output held; a long one turns the motor off as a stale state,
 // max_late_periods after the 2-period deadline, never as a lost writer.
 TEST(ClosedLoop, ALateServiceIsRiddenThroughAndAHungOneTurnsTheMotorOff) {
-  BesideAForkedCube cube("late");
-  const pid_t child = cube.child();
+  BalancerBesideAForkedCube b("late");
+  const pid_t child = b.cube.child();
   ASSERT_GT(child, 0);
-  shm::SegmentReader reader = cube.open_state();
-  balancer::BalancerConfig cfg = shipped_config();
-  cfg.channels.state = cube.name();
-  balancer::SimActuator actuator(cfg.command_channel(), cfg.motor_channel(), SimCube::kPeriodNs);
-  for (int i = 0; !actuator.reopen_motor_channel(); ++i) {
-    ASSERT_LT(i, 500) << "the simulated motor driver's channel did not appear within 5 s";
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  balancer::Requests requests;
-  balancer::BalancerLoop loop(cfg, reader, actuator, requests);
-  try_realtime(88);
-  BesideAForkedCube::balance_for_a_second(loop, requests);
-  ASSERT_EQ(loop.mode(), balancer::Mode::balance) << balancer::to_string(loop.reason());
+  const std::string why = b.balance_for_a_second();
+  ASSERT_EQ(why, "");
+  balancer::BalancerLoop& loop = b.loop;
+  shm::SegmentReader& reader = b.reader;
+  const balancer::BalancerConfig& cfg = b.cfg;
 
   std::atomic<bool> done{false};
   std::atomic<int64_t> fault_ns{0};

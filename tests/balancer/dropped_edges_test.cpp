@@ -11,10 +11,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <thread>
 
@@ -25,41 +22,13 @@
 #include <cubed/shm/segment_error.hpp>
 
 #include "child_process.hpp"
+#include "spawned_chain.hpp"
 
 namespace cubed::test {
 namespace {
 
 constexpr int64_t kPeriodNs = 5'000'000;
 constexpr int64_t kBalanceNs = 60'000'000'000;
-
-std::string source_dir() { return std::getenv("CUBED_SOURCE_DIR"); }
-std::string work_dir() { return std::string(std::getenv("CUBED_BINARY_DIR")) + "/tests/balancer"; }
-
-std::string tail(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  const std::string text = s.str();
-  return text.size() > 2000 ? text.substr(text.size() - 2000) : text;
-}
-
-// config/sim.toml with 1 % of the edges dropped.
-std::string dropping_config() {
-  std::ifstream in(source_dir() + "/config/sim.toml");
-  std::stringstream out;
-  bool replaced = false;
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("drop_fraction =", 0) == 0) {
-      line = "drop_fraction = 0.01";
-      replaced = true;
-    }
-    out << line << '\n';
-  }
-  EXPECT_TRUE(replaced) << "config/sim.toml has no [data_ready] drop_fraction line";
-  const std::string path = work_dir() + "/sim_dropping.toml";
-  std::ofstream(path) << out.str();
-  return path;
-}
 
 template <class Open>
 auto open_within(Open open, int64_t timeout_ns) -> std::optional<decltype(open())> {
@@ -82,7 +51,7 @@ TEST(DroppedEdges, OnePercentLostBalancesSixtySecondsWithoutAFault) {
   const std::string cubed_log = work_dir() + "/dropped_cubed.log";
   const std::string balancer_log = work_dir() + "/dropped_balancer.log";
   latency::ChildProcess cubed =
-      latency::ChildProcess::spawn({CUBED_EXE, "--config", dropping_config(), "--shm", shm}, cubed_log);
+      latency::ChildProcess::spawn({CUBED_EXE, "--config", sim_config_with("drop_fraction", "drop_fraction = 0.01", "sim_dropping.toml"), "--shm", shm}, cubed_log);
   std::optional<shm::SegmentReader> state = open_within([&] { return shm::SegmentReader::open(shm); }, 5'000'000'000);
   ASSERT_TRUE(state) << "cubed never created " << shm << ":\n" << tail(cubed_log);
   latency::ChildProcess balancer = latency::ChildProcess::spawn(

@@ -24,6 +24,7 @@
 #include <cubed/shm/segment_error.hpp>
 
 #include "child_process.hpp"
+#include "spawned_chain.hpp"
 
 namespace cubed::test {
 namespace {
@@ -33,17 +34,6 @@ constexpr double kUpDeg = 2.0;          // "up": |phi| below this
 constexpr int64_t kJumpWithinNs = 5'000'000'000;
 constexpr int64_t kSettleNs = 1'000'000'000;   // after the catch, before measuring
 constexpr int64_t kMeasureNs = 5'000'000'000;  // the balance RMS window
-
-std::string source_dir() { return std::getenv("CUBED_SOURCE_DIR"); }
-std::string work_dir() { return std::string(std::getenv("CUBED_BINARY_DIR")) + "/tests/balancer"; }
-
-std::string tail(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  const std::string text = s.str();
-  return text.size() > 1500 ? text.substr(text.size() - 1500) : text;
-}
 
 struct Trial {
   bool jumped = false, balanced = false;
