@@ -1,6 +1,6 @@
 # The service: the loop and its wiring as a library (tests drive a Loop directly), and the
 # `cubed` executable around it.
-add_library(cubed_service STATIC loop.cpp hardware.cpp supervisor.cpp)
+add_library(cubed_service STATIC loop.cpp hardware.cpp)
 target_include_directories(cubed_service PUBLIC ${PROJECT_SOURCE_DIR}/service)
 target_link_libraries(cubed_service PUBLIC cubed_pipeline cubed_lsm9ds0 cubed_hw cubed_gpiod cubed_estimator cubed_sim
                       cubed_rt cubed_config cubed::shm PkgConfig::SYSTEMD Threads::Threads)

@@ -32,13 +32,13 @@
 #include "config/config.hpp"
 #include "loop/hardware.hpp"
 #include "loop/loop.hpp"
-#include "loop/supervisor.hpp"
 #include "estimator/estimator.hpp"
 #include "hw/gpiod_chip.hpp"
 #include "lsm9ds0/driver.hpp"
 #include "rt/log_drain.hpp"
 #include "rt/log_queue.hpp"
 #include "rt/rt_setup.hpp"
+#include "rt/sd_watchdog.hpp"
 
 namespace {
 
@@ -142,13 +142,13 @@ int main(int argc, char** argv) {
     rt::LogDrain<rt::LoopLogQueue> drain(*log_queue);
     // The supervisor watches the loop once it exists (the pointer is published with release).
     std::atomic<const service::Loop*> running_loop{nullptr};
-    std::optional<service::Supervisor> supervisor;
+    std::optional<rt::SdWatchdog> supervisor;
     supervisor.emplace(
         [&running_loop] {
           const service::Loop* l = running_loop.load(std::memory_order_acquire);
           return l ? l->published() : uint64_t{0};
         },
-        period_ns);
+        period_ns, "publishing");
     // The motor driver's report: opened (and reopened) by the follower's own thread; the loop
     // only reads it. Absent is not an error (no controller running yet). Created here, before
     // mlockall, like the other helpers: a thread created after it has its whole stack locked.

@@ -1,29 +1,31 @@
-#include "loop/supervisor.hpp"
+#include "rt/sd_watchdog.hpp"
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
+#include <utility>
 
 #include <systemd/sd-daemon.h>
 
 #include "rt/helper_thread.hpp"
 
-namespace cubed::service {
+namespace cubed::rt {
 
-Supervisor::Supervisor(std::function<uint64_t()> published, int64_t period_ns)
-    : published_(std::move(published)),
+SdWatchdog::SdWatchdog(std::function<uint64_t()> progress, int64_t period_ns, std::string ready_status)
+    : progress_(std::move(progress)),
       period_ns_(period_ns),
+      ready_message_("READY=1\nSTATUS=" + ready_status),
       thread_([this](std::stop_token stop) { run(std::move(stop)); }) {}
 
-Supervisor::~Supervisor() {
+SdWatchdog::~SdWatchdog() {
   thread_.request_stop();  // wakes its wait at once
   if (thread_.joinable()) thread_.join();
   sd_notify(0, "STOPPING=1");
 }
 
-void Supervisor::run(std::stop_token stop) {
-  rt::become_helper_thread("watchdog");
+void SdWatchdog::run(std::stop_token stop) {
+  become_helper_thread("watchdog");
   // sd_watchdog_enabled: > 0 when systemd set WatchdogSec= for us (WATCHDOG_USEC in the env).
   uint64_t watchdog_usec = 0;
   const bool watchdog = sd_watchdog_enabled(0, &watchdog_usec) > 0 && watchdog_usec > 0;
@@ -43,16 +45,16 @@ void Supervisor::run(std::stop_token stop) {
       wake.wait_for(lock, stop, tick, [] { return false; });
     }
     if (stop.stop_requested()) break;
-    const uint64_t now_seen = published_();
+    const uint64_t now_seen = progress_();
     if (now_seen != last_seen) advanced_since_pet = true;
     last_seen = now_seen;
     if (now_seen > 0 && !ready_.load(std::memory_order_relaxed)) {
-      sd_notify(0, "READY=1\nSTATUS=publishing");
+      sd_notify(0, ready_message_.c_str());
       ready_.store(true, std::memory_order_relaxed);
     }
     const auto now = std::chrono::steady_clock::now();
     if (watchdog && now - last_pet >= pet_interval) {
-      // Only a loop that published since the last pet earns the next one.
+      // Only a loop that advanced since the last pet earns the next one.
       if (advanced_since_pet) sd_notify(0, "WATCHDOG=1");
       advanced_since_pet = false;
       last_pet = now;
@@ -60,4 +62,4 @@ void Supervisor::run(std::stop_token stop) {
   }
 }
 
-}  // namespace cubed::service
+}  // namespace cubed::rt
