@@ -4,6 +4,7 @@
 // line as they reach the edge detector, queued in a kfifo of 16 that treats a full queue as
 // the uAPI of the linked double does (kFullQueueDrops), and handed out by read(2): a blocking
 // fd waits for an edge, a non-blocking one says EAGAIN. Neither reading nor queueing allocates.
+// The pins themselves (direction, level, bias, holder) are shared across fork (line_state).
 #pragma once
 
 #include <array>
@@ -41,8 +42,12 @@ class KernelLine {
   int fd() const noexcept { return fd_; }
   unsigned offset() const noexcept { return offset_; }
 
-  // gpiolib's gpiod_request_user: a line has one consumer at a time, whichever chip handle or
-  // uAPI asked (EBUSY).
+  // An output: the pin driven at this physical level, with this pull (the request), then set.
+  void drive(int physical_level, Bias bias) noexcept;
+  void set_level(int physical_level) noexcept;
+
+  // gpiolib's gpiod_request_user: a line has one consumer at a time, whichever chip handle,
+  // uAPI or live process asked (EBUSY).
   static bool in_use(const std::string& chip_path, unsigned offset) noexcept;
   // The requested line whose fd this is, or nullptr.
   static KernelLine* by_fd(int fd) noexcept;
@@ -58,6 +63,7 @@ class KernelLine {
   void put(const KernelEvent& event) noexcept;
 
   int fd_ = -1;
+  int pin_ = -1;  // index into the shared pin table
   std::string chip_path_;
   unsigned offset_ = 0;
   int64_t first_edge_ns_ = 0;

@@ -38,6 +38,7 @@ extern const char* const kVersion;     // what its gpiod_version_string / gpiod_
 enum class Direction { as_is, input, output };
 enum class EdgeDetection { none, rising, falling, both };
 enum class EventClock { monotonic, realtime, hte };
+enum class Bias { as_is, disabled, pull_down, pull_up };
 
 struct Record {
   int chips_open = 0;  // opened and not yet closed
@@ -53,6 +54,7 @@ struct Record {
   // gpiod_line_settings_set_event_clock; v1 has CLOCK_MONOTONIC only, so its edge requests do).
   bool event_clock_explicit = false;
   bool active_low = false;
+  Bias bias = Bias::as_is;
   int initial_value = 0;      // output: the logical value it was requested with
   int value = 0;              // output: the logical value now
   int values_set = 0;         // output: successful set-value calls
@@ -64,8 +66,21 @@ struct Record {
   int configs_alive = 0;  // v2: of which line settings, line configs and request configs
 };
 
-// Replaces the chips and options and clears the record. Call before constructing the backend.
+// Replaces the chips and options and clears the record and the line states (a new boot). Call
+// before constructing the backend, and before any fork whose children share the line states.
 void reset(std::vector<Chip> chips, Options options = {});
 const Record& record();
+
+// A pin as the hardware holds it, whichever process set it: kept in a MAP_SHARED mapping made
+// before the first fork, so a child's writes outlive the child. As on a Raspberry Pi
+// (pinctrl-bcm2835), a released output stays an output at its last level; the kernel frees a
+// line when its holder's file descriptors close, at exit however it came (kill -9 included).
+struct LineState {
+  bool output = false;   // ever requested as an output since reset()
+  int level = 0;         // physical: logical XOR the requester's active_low
+  Bias bias = Bias::as_is;
+  int holder_pid = 0;    // the process holding the request; 0 when released
+};
+LineState line_state(const std::string& chip_path, unsigned offset);
 
 }  // namespace cubed::test::fake_gpiod

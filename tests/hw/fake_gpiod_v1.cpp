@@ -29,6 +29,7 @@ struct gpiod_line {
   unsigned offset = 0;
   std::unique_ptr<fake::KernelLine> kernel;  // while requested
   bool output = false;
+  bool active_low = false;
   int value = 0;  // logical, of an output
 };
 
@@ -131,11 +132,27 @@ int gpiod_line_request_rising_edge_events(gpiod_line* line, const char* consumer
 int gpiod_line_request_output_flags(gpiod_line* line, const char* consumer, int flags, int default_val) {
   if (!request(line, consumer, false)) return -1;
   line->output = true;
+  line->active_low = (flags & GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW) != 0;
   line->value = default_val != 0 ? 1 : 0;
+  // gpiod_line_request_bulk: at most one bias flag (EINVAL otherwise).
+  const int bias_flags = flags & (GPIOD_LINE_REQUEST_FLAG_BIAS_DISABLE | GPIOD_LINE_REQUEST_FLAG_BIAS_PULL_DOWN |
+                                  GPIOD_LINE_REQUEST_FLAG_BIAS_PULL_UP);
+  fake::Bias bias = fake::Bias::as_is;
+  if (bias_flags == GPIOD_LINE_REQUEST_FLAG_BIAS_DISABLE) bias = fake::Bias::disabled;
+  else if (bias_flags == GPIOD_LINE_REQUEST_FLAG_BIAS_PULL_DOWN) bias = fake::Bias::pull_down;
+  else if (bias_flags == GPIOD_LINE_REQUEST_FLAG_BIAS_PULL_UP) bias = fake::Bias::pull_up;
+  else if (bias_flags != 0) {
+    line->kernel.reset();
+    --g_record.requests;
+    errno = EINVAL;
+    return -1;
+  }
+  line->kernel->drive(line->value ^ (line->active_low ? 1 : 0), bias);
   g_record.direction = fake::Direction::output;
   g_record.edge = fake::EdgeDetection::none;
   g_record.event_clock_explicit = false;
-  g_record.active_low = (flags & GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW) != 0;
+  g_record.active_low = line->active_low;
+  g_record.bias = bias;
   g_record.initial_value = g_record.value = line->value;
   return 0;
 }
@@ -146,6 +163,7 @@ int gpiod_line_set_value(gpiod_line* line, int value) {
     return -1;
   }
   line->value = value != 0 ? 1 : 0;
+  line->kernel->set_level(line->value ^ (line->active_low ? 1 : 0));
   g_record.value = line->value;
   ++g_record.values_set;
   return 0;

@@ -67,6 +67,7 @@ struct gpiod_line_settings {
   gpiod_line_direction direction = GPIOD_LINE_DIRECTION_AS_IS;
   gpiod_line_edge edge = GPIOD_LINE_EDGE_NONE;
   bool active_low = false;
+  gpiod_line_bias bias = GPIOD_LINE_BIAS_AS_IS;
   gpiod_line_clock event_clock = GPIOD_LINE_CLOCK_MONOTONIC;
   bool event_clock_set = false;  // the double's: set_event_clock was called
   gpiod_line_value output_value = GPIOD_LINE_VALUE_INACTIVE;
@@ -120,6 +121,15 @@ fake::EdgeDetection to_record(gpiod_line_edge e) {
     default: return fake::EdgeDetection::none;
   }
 }
+fake::Bias to_record(gpiod_line_bias b) {
+  switch (b) {
+    case GPIOD_LINE_BIAS_DISABLED: return fake::Bias::disabled;
+    case GPIOD_LINE_BIAS_PULL_DOWN: return fake::Bias::pull_down;
+    case GPIOD_LINE_BIAS_PULL_UP: return fake::Bias::pull_up;
+    default: return fake::Bias::as_is;
+  }
+}
+
 fake::EventClock to_record(gpiod_line_clock c) {
   switch (c) {
     case GPIOD_LINE_CLOCK_REALTIME: return fake::EventClock::realtime;
@@ -214,6 +224,12 @@ int gpiod_line_settings_set_event_clock(gpiod_line_settings* settings, enum gpio
   return r;
 }
 
+int gpiod_line_settings_set_bias(gpiod_line_settings* settings, enum gpiod_line_bias bias) {
+  return set_setting(settings->bias, bias,  // line-settings.c: UNKNOWN is a state, not a setting
+                     bias >= GPIOD_LINE_BIAS_AS_IS && bias <= GPIOD_LINE_BIAS_PULL_DOWN && bias != GPIOD_LINE_BIAS_UNKNOWN,
+                     GPIOD_LINE_BIAS_AS_IS);
+}
+
 void gpiod_line_settings_set_active_low(gpiod_line_settings* settings, bool active_low) {
   settings->active_low = active_low;
 }
@@ -273,6 +289,7 @@ gpiod_line_request* gpiod_chip_request_lines(gpiod_chip* chip, gpiod_request_con
   g_record.event_clock = to_record(settings.event_clock);
   g_record.event_clock_explicit = settings.event_clock_set;
   g_record.active_low = settings.active_low;
+  g_record.bias = to_record(settings.bias);
   g_record.initial_value = g_record.value = settings.direction == GPIOD_LINE_DIRECTION_OUTPUT ? request->value : 0;
   return request;
 }
@@ -296,6 +313,7 @@ int gpiod_line_request_set_value(gpiod_line_request* request, unsigned int offse
     return -1;
   }
   request->value = value;
+  request->kernel->set_level((value == GPIOD_LINE_VALUE_ACTIVE ? 1 : 0) ^ (request->settings.active_low ? 1 : 0));
   g_record.value = value;
   ++g_record.values_set;
   return 0;
