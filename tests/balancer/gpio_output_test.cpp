@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fake_gpiod.hpp"
@@ -94,6 +95,36 @@ TEST(GpioOutput, ErrorsNameTheConsumerTheChipTheLineAndTheCause) {
             "consumer? see gpioinfo)");
   EXPECT_EQ(fake::record().chips_open, 0) << "every failed open closed its chip";
   EXPECT_EQ(fake::record().objects_alive, 0);
+}
+
+TEST(GpioOutput, TheBiasReachesTheRequest) {
+  const std::pair<GpioBias, fake::Bias> cases[] = {{GpioBias::as_is, fake::Bias::as_is},
+                                                   {GpioBias::disabled, fake::Bias::disabled},
+                                                   {GpioBias::pull_down, fake::Bias::pull_down},
+                                                   {GpioBias::pull_up, fake::Bias::pull_up}};
+  for (const auto& [bias, expected] : cases) {
+    fake::reset(kPi4Chips);
+    GpioOutput out("gpiochip0", 4, false, "cube-balancer enable", bias);
+    EXPECT_EQ(fake::record().bias, expected) << "libgpiod " << fake::kApi << ", bias " << static_cast<int>(bias);
+    EXPECT_EQ(fake::line_state("/dev/gpiochip0", 4).bias, expected) << "the pin's pull, as the kernel set it";
+  }
+}
+
+TEST(GpioOutput, AnInitialActiveLevelComesWithTheRequestAndIsKeptAtTheRelease) {
+  fake::reset(kPi4Chips);
+  {
+    GpioOutput brake("gpiochip0", 5, true, "cube-balancer brake", GpioBias::as_is, true);
+    EXPECT_EQ(fake::record().initial_value, 1) << "active from the request on, no glitch through inactive";
+    EXPECT_EQ(fake::record().values_set, 0);
+    EXPECT_EQ(fake::line_state("/dev/gpiochip0", 5).level, 0) << "active-low: active is low";
+    ASSERT_TRUE(brake.set(false));
+    EXPECT_EQ(fake::line_state("/dev/gpiochip0", 5).level, 1);
+  }
+  EXPECT_EQ(fake::record().value_at_release, 1) << "set back to the level it was requested with";
+  const fake::LineState released = fake::line_state("/dev/gpiochip0", 5);
+  EXPECT_TRUE(released.output) << "a released output stays an output (Raspberry Pi pinctrl)";
+  EXPECT_EQ(released.level, 0) << "... driving its last level";
+  EXPECT_EQ(released.holder_pid, 0);
 }
 
 }  // namespace
