@@ -99,6 +99,30 @@ void read_identify(TableReader& root, Identify& id, const Limits& l) {
   t.finish();
 }
 
+constexpr const char* kBiasNames[] = {"as-is", "disabled", "pull-down", "pull-up"};
+
+void read_bias(TableReader& t, std::string_view key, GpioBias& out) {
+  t.choice(key, out,
+           {{"pull-down", GpioBias::pull_down}, {"pull-up", GpioBias::pull_up}, {"disabled", GpioBias::disabled},
+            {"as-is", GpioBias::as_is}});
+}
+
+// A pull decides the level of a line nothing drives (the firmware's input at boot, a pin made
+// an input): it must pull towards `safe_active` (logical), or a released line acts.
+void check_pull(TableReader& t, const std::string& bias_key, GpioBias bias, const std::string& active_low_key,
+                bool active_low, bool safe_active, const std::string& safe_what) {
+  if (bias != GpioBias::pull_down && bias != GpioBias::pull_up) return;
+  const bool pulled_high = bias == GpioBias::pull_up;
+  const bool pulled_active = pulled_high != active_low;
+  if (pulled_active == safe_active) return;
+  const char* want = (safe_active != active_low) ? "pull-up" : "pull-down";
+  t.fail(bias_key, fmt::format("\"{}\" with {} = {}", kBiasNames[static_cast<int>(bias)], active_low_key, active_low),
+         fmt::format("expected \"{}\" (or \"disabled\"/\"as-is\" with an external resistor): with {} = {} a "
+                     "released line pulled {} is {}, it must be {}",
+                     want, active_low_key, active_low, pulled_high ? "high" : "low",
+                     pulled_active ? "active" : "inactive", safe_what));
+}
+
 void read_hardware(TableReader& actuator, HardwareParams& h, bool required) {
   TableReader t = actuator.table("hardware");
   if (required) t.require("wheel_speed_path", "the sysfs attribute with the motor driver's wheel speed");
@@ -111,9 +135,18 @@ void read_hardware(TableReader& actuator, HardwareParams& h, bool required) {
   t.string("enable_chip", h.enable_chip, non_empty, "a GPIO chip path, name, number or label");
   t.integer("enable_line", h.enable_line, 0, 1023, "line offset");
   t.boolean("enable_active_low", h.enable_active_low);
+  read_bias(t, "enable_bias", h.enable_bias);
   t.string("brake_chip", h.brake_chip, non_empty, "a GPIO chip path, name, number or label");
   t.integer("brake_line", h.brake_line, 0, 1023, "line offset");
   t.boolean("brake_active_low", h.brake_active_low);
+  read_bias(t, "brake_bias", h.brake_bias);
+  t.choice("brake_safe", h.brake_safe_engaged, {{"released", false}, {"engaged", true}});
+  t.string("heartbeat_chip", h.heartbeat_chip, non_empty, "a GPIO chip path, name, number or label");
+  t.integer("heartbeat_line", h.heartbeat_line, -1, 1023, "line offset (-1: no heartbeat)");
+  check_pull(t, "enable_bias", h.enable_bias, "enable_active_low", h.enable_active_low, false,
+             "inactive (motor off)");
+  check_pull(t, "brake_bias", h.brake_bias, "brake_active_low", h.brake_active_low, h.brake_safe_engaged,
+             h.brake_safe_engaged ? "active (brake_safe = \"engaged\")" : "inactive (brake_safe = \"released\")");
   t.string("wheel_speed_path", h.wheel_speed_path, absolute_path, "an absolute path to a sysfs attribute");
   t.number("wheel_speed_scale", h.wheel_speed_scale, {-1e6, 1e6}, "rad/s per unit");
   if (h.wheel_speed_scale == 0) t.fail("wheel_speed_scale", "0", "expected a non-zero scale");

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <string>
 
+#include "gpio_bias.hpp"
+
 namespace cubed::balancer {
 
 inline constexpr const char* kDefaultConfigPath = "/etc/cubed/balancer.toml";
@@ -67,9 +69,18 @@ struct HardwareParams {          // [actuator.hardware]
   std::string enable_chip = "gpiochip0";  // motor driver enable line: chip (path, name, number, label)
   uint32_t enable_line = 0;
   bool enable_active_low = false;
+  GpioBias enable_bias = GpioBias::pull_down;  // a released line must read off (loader checks)
   std::string brake_chip = "gpiochip0";   // brake line
   uint32_t brake_line = 1;
   bool brake_active_low = false;
+  GpioBias brake_bias = GpioBias::as_is;  // if a pull: towards brake_safe (loader checks)
+  // The brake when nothing controls the motor (safe-off, disable()): released by default, as
+  // engaging the brake of a spinning wheel hands its momentum to the body.
+  bool brake_safe_engaged = false;
+  // Heartbeat for an external retriggerable monostable on the driver's enable: toggled every
+  // cycle. heartbeat_line < 0: none.
+  std::string heartbeat_chip = "gpiochip0";
+  int32_t heartbeat_line = -1;
   std::string wheel_speed_path;  // sysfs attribute with the driver's speed (an integer); required
   double wheel_speed_scale = 1.0;  // rad/s per unit of that attribute, non-zero
 };

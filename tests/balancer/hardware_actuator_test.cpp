@@ -15,6 +15,7 @@
 #include <cubed/shm/segment_error.hpp>
 
 #include "balancer_config.hpp"
+#include "config/config_error.hpp"
 #include "gpio_output.hpp"
 #include "hardware_actuator.hpp"
 
@@ -189,6 +190,50 @@ TEST_F(FakeSysfs, OnDestructionTheLastReportIsMotorOffAndTheChannelStopped) {
   EXPECT_EQ(r.flags, 0U);
   EXPECT_EQ(r.applied_torque_nm, 0.0);
   EXPECT_EQ(reader->writer_state(), shm::WriterState::stopped);
+}
+
+std::string config_error(const std::string& hardware_keys) {
+  try {
+    (void)balancer::parse_balancer_config("[actuator.hardware]\n" + hardware_keys, "hw.toml");
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(HardwareConfig, TheEnableIsPulledOffByDefaultAndTheNewKeysHaveSafeDefaults) {
+  const balancer::BalancerConfig c = balancer::parse_balancer_config("", "empty.toml");
+  EXPECT_EQ(c.hardware.enable_bias, balancer::GpioBias::pull_down);
+  EXPECT_EQ(c.hardware.brake_bias, balancer::GpioBias::as_is);
+  EXPECT_FALSE(c.hardware.brake_safe_engaged) << "brake_safe released by default";
+  EXPECT_EQ(c.hardware.heartbeat_line, -1) << "no heartbeat by default";
+  const balancer::BalancerConfig d = balancer::parse_balancer_config(
+      "[actuator.hardware]\nenable_active_low = true\nenable_bias = \"pull-up\"\nbrake_safe = \"engaged\"\n"
+      "brake_bias = \"pull-up\"\nheartbeat_chip = \"gpiochip0\"\nheartbeat_line = 22\n",
+      "ok.toml");
+  EXPECT_EQ(d.hardware.enable_bias, balancer::GpioBias::pull_up);
+  EXPECT_TRUE(d.hardware.brake_safe_engaged);
+  EXPECT_EQ(d.hardware.heartbeat_line, 22);
+  EXPECT_EQ(config_error("enable_active_low = true\nenable_bias = \"as-is\"\n"), "") << "an external resistor";
+}
+
+TEST(HardwareConfig, APullThatWouldActivateAReleasedLineIsRefusedNamingTheKeys) {
+  const std::string low = config_error("enable_active_low = true\n");
+  EXPECT_NE(low.find("hw.toml"), std::string::npos) << low;
+  EXPECT_NE(low.find("actuator.hardware.enable_bias"), std::string::npos) << low;
+  EXPECT_NE(low.find("enable_active_low = true"), std::string::npos) << low;
+  EXPECT_NE(low.find("expected \"pull-up\""), std::string::npos) << low;
+  const std::string high = config_error("enable_bias = \"pull-up\"\n");
+  EXPECT_NE(high.find("expected \"pull-down\""), std::string::npos) << high;
+  EXPECT_NE(high.find("enable_active_low = false"), std::string::npos) << high;
+  const std::string brake = config_error("brake_safe = \"engaged\"\nbrake_bias = \"pull-down\"\n");
+  EXPECT_NE(brake.find("actuator.hardware.brake_bias"), std::string::npos) << brake;
+  EXPECT_NE(brake.find("expected \"pull-up\""), std::string::npos) << brake;
+  const std::string word = config_error("enable_bias = \"down\"\n");
+  EXPECT_NE(word.find("expected \"pull-down\" or \"pull-up\" or \"disabled\" or \"as-is\""), std::string::npos)
+      << word;
+  EXPECT_NE(config_error("heartbeat_line = -2\n").find("heartbeat_line"), std::string::npos);
+  EXPECT_NE(config_error("brake_safe = \"on\"\n").find("expected \"released\" or \"engaged\""), std::string::npos);
 }
 
 TEST(GpioLines, EnableAndBrakeLinesOnARealChip) {
