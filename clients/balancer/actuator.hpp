@@ -23,8 +23,9 @@ class Actuator {
   virtual bool apply(const MotorOutput& out, Mode mode, FaultReason reason, int64_t now_ns) noexcept = 0;
   // The motor driver's wheel speed psi_dot (rad/s), with its measurement time.
   virtual WheelReading wheel_speed(int64_t now_ns) noexcept = 0;
-  // The safe state: motor disabled, zero torque, brake released. Best effort, never fails
-  // loudly: it is the RAII guard's and every error path's call.
+  // The safe state: motor disabled, zero torque, brake at its safe state (released unless the
+  // hardware actuator is configured otherwise). Best effort, never fails loudly: it is the
+  // RAII guard's and every error path's call.
   virtual void disable(FaultReason reason, int64_t now_ns) noexcept = 0;
   // Re-acquires a lost input (e.g. the simulated driver's report after cubed restarted).
   // May make syscalls and allocate: called only while the motor is off, rate-limited.

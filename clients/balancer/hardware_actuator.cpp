@@ -17,10 +17,12 @@ namespace cubed::balancer {
 
 HardwareActuator::HardwareActuator(const HardwareParams& p, std::unique_ptr<GpioOutput> enable,
                                    std::unique_ptr<GpioOutput> brake, double max_torque_nm, std::string motor_channel,
-                                   int64_t period_ns)
+                                   int64_t period_ns, std::unique_ptr<GpioOutput> heartbeat)
     : pwm_(p.pwm_chip, p.pwm_channel, p.pwm_period_ns),
       enable_(std::move(enable)),
       brake_(std::move(brake)),
+      heartbeat_(std::move(heartbeat)),
+      brake_safe_(p.brake_safe_engaged),
       duty_at_zero_(p.duty_at_zero),
       duty_per_nm_(p.duty_per_nm),
       max_nm_(max_torque_nm),
@@ -53,6 +55,12 @@ int64_t HardwareActuator::duty_ns_for(double torque_nm) const noexcept {
 }
 
 bool HardwareActuator::apply(const MotorOutput& out, Mode, FaultReason, int64_t now_ns) noexcept {
+  // One edge per cycle for the external monostable; a failed toggle is not a reason to fault
+  // (the monostable then cuts the motor itself, which is its purpose).
+  if (heartbeat_ != nullptr) {
+    heartbeat_level_ = !heartbeat_level_;
+    (void)heartbeat_->set(heartbeat_level_);
+  }
   if (!out.motor_enabled || !std::isfinite(out.torque_nm)) {
     // Off first, then the neutral set value and the brake as asked.
     bool ok = enable_ == nullptr || enable_->set(false);
@@ -104,15 +112,23 @@ WheelReading HardwareActuator::wheel_speed(int64_t now_ns) noexcept {
 }
 
 void HardwareActuator::disable(FaultReason reason, int64_t now_ns) noexcept {
-  apply(MotorOutput{}, Mode::fault, reason, now_ns);
+  MotorOutput off{};
+  off.brake = brake_safe_;
+  apply(off, Mode::fault, reason, now_ns);
 }
 
 std::unique_ptr<Actuator> open_hardware_actuator(const BalancerConfig& c, int64_t period_ns) {
   const HardwareParams& p = c.hardware;
-  auto enable = std::make_unique<GpioOutput>(p.enable_chip, p.enable_line, p.enable_active_low, "cube-balancer enable");
-  auto brake = std::make_unique<GpioOutput>(p.brake_chip, p.brake_line, p.brake_active_low, "cube-balancer brake");
+  auto enable = std::make_unique<GpioOutput>(p.enable_chip, p.enable_line, p.enable_active_low, "cube-balancer enable",
+                                             p.enable_bias);
+  auto brake = std::make_unique<GpioOutput>(p.brake_chip, p.brake_line, p.brake_active_low, "cube-balancer brake",
+                                            p.brake_bias, p.brake_safe_engaged);
+  std::unique_ptr<GpioOutput> heartbeat;
+  if (p.heartbeat_line >= 0)
+    heartbeat = std::make_unique<GpioOutput>(p.heartbeat_chip, static_cast<unsigned>(p.heartbeat_line), false,
+                                             "cube-balancer heartbeat");
   return std::make_unique<HardwareActuator>(p, std::move(enable), std::move(brake), c.limits.max_torque_nm,
-                                            c.motor_channel(), period_ns);
+                                            c.motor_channel(), period_ns, std::move(heartbeat));
 }
 
 }  // namespace cubed::balancer

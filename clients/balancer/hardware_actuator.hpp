@@ -2,7 +2,9 @@
 // set value: duty = duty_at_zero + duty_per_nm · T_M, e.g. an ESCON's 10..90 % input), the
 // driver's enable and the brake as libgpiod output lines, and the wheel speed from a sysfs
 // attribute the driver exposes (an integer times wheel_speed_scale). Everything is opened in
-// the constructor; each cycle is a few pwrite/ioctl/pread calls, no allocation.
+// the constructor; each cycle is a few pwrite/ioctl/pread calls, no allocation. With a
+// heartbeat line, each apply() also toggles it (one ioctl): a retriggerable monostable on the
+// driver's enable then cuts the motor when the cycles stop, the whole Pi included (README).
 //
 // On the cube this actuator *is* the motor driver's interface, so it also plays the driver's
 // part towards cubed: it creates the motor channel (shm::MotorReport, [channels] motor, "" =
@@ -31,15 +33,18 @@ class HardwareActuator final : public Actuator {
  public:
   // enable/brake: null only in tests on a machine without /dev/gpiochip* (the PWM and the
   // speed input are still exercised); production passes both (open_hardware_actuator).
+  // heartbeat: null when [actuator.hardware] heartbeat_line = -1.
   // motor_channel: the MotorReport channel this process creates and alone writes (period_ns:
   // cubed's, for its header). Throws std::runtime_error naming the file or line and the cause,
   // shm::SegmentError if another live process (e.g. a simulated driver) holds the channel.
   HardwareActuator(const HardwareParams& params, std::unique_ptr<GpioOutput> enable, std::unique_ptr<GpioOutput> brake,
-                   double max_torque_nm, std::string motor_channel, int64_t period_ns);
+                   double max_torque_nm, std::string motor_channel, int64_t period_ns,
+                   std::unique_ptr<GpioOutput> heartbeat = nullptr);
   ~HardwareActuator() override;
 
   bool apply(const MotorOutput& out, Mode mode, FaultReason reason, int64_t now_ns) noexcept override;
   WheelReading wheel_speed(int64_t now_ns) noexcept override;
+  // Motor off, neutral set value, brake at brake_safe.
   void disable(FaultReason reason, int64_t now_ns) noexcept override;
   const char* name() const noexcept override { return "hardware"; }
 
@@ -51,7 +56,9 @@ class HardwareActuator final : public Actuator {
   void publish_report(bool enabled, double torque_nm, bool brake) noexcept;
 
   SysfsPwm pwm_;
-  std::unique_ptr<GpioOutput> enable_, brake_;
+  std::unique_ptr<GpioOutput> enable_, brake_, heartbeat_;
+  bool heartbeat_level_ = false;
+  bool brake_safe_;
   double duty_at_zero_, duty_per_nm_, max_nm_, speed_scale_;
   int speed_fd_ = -1;
   std::string speed_path_;
