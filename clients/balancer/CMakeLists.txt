@@ -5,6 +5,11 @@
 set(CUBED_GPIO_OUTPUT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/gpio_output_common.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/gpio_output_v${CUBED_GPIOD_API}.cpp
     CACHE INTERNAL "GpioOutput's sources, which its test compiles against the libgpiod double")
+# The hardware actuator and the safe-off over those lines, which the kill -9 test compiles
+# against the double too (tests/balancer/safe_off_test.cpp).
+set(CUBED_BALANCER_HW_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sysfs_pwm.cpp ${CMAKE_CURRENT_SOURCE_DIR}/hardware_actuator.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/safe_off.cpp ${CUBED_GPIO_OUTPUT_SOURCES}
+    CACHE INTERNAL "The hardware actuator's and the safe-off's sources")
 add_library(cubed_balancer STATIC
   balancer_config.cpp
   control_law.cpp
@@ -12,9 +17,7 @@ add_library(cubed_balancer STATIC
   excitation.cpp
   mode_machine.cpp
   sim_actuator.cpp
-  sysfs_pwm.cpp
-  ${CUBED_GPIO_OUTPUT_SOURCES}
-  hardware_actuator.cpp
+  ${CUBED_BALANCER_HW_SOURCES}
   make_actuator.cpp
   balancer_loop.cpp
   lqr_design.cpp)

@@ -5,6 +5,7 @@
 //      balancer (exit 1), on the cube the PWM and GPIO lines; the motor is off from here on
 //      and a guard turns it off on every way out of main;
 //   4. the loop, until SIGTERM/SIGINT (motor off, exit 0).
+// --safe-off does none of that: it drives the hardware to its safe state and exits (safe_off.hpp).
 #include <signal.h>
 
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -26,6 +28,7 @@
 #include "config/config_error.hpp"
 #include "make_actuator.hpp"
 #include "rt/log_drain.hpp"
+#include "safe_off.hpp"
 
 namespace {
 
@@ -53,6 +56,24 @@ void block_signals(bool block) {
 }
 
 void say(const std::string& line) { std::fprintf(stderr, "cube-balancer: %s\n", line.c_str()); }
+
+// --safe-off: 0 all done, 1 a device could not be written (each named; the others still done).
+int run_safe_off(const cubed::balancer::BalancerConfig& cfg) {
+  using cubed::balancer::BalancerConfig;
+  if (cfg.actuator == BalancerConfig::ActuatorKind::simulator) {
+    // The simulated driver (in cubed) turns its motor off by itself once the newest command is
+    // older than 2 periods; the command channel is left as the dead balancer left it.
+    say("safe-off: actuator \"simulator\": nothing to drive (cubed's simulated driver turns the motor off "
+        "itself when the commands stop)");
+    return 0;
+  }
+  std::vector<std::string> done;
+  const std::vector<std::string> errors = cubed::balancer::safe_off(cfg.hardware, &done);
+  for (const std::string& d : done) say("safe-off: " + d);
+  for (const std::string& e : errors) say("safe-off: FAILED: " + e);
+  if (errors.empty()) say("safe-off: motor off");
+  return errors.empty() ? 0 : 1;
+}
 
 cubed::shm::SegmentReader open_state(const std::string& name, double wait_s) {
   const int64_t until = cubed::shm::monotonic_ns() + static_cast<int64_t>(wait_s * 1e9);
@@ -89,20 +110,26 @@ int main(int argc, char** argv) {
       "mode's range, the wheel report is stale or beyond max_wheel_speed_rad_s, or a device\n"
       "write fails. Balancing, up to [limits] max_rejected_samples (default 2) samples in a row\n"
       "that are not valid or implausible are ridden through with the last command held (never\n"
-      "acted on); one more faults. The motor driver's own watchdog turns it off when this\n"
-      "process stops commanding (kill -9). A second instance is refused (the command channel's\n"
-      "flock).\n\n"
+      "acted on); one more faults. A second instance is refused (the command channel's flock).\n"
+      "If this process dies (kill -9, a crash) or hangs: on the simulated cube the simulated\n"
+      "driver's watchdog turns the motor off (commands older than 2 periods). On the cube\n"
+      "nothing in the PWM or the GPIO lines does (they keep their last state): the unit's\n"
+      "ExecStopPost= runs --safe-off after every exit, and WatchdogSec= kills a hung loop\n"
+      "(WATCHDOG=1 is sent only while the loop's cycles advance). For a stopped Pi, see the\n"
+      "heartbeat line in clients/balancer/README.md.\n\n"
       "Waiting: wait_for_new_sample on the state segment: spins 50 us, then sleeps in 100 us\n"
       "steps until the sample or the 2-period deadline; no other syscall per cycle on the\n"
       "simulator (the hardware actuator adds its pwrite/ioctl/pread).\n\n"
-      "Exit status: 0 after SIGTERM/SIGINT or --cycles; 1 the segment, a channel or a device\n"
-      "failed (e.g. another balancer runs); 2 usage or configuration error.",
+      "Exit status: 0 after SIGTERM/SIGINT or --cycles (--safe-off: all done); 1 the segment, a\n"
+      "channel or a device failed (e.g. another balancer runs; --safe-off: a device could not be\n"
+      "written); 2 usage or configuration error.",
       "cube-balancer"};
   std::string config_path = balancer::kDefaultConfigPath;
   std::string check_path;
   std::string shm_name;
   bool auto_start = false;
   bool identify = false;
+  bool safe_off = false;
   uint64_t cycles = 0;
   double wait_s = 10.0;
   app.add_option("-c,--config", config_path, "Configuration file (TOML, see config/balancer.toml)")->capture_default_str();
@@ -122,6 +149,12 @@ int main(int argc, char** argv) {
                "logged. Record at the same time, then fit:\n"
                "  cubestat --record FILE     (phi, phi_ddot, wheel speed and torque per sample)\n"
                "  cubeid fit --in FILE       (J, m l, C_b, C_w; see cubeid --help)");
+  app.add_flag("--safe-off", safe_off,
+               "Drive the motor hardware to its safe state and exit, without cubed and without a\n"
+               "running balancer (the unit's ExecStopPost=). [actuator] kind = \"hardware\": the\n"
+               "enable line inactive first, then PWM duty_cycle 0 and enable 0, then the brake to\n"
+               "[actuator.hardware] brake_safe; every step tried even if one fails, each failure\n"
+               "named (file or line, cause), exit 1 then. kind = \"simulator\": nothing to drive, exit 0.");
   app.add_option("--cycles", cycles, "Exit after N cycles (tests); 0 = run until SIGTERM")->capture_default_str();
   app.add_option("--wait-s", wait_s, "Wait up to S seconds for cubed's state segment to appear")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -145,6 +178,7 @@ int main(int argc, char** argv) {
     return config::kConfigErrorExitStatus;
   }
   if (!shm_name.empty()) cfg.channels.state = shm_name;
+  if (safe_off) return run_safe_off(cfg);
 
   install_signal_handlers();
   try {

@@ -31,3 +31,8 @@ cubed_add_gtest(NAME balancer_identify_test SOURCES identify_test.cpp LIBS cubed
 set_tests_properties(balancer_identify_test PROPERTIES RUN_SERIAL TRUE)
 # They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
 cubed_tests_spawn(balancer_binaries_test balancer_jump_up_test)
+# The hardware actuator and the safe-off over a fake sysfs tree and the libgpiod double whose
+# pins outlive a killed child: kill -9 of the balancer, then the safe-off (tests/hw).
+cubed_add_gtest(NAME balancer_safe_off_test SOURCES safe_off_test.cpp ${CUBED_BALANCER_HW_SOURCES}
+                LIBS cubed_gpiod_double cubed::shm Eigen3::Eigen fmt::fmt LABELS gpiod TIMEOUT 30)
+target_include_directories(balancer_safe_off_test PRIVATE ${PROJECT_SOURCE_DIR}/clients/balancer)

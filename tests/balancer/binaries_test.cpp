@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -111,6 +112,52 @@ TEST(Binaries, IdentifyIsDocumentedInHelpAndItsConfigIsChecked) {
                             "limits.max_balance_phi_deg = 10"),
             std::string::npos)
       << slurp(log);
+}
+
+// The unit's ExecStopPost=: no cubed, no state segment, no motor channel needed. This binary
+// links the real libgpiod (balancer_safe_off_test drives the lines through the double): here
+// the chip is missing, so the error path shows, with the PWM still turned off.
+TEST(Binaries, SafeOffNeedsNoCubedAndNamesWhatItCouldNotWrite) {
+  const std::string log = work_dir() + "/safe_off.log";
+  const std::string shm = "/cubed.safeoffbin." + std::to_string(::getpid());
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(wait_exit(spawn({CUBE_BALANCER_EXE, "--safe-off", "--shm", shm, "--config",
+                             source_dir() + "/config/balancer.toml"}, log)), 0)
+      << slurp(log);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0)
+      << "it must not wait for cubed's segment (--wait-s is 10 s)";
+  EXPECT_NE(slurp(log).find("nothing to drive"), std::string::npos) << slurp(log);
+  EXPECT_THROW((void)shm::ChannelReader<shm::MotorReport>::open(shm + ".motor"), shm::SegmentError);
+  EXPECT_THROW((void)shm::ChannelReader<shm::MotorReport>::open(shm + ".command"), shm::SegmentError);
+
+  const std::string dir = work_dir() + "/safe_off_sysfs";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/pwmchip0/pwm0");
+  std::ofstream(dir + "/pwmchip0/pwm0/duty_cycle") << "40000\n";
+  std::ofstream(dir + "/pwmchip0/pwm0/enable") << "1\n";
+  const std::string cfg = work_dir() + "/safe_off_hw.toml";
+  std::ofstream(cfg) << "[actuator]\nkind = \"hardware\"\n[actuator.hardware]\npwm_chip = \"" << dir
+                     << "/pwmchip0\"\nenable_chip = \"/dev/gpiochip-none\"\nbrake_chip = \"/dev/gpiochip-none\"\n"
+                     << "wheel_speed_path = \"" << dir << "/speed\"\n";
+  EXPECT_EQ(wait_exit(spawn({CUBE_BALANCER_EXE, "--safe-off", "--config", cfg}, log)), 1) << slurp(log);
+  const std::string out = slurp(log);
+  EXPECT_NE(out.find("cube-balancer safe-off enable: cannot open GPIO chip by path /dev/gpiochip-none"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("cube-balancer safe-off brake"), std::string::npos) << out;
+  EXPECT_EQ(slurp(dir + "/pwmchip0/pwm0/duty_cycle"), "0\n") << out;
+  EXPECT_EQ(slurp(dir + "/pwmchip0/pwm0/enable"), "0\n") << out;
+
+  std::ofstream(cfg) << "[actuator.hardware]\nenable_active_low = true\n";
+  EXPECT_EQ(wait_exit(spawn({CUBE_BALANCER_EXE, "--safe-off", "--config", cfg}, log)), 2) << slurp(log);
+  EXPECT_NE(slurp(log).find("actuator.hardware.enable_bias"), std::string::npos) << slurp(log);
+}
+
+TEST(Binaries, HelpTellsWhatTurnsTheMotorOffOnTheCube) {
+  const std::string log = work_dir() + "/help_safe_off.log";
+  ASSERT_EQ(wait_exit(spawn({CUBE_BALANCER_EXE, "--help"}, log)), 0) << slurp(log);
+  const std::string help = slurp(log);
+  for (const char* must : {"--safe-off", "ExecStopPost=", "WatchdogSec=", "heartbeat"})
+    EXPECT_NE(help.find(must), std::string::npos) << "--help lacks \"" << must << "\":\n" << help;
 }
 
 TEST(Binaries, BesideCubedASecondBalancerIsRefusedAndKillMinus9TripsTheDriversWatchdog) {

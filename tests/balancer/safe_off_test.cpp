@@ -1,0 +1,219 @@
+// The failure the safe-off exists for, modelled: a balancer holding the motor on is killed
+// with -9; a Raspberry Pi keeps its released GPIO outputs at their last level and the sysfs PWM
+// keeps its duty (the GPIO double's pins live in memory shared across fork and outlive the
+// child; the PWM is a fake sysfs tree in a temporary directory). The test shows the motor is
+// still on after the kill, then runs the safe-off (what `cube-balancer --safe-off` calls) and
+// checks the safe state. Also: the heartbeat toggles once per cycle; a device that cannot be
+// written is named and the others are still done. The hardware actuator's and the safe-off's
+// own sources, compiled against the libgpiod double of the API the build found.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <cubed/shm/clock.hpp>
+
+#include "balancer_config.hpp"
+#include "fake_gpiod.hpp"
+#include "gpio_output.hpp"
+#include "hardware_actuator.hpp"
+#include "safe_off.hpp"
+
+namespace cubed::balancer {
+namespace {
+
+namespace fs = std::filesystem;
+namespace fake = cubed::test::fake_gpiod;
+
+constexpr const char* kChip = "/dev/gpiochip0";
+constexpr unsigned kEnable = 17, kBrake = 27, kHeartbeat = 22;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::string s;
+  std::getline(in, s);
+  return s;
+}
+
+class SafeOff : public ::testing::Test {
+ protected:
+  SafeOff() : root_(fs::temp_directory_path() / ("balancer_safe_off." + std::to_string(::getpid()))) {
+    fs::remove_all(root_);
+    fs::create_directories(root_ / "pwmchip0" / "pwm1");
+    for (const char* f : {"period", "duty_cycle", "enable"}) std::ofstream(root_ / "pwmchip0" / "pwm1" / f) << "0\n";
+    std::ofstream(root_ / "speed") << "0\n";
+    fake::reset({{kChip, "gpiochip0", "pinctrl-bcm2711", 58}});
+    p_.pwm_chip = (root_ / "pwmchip0").string();
+    p_.pwm_channel = 1;
+    p_.pwm_period_ns = 50'000;
+    p_.wheel_speed_path = (root_ / "speed").string();
+    p_.enable_chip = p_.brake_chip = p_.heartbeat_chip = "gpiochip0";
+    p_.enable_line = kEnable;
+    p_.brake_line = kBrake;
+  }
+  ~SafeOff() override {
+    fs::remove_all(root_);
+    ::shm_unlink(motor_.c_str());  // a killed child could not unlink its channel
+  }
+  std::string pwm(const char* f) const { return slurp(root_ / "pwmchip0" / "pwm1" / f); }
+
+  // The balancer's hardware path as open_hardware_actuator builds it, in this process.
+  std::unique_ptr<HardwareActuator> open(bool heartbeat = false) const {
+    auto enable = std::make_unique<GpioOutput>(p_.enable_chip, p_.enable_line, p_.enable_active_low,
+                                               "cube-balancer enable", p_.enable_bias);
+    auto brake = std::make_unique<GpioOutput>(p_.brake_chip, p_.brake_line, p_.brake_active_low, "cube-balancer brake",
+                                              p_.brake_bias, p_.brake_safe_engaged);
+    std::unique_ptr<GpioOutput> hb;
+    if (heartbeat) hb = std::make_unique<GpioOutput>(p_.heartbeat_chip, kHeartbeat, false, "cube-balancer heartbeat");
+    return std::make_unique<HardwareActuator>(p_, std::move(enable), std::move(brake), 0.4, motor_, 5'000'000,
+                                              std::move(hb));
+  }
+
+  // A child that runs the motor at 0.3 N m (brake as given) every millisecond until killed;
+  // returns once it has applied that at least once.
+  pid_t start_motor_child(bool brake) {
+    int ready[2];
+    if (::pipe(ready) != 0) ADD_FAILURE() << "pipe";
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::close(ready[0]);
+      try {
+        const std::unique_ptr<HardwareActuator> a = open();
+        bool told = false;
+        for (;;) {
+          if (!a->apply({true, 0.3, brake}, Mode::balance, FaultReason::none, shm::monotonic_ns())) _exit(3);
+          if (!told && ::write(ready[1], "r", 1) == 1) told = true;
+          ::usleep(1000);
+        }
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "child: %s\n", e.what());
+        _exit(2);
+      }
+    }
+    ::close(ready[1]);
+    char c = 0;
+    const bool up = ::read(ready[0], &c, 1) == 1;
+    ::close(ready[0]);
+    EXPECT_TRUE(up) << "the child did not start the motor";
+    return pid;
+  }
+
+  fake::LineState line(unsigned offset) const { return fake::line_state(kChip, offset); }
+
+  // kill -9, reaped as systemd reaps its main process before ExecStopPost=; the motor is
+  // still on; then the safe-off. Returns the milliseconds from the kill to the safe state.
+  double kill_then_safe_off(pid_t child, int enable_on_level) {
+    ::usleep(20'000);  // a few cycles
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(::kill(child, SIGKILL), 0);
+    int status = 0;
+    EXPECT_EQ(::waitpid(child, &status, 0), child);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the child ended otherwise: " << status;
+    // The danger: nothing turned the motor off.
+    EXPECT_EQ(pwm("duty_cycle"), "40000") << "duty 0.5 + 0.3 N m · 1/N m, left by the dead process";
+    EXPECT_EQ(pwm("enable"), "1");
+    EXPECT_TRUE(line(kEnable).output);
+    EXPECT_EQ(line(kEnable).level, enable_on_level) << "a released output keeps driving the motor's enable";
+    EXPECT_EQ(line(kEnable).holder_pid, 0) << "the kernel freed the dead process's lines";
+    const std::vector<std::string> errors = safe_off(p_);
+    const auto t1 = std::chrono::steady_clock::now();
+    for (const auto& e : errors) ADD_FAILURE() << "safe_off: " << e;
+    return std::chrono::duration<double, std::milli>(t1 - t0).count();
+  }
+
+  fs::path root_;
+  HardwareParams p_;
+  std::string motor_ = "/cubed.safeofftest." + std::to_string(::getpid()) + ".motor";
+};
+
+TEST_F(SafeOff, AfterKillMinus9TheMotorStaysOnUntilTheSafeOffTurnsItOff) {
+  const pid_t child = start_motor_child(false);
+  const double ms = kill_then_safe_off(child, 1);
+  EXPECT_EQ(line(kEnable).level, 0) << "enable inactive: low on an active-high line";
+  EXPECT_EQ(line(kEnable).bias, fake::Bias::pull_down) << "the default enable_bias, with the request";
+  EXPECT_EQ(pwm("duty_cycle"), "0");
+  EXPECT_EQ(pwm("enable"), "0");
+  EXPECT_TRUE(line(kBrake).output);
+  EXPECT_EQ(line(kBrake).level, 0) << "brake_safe released";
+  std::printf("kill -9 of the motor-on child -> reaped -> safe-off state: %.2f ms (libgpiod %d double)\n", ms,
+              fake::kApi);
+  EXPECT_LT(ms, 2000.0);
+}
+
+TEST_F(SafeOff, ActiveLowEnableAndAnEngagedSafeBrakeAreDrivenToTheirLevels) {
+  p_.enable_active_low = true;
+  p_.enable_bias = GpioBias::pull_up;
+  p_.brake_safe_engaged = true;
+  const pid_t child = start_motor_child(false);
+  const double ms = kill_then_safe_off(child, 0);
+  EXPECT_EQ(line(kEnable).level, 1) << "enable inactive: high on an active-low line";
+  EXPECT_EQ(line(kEnable).bias, fake::Bias::pull_up);
+  EXPECT_EQ(line(kBrake).level, 1) << "brake_safe engaged: active on an active-high line";
+  EXPECT_EQ(pwm("duty_cycle"), "0");
+  EXPECT_EQ(pwm("enable"), "0");
+  std::printf("kill -9 -> safe-off state (active-low enable, brake engaged): %.2f ms\n", ms);
+  EXPECT_LT(ms, 2000.0);
+}
+
+TEST_F(SafeOff, ALiveHolderKeepsItsLinesWhichIsWhyTheSafeOffRunsAfterTheExit) {
+  const pid_t child = start_motor_child(true);
+  std::vector<std::string> errors = safe_off(p_);
+  ASSERT_EQ(errors.size(), 2U) << "the enable and the brake are still held";
+  EXPECT_NE(errors[0].find("gpiochip0:17"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("busy"), std::string::npos) << errors[0];
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  EXPECT_EQ(line(kBrake).level, 1) << "the dead child left its brake engaged";
+  errors = safe_off(p_);
+  EXPECT_TRUE(errors.empty()) << errors.front();
+  EXPECT_EQ(line(kBrake).level, 0) << "released, its safe state";
+}
+
+TEST_F(SafeOff, AFailedDeviceIsNamedAndTheOthersAreStillDone) {
+  {
+    const std::unique_ptr<HardwareActuator> a = open();
+    ASSERT_TRUE(a->apply({true, 0.3, false}, Mode::balance, FaultReason::none, 1));
+  }
+  // Left on as a dead process would leave it (the destructor above turned it off).
+  std::ofstream(root_ / "pwmchip0" / "pwm1" / "duty_cycle") << "40000\n";
+  std::ofstream(root_ / "pwmchip0" / "pwm1" / "enable") << "1\n";
+  p_.enable_chip = "/dev/gpiochip9";
+  std::vector<std::string> done;
+  const std::vector<std::string> errors = safe_off(p_, &done);
+  ASSERT_EQ(errors.size(), 1U);
+  EXPECT_NE(errors[0].find("/dev/gpiochip9"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("No such file"), std::string::npos) << errors[0];
+  EXPECT_EQ(pwm("duty_cycle"), "0") << "the PWM still written";
+  EXPECT_EQ(pwm("enable"), "0");
+  EXPECT_EQ(done.size(), 3U) << "duty, enable and brake reported done";
+
+  p_.enable_chip = "gpiochip0";
+  p_.pwm_channel = 7;  // not exported
+  const std::vector<std::string> pwm_errors = safe_off(p_);
+  ASSERT_EQ(pwm_errors.size(), 2U);
+  EXPECT_NE(pwm_errors[0].find("pwmchip0/pwm7/duty_cycle"), std::string::npos) << pwm_errors[0];
+  EXPECT_NE(pwm_errors[1].find("pwmchip0/pwm7/enable"), std::string::npos) << pwm_errors[1];
+  EXPECT_EQ(line(kEnable).level, 0);
+}
+
+TEST_F(SafeOff, TheHeartbeatTogglesOncePerCycle) {
+  const std::unique_ptr<HardwareActuator> a = open(true);
+  std::vector<int> levels;
+  for (int i = 0; i < 6; ++i) {
+    ASSERT_TRUE(a->apply({i > 2, 0.1, false}, Mode::balance, FaultReason::none, i));
+    levels.push_back(line(kHeartbeat).level);
+  }
+  EXPECT_EQ(levels, (std::vector<int>{1, 0, 1, 0, 1, 0})) << "one edge per apply, motor on or off";
+}
+
+}  // namespace
+}  // namespace cubed::balancer
