@@ -29,7 +29,8 @@ void BalancerLoop::recover_inputs(int64_t now_ns) noexcept {
 }
 
 bool BalancerLoop::cycle() noexcept {
-  ++cycles_;
+  // One writer: a plain load and store, no locked read-modify-write on the cycle's path.
+  cycles_.store(cycles_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
   const int64_t period_ns = state_.header().period_ns;
   // Stale = no new sample within 2 periods of the last one (or of our start, before any).
   const int64_t reference_ns = last_seq_ != 0 ? last_.publish_time_ns : started_ns_;
@@ -115,7 +116,7 @@ void BalancerLoop::log_excitation(ExcitationPhase before, int64_t now_ns) noexce
 
 void BalancerLoop::run(uint64_t max_cycles) noexcept {
   while (cycle()) {
-    if (max_cycles != 0 && cycles_ >= max_cycles) break;
+    if (max_cycles != 0 && cycles() >= max_cycles) break;
   }
   actuator_.disable(FaultReason::stopped, shm::monotonic_ns());
 }

@@ -44,7 +44,8 @@ class BalancerLoop {
 
   [[nodiscard]] Mode mode() const noexcept { return machine_.mode(); }
   [[nodiscard]] FaultReason reason() const noexcept { return machine_.reason(); }
-  [[nodiscard]] uint64_t cycles() const noexcept { return cycles_; }
+  // Cycles so far; any thread (the systemd watchdog thread watches it advance).
+  [[nodiscard]] uint64_t cycles() const noexcept { return cycles_.load(std::memory_order_relaxed); }
   [[nodiscard]] const Excitation& excitation() const noexcept { return machine_.excitation(); }
 
  private:
@@ -61,7 +62,7 @@ class BalancerLoop {
   int64_t started_ns_;
   int64_t start_pending_until_ns_ = 0;
   int64_t next_recover_ns_ = 0;
-  uint64_t cycles_ = 0;
+  std::atomic<uint64_t> cycles_{0};  // written by the loop's thread only
 };
 
 }  // namespace cubed::balancer

@@ -28,6 +28,7 @@
 #include "config/config_error.hpp"
 #include "make_actuator.hpp"
 #include "rt/log_drain.hpp"
+#include "rt/sd_watchdog.hpp"
 #include "safe_off.hpp"
 
 namespace {
@@ -198,6 +199,11 @@ int main(int argc, char** argv) {
     if (auto_start) g_requests.start.store(true);
     if (identify) g_requests.identify.store(true);
     balancer::BalancerLoop loop(cfg, state, *actuator, g_requests, &log);
+    // READY=1 at the loop's first cycle (the actuator is open by then), WATCHDOG=1 while its
+    // cycles advance: a hung loop is killed by systemd, then ExecStopPost='s --safe-off runs.
+    block_signals(true);
+    rt::SdWatchdog watchdog([&loop] { return loop.cycles(); }, period_ns, "control loop running");
+    block_signals(false);
     say(auto_start ? "running; starting at the first valid sample" : "running, motor off; start with SIGUSR1");
     if (identify)
       say(fmt::format("identification experiment once balancing: steps of {} N m for {} s, falls to {} deg, for {} s "
