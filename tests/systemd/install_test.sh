@@ -48,6 +48,14 @@ for u in "$unit" "$root/usr/lib/systemd/system/cube-balancer.service"; do
     [ -x "$root$p" ] || fail "$(basename "$u"): $p is not an executable in the installed tree"
   done
 done
+bunit=$root/usr/lib/systemd/system/cube-balancer.service
+for line in 'Type=notify' 'NotifyAccess=main' 'WatchdogSec=1s' \
+            'ExecStopPost=/usr/bin/cube-balancer --safe-off --config /etc/cubed/balancer.toml'; do
+  grep -qx "$line" "$bunit" || fail "cube-balancer.service: no '$line': $(grep -E '^(Type|Exec|Watchdog)' "$bunit")"
+done
+# The unit's ExecStopPost= on the shipped (simulator) config: nothing to drive, exit 0.
+"$root/usr/bin/cube-balancer" --safe-off --config "$root/etc/cubed/balancer.toml" \
+  || fail "the installed cube-balancer --safe-off failed on the installed balancer.toml"
 with_base_units "$root"
 msgs=$(systemd-analyze verify --root="$root" cubed.service cube-balancer.service 2>&1) || fail "verify: $msgs"
 [ -z "$msgs" ] || fail "verify: $msgs"
