@@ -144,8 +144,11 @@ TEST(Binaries, SafeOffNeedsNoCubedAndNamesWhatItCouldNotWrite) {
   EXPECT_NE(out.find("cube-balancer safe-off enable: cannot open GPIO chip by path /dev/gpiochip-none"),
             std::string::npos) << out;
   EXPECT_NE(out.find("cube-balancer safe-off brake"), std::string::npos) << out;
-  EXPECT_EQ(slurp(dir + "/pwmchip0/pwm0/duty_cycle"), "0\n") << out;
-  EXPECT_EQ(slurp(dir + "/pwmchip0/pwm0/enable"), "0\n") << out;
+  // One pwrite at offset 0, as sysfs takes it: a regular file keeps the old tail, so the
+  // value is the first line.
+  const auto first_line = [](const std::string& path) { return slurp(path).substr(0, slurp(path).find('\n')); };
+  EXPECT_EQ(first_line(dir + "/pwmchip0/pwm0/duty_cycle"), "0") << out;
+  EXPECT_EQ(first_line(dir + "/pwmchip0/pwm0/enable"), "0") << out;
 
   std::ofstream(cfg) << "[actuator.hardware]\nenable_active_low = true\n";
   EXPECT_EQ(wait_exit(spawn({CUBE_BALANCER_EXE, "--safe-off", "--config", cfg}, log)), 2) << slurp(log);
