@@ -280,7 +280,10 @@ gpiod_line_request* gpiod_chip_request_lines(gpiod_chip* chip, gpiod_request_con
   // The double's signal has rising edges only: any edge detection sees them.
   request->kernel = std::make_unique<fake::KernelLine>(chip->info.path, offset, settings.edge != GPIOD_LINE_EDGE_NONE);
   request->value = settings.output_value;
-
+  if (settings.direction == GPIOD_LINE_DIRECTION_OUTPUT) {
+    const int invert = settings.active_low ? 1 : 0;
+    request->kernel->drive((request->value == GPIOD_LINE_VALUE_ACTIVE ? 1 : 0) ^ invert, to_record(settings.bias));
+  }
   ++g_record.requests;
   g_record.offset = offset;
   g_record.consumer = req_cfg != nullptr ? req_cfg->consumer : "";
