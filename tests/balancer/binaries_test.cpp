@@ -3,6 +3,8 @@
 // the driver's watchdog turning the motor off when the balancer is killed with -9.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -222,6 +224,54 @@ TEST(Binaries, BesideCubedASecondBalancerIsRefusedAndKillMinus9TripsTheDriversWa
   EXPECT_EQ(r.flags & shm::kReportMotorEnabled, 0u);
   // The driver checks once per bus transfer (a period): 2 periods of age plus at most one period.
   EXPECT_LT(static_cast<double>(r.time_ns - last.time_ns) * 1e-6, 15.0 + 5.0);
+}
+
+// The unit's Type=notify and WatchdogSec= as the real binary sees them: NOTIFY_SOCKET (a
+// datagram socket here) and WATCHDOG_USEC. READY=1 once the loop runs, then WATCHDOG=1 while
+// it cycles (rt::SdWatchdog's own test covers a counter that stops), STOPPING=1 on SIGTERM.
+TEST(Binaries, TheBalancerTellsSystemdItIsReadyAndPetsTheWatchdog) {
+  const std::string shm = "/cubed.balnotify." + std::to_string(::getpid());
+  const pid_t cubed = spawn({CUBED_EXE, "--config", external_sim_config(), "--allow-non-rt", "--shm", shm},
+                            work_dir() + "/cubed_notify.log");
+  const std::string sock = "/tmp/cubed_balancer_notify." + std::to_string(::getpid()) + ".sock";
+  ::unlink(sock.c_str());
+  const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::snprintf(a.sun_path, sizeof a.sun_path, "%s", sock.c_str());
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  timeval tv{0, 50'000};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  ::setenv("NOTIFY_SOCKET", sock.c_str(), 1);  // the balancer's alone: cubed has started
+  ::setenv("WATCHDOG_USEC", "400000", 1);
+  const std::string log = work_dir() + "/balancer_notify.log";
+  const pid_t balancer = spawn({CUBE_BALANCER_EXE, "--config", source_dir() + "/config/balancer.toml", "--shm", shm}, log);
+  ::unsetenv("NOTIFY_SOCKET");
+  ::unsetenv("WATCHDOG_USEC");
+  std::vector<std::string> got;
+  int pets = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  char buf[256];
+  while (std::chrono::steady_clock::now() < until && pets < 3) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) continue;
+    got.emplace_back(buf, static_cast<size_t>(n));
+    pets += got.back() == "WATCHDOG=1" ? 1 : 0;
+  }
+  ::kill(balancer, SIGTERM);
+  EXPECT_EQ(wait_exit(balancer), 0) << slurp(log);
+  for (int i = 0; i < 20 && (got.empty() || got.back() != "STOPPING=1"); ++i) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n > 0) got.emplace_back(buf, static_cast<size_t>(n));
+  }
+  ::kill(cubed, SIGTERM);
+  EXPECT_EQ(wait_exit(cubed), 0) << slurp(work_dir() + "/cubed_notify.log");
+  ::close(fd);
+  ::unlink(sock.c_str());
+  ASSERT_FALSE(got.empty()) << "nothing on NOTIFY_SOCKET\n" << slurp(log);
+  EXPECT_EQ(got.front(), "READY=1\nSTATUS=control loop running") << slurp(log);
+  EXPECT_GE(pets, 3) << "WATCHDOG=1 every 0.2 s while the loop cycles; got " << got.size() << " messages";
+  EXPECT_EQ(got.back(), "STOPPING=1");
 }
 
 }  // namespace
