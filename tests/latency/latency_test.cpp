@@ -140,7 +140,10 @@ TEST(Latency, EveryEdgeOneSampleNoCycleOverThePeriodServiceFiguresMatchTheReader
   // Consecutive edge_time_ns differ by exactly one period (the timerfd's schedule) except where
   // the service counted missed edges, and it counted exactly those (checked in 2. to be zero).
   EXPECT_EQ(lost_in_gaps, c.missed_edges) << "edges missing from the ring's edge times vs the service's count";
-  EXPECT_EQ(c.overruns, c.missed_edges);
+  // The fake line is the LSM9DS0's data-ready level: a loop late by more than a period finds
+  // the one edge the level raised (the conversions after it raise none until the data are
+  // read), so nothing is ever queued and skipped; what it missed shows as the gap above.
+  EXPECT_EQ(c.overruns, 0u);
   EXPECT_LE(off_schedule, c.missed_edges);
   EXPECT_EQ(not_after_publish, 0u);
 
