@@ -18,7 +18,14 @@ trial() {  # $1 = label, $2 = run number; prints one line, returns 0 when balanc
     echo "$1 run $2: balanced; $(echo "$summary" | sed 's/.*); //')"
     return 0
   fi
+  # Keep the failed run's logs (the next run overwrites them) and say what the balancer saw.
+  keep="$build/demo-trial-$1-$2"
+  cp "$log" "$keep-balancer.log"
+  cp "$build/demo-cubed.log" "$keep-cubed.log"
+  cp "$build/demo-trial.out" "$keep-cubestat.log"
   echo "$1 run $2: FELL OR NEVER BALANCED: $(grep -m1 "mode . -> 4" "$log" || echo "$summary")"
+  grep -E "late|cubed \(pid|fault on" "$log" | tail -3 | sed 's/^/    /'
+  echo "    logs: $keep-*.log"
   return 1
 }
 
