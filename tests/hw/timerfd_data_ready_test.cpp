@@ -17,6 +17,20 @@ namespace {
 constexpr int64_t kPeriod = 5'000'000;
 constexpr int64_t kLongWait = 2'000'000'000;  // far longer than any edge takes, even loaded
 
+// Fault injection and the level model, as the tests ask for them.
+TimerfdDataReadyOptions dropping(double fraction, uint32_t every_nth, uint64_t seed = 1) {
+  TimerfdDataReadyOptions o;
+  o.drop_fraction = fraction;
+  o.drop_every_nth = every_nth;
+  o.drop_seed = seed;
+  return o;
+}
+TimerfdDataReadyOptions level(const int64_t& read_ns, uint32_t every_nth = 0) {
+  TimerfdDataReadyOptions o = dropping(0.0, every_nth);
+  o.data_read_ns = [&read_ns] { return read_ns; };
+  return o;
+}
+
 TEST(TimerfdDataReady, EdgesFallOnMultiplesOfThePeriodFromTheSchedule) {
   TimerfdDataReady dr(kPeriod);
   EXPECT_STREQ(dr.name(), "timerfd 5000 us");
@@ -49,7 +63,7 @@ TEST(TimerfdDataReady, StallCountsSkippedEdgesAndReturnsTheNewest) {
 }
 
 TEST(TimerfdDataReady, AllEdgesDroppedTimesOut) {
-  TimerfdDataReady dr(kPeriod, {.drop_every_nth = 1});  // swallow every edge
+  TimerfdDataReady dr(kPeriod, dropping(0.0, 1));  // swallow every edge
   const int64_t t0 = shm::monotonic_ns();
   const Edge e = dr.wait(30'000'000);
   EXPECT_EQ(e.kind, Edge::Kind::timeout);
@@ -58,7 +72,7 @@ TEST(TimerfdDataReady, AllEdgesDroppedTimesOut) {
 }
 
 TEST(TimerfdDataReady, EveryOtherEdgeDroppedLeavesTheOddOnes) {
-  TimerfdDataReady dr(kPeriod, {.drop_every_nth = 2});
+  TimerfdDataReady dr(kPeriod, dropping(0.0, 2));
   for (int i = 0; i < 10; ++i) {
     const Edge e = dr.wait(kLongWait);
     ASSERT_EQ(e.kind, Edge::Kind::edge);
@@ -70,7 +84,7 @@ TEST(TimerfdDataReady, EveryOtherEdgeDroppedLeavesTheOddOnes) {
 TEST(TimerfdDataReady, RandomDropsLoseAboutTheGivenFractionDeterministically) {
   // 1 ms period: 400 edges in 0.4 s. The pattern depends on the seed only.
   constexpr int64_t kFast = 1'000'000;
-  TimerfdDataReady a(kFast, {.drop_fraction = 0.1, .drop_seed = 7});
+  TimerfdDataReady a(kFast, dropping(0.1, 0, 7));
   uint64_t edges = 0, lost = 0;
   int64_t previous = 0;
   while (edges < 400) {
@@ -86,7 +100,7 @@ TEST(TimerfdDataReady, RandomDropsLoseAboutTheGivenFractionDeterministically) {
               static_cast<unsigned long long>(edges + a.dropped()), fraction);
   EXPECT_GT(fraction, 0.05);  // binomial(440, 0.1): sd 0.014, so 3.5 sd either side
   EXPECT_LT(fraction, 0.15);
-  EXPECT_THROW(TimerfdDataReady(kFast, {.drop_fraction = 1.5}), std::invalid_argument);
+  EXPECT_THROW(TimerfdDataReady(kFast, dropping(1.5, 0)), std::invalid_argument);
 }
 
 TEST(TimerfdDataReady, ASpentTimeoutStillTakesAQueuedEdge) {
@@ -99,7 +113,7 @@ TEST(TimerfdDataReady, ASpentTimeoutStillTakesAQueuedEdge) {
 // The level model: the line rises at a conversion only from low, and falls when the host reads.
 TEST(TimerfdDataReady, LevelModelALostInterruptMeansNoEdgeUntilTheDataAreRead) {
   int64_t read_ns = 0;
-  TimerfdDataReady dr(kPeriod, {.drop_every_nth = 3, .data_read_ns = [&read_ns] { return read_ns; }});
+  TimerfdDataReady dr(kPeriod, level(read_ns, 3));
   // Edges 1 and 2 arrive (each read at once, as the loop does); edge 3's interrupt is lost.
   for (uint64_t k = 1; k <= 2; ++k) {
     const Edge e = dr.wait(kLongWait);
@@ -123,7 +137,7 @@ TEST(TimerfdDataReady, LevelModelALostInterruptMeansNoEdgeUntilTheDataAreRead) {
 
 TEST(TimerfdDataReady, LevelModelALateHostGetsTheOneQueuedEdgeWithItsTime) {
   int64_t read_ns = 0;
-  TimerfdDataReady dr(kPeriod, {.data_read_ns = [&read_ns] { return read_ns; }});
+  TimerfdDataReady dr(kPeriod, level(read_ns));
   const Edge first = dr.wait(kLongWait);
   ASSERT_EQ(first.kind, Edge::Kind::edge);
   read_ns = shm::monotonic_ns();
