@@ -60,18 +60,16 @@ void Loop::run(const std::atomic<bool>& stop) noexcept {
 
 void Loop::cycle() noexcept {
   // 1. Wait for the data-ready edge; its kernel timestamp is the sample time. Without one by
-  // timeout_periods after the last edge (a lost edge), poll: a quarter period late, no sample lost.
+  // timeout_periods after the conversion that should have raised it (a lost edge), poll: a
+  // quarter period late, no sample lost.
   const auto poll_after_ns = static_cast<int64_t>(static_cast<double>(params_.period_ns) * params_.timeout_periods);
   const int64_t timeout_ns = next_poll_ns_ == 0 ? poll_after_ns : next_poll_ns_ - shm::monotonic_ns();
   const hw::Edge edge = data_ready_.wait(timeout_ns);
   const int64_t wake_ns = shm::monotonic_ns();
   if (edge.kind == hw::Edge::Kind::edge) {
-    next_poll_ns_ = edge.edge_time_ns + poll_after_ns;
+    conversion_ns_ = edge.edge_time_ns;
   } else if (!(edge.kind == hw::Edge::Kind::error && edge.error == EINTR)) {
-    // Polled: the next poll one period on, but never sooner than half a period from now (a
-    // loop that fell far behind must not poll back to back for samples that are not there).
-    const int64_t next = next_poll_ns_ == 0 ? wake_ns + params_.period_ns : next_poll_ns_ + params_.period_ns;
-    next_poll_ns_ = next > wake_ns + params_.period_ns / 2 ? next : wake_ns + params_.period_ns / 2;
+    conversion_ns_ = next_conversion_ns_ != 0 ? next_conversion_ns_ : wake_ns;  // the one whose edge was lost
   }
   if (edge.kind == hw::Edge::Kind::error) {
     if (edge.error == EINTR) return;  // a signal: run() checks the stop flag
@@ -89,6 +87,15 @@ void Loop::cycle() noexcept {
   const int64_t bus_start_ns = shm::monotonic_ns();
   const lsm9ds0::BurstResult burst = sensors_.read_burst();
   const int64_t bus_end_ns = shm::monotonic_ns();
+  // The burst's read lowers the LSM9DS0's data-ready level; the next edge is raised by the
+  // first conversion after it (a period on, or more when this cycle came late), and is
+  // polled for a quarter period after that one. A late loop thus never polls for a
+  // conversion whose edge its own late read swallowed.
+  if (conversion_ns_ != 0) {
+    const int64_t behind = bus_start_ns > conversion_ns_ ? (bus_start_ns - conversion_ns_) / params_.period_ns : 0;
+    next_conversion_ns_ = conversion_ns_ + (behind + 1) * params_.period_ns;
+    next_poll_ns_ = next_conversion_ns_ + poll_after_ns - params_.period_ns;
+  }
 
   // 4. Estimate, with the motor driver's latest report (wheel speed, applied torque).
   read_drive(edge_time_ns);

@@ -72,8 +72,11 @@ class Loop {
 
   shm::Stats stats_{};       // built up in place, published every cycle
   uint64_t sample_seq_ = 0;
-  // When the next poll is due if no edge comes: timeout_periods after the last edge, then
-  // one period after each poll (0 before the first cycle).
+  // The sensor-1 accelerometer's conversion grid as the edges (and polls) show it: the last
+  // conversion taken, the next one after this cycle's read, and when to poll for it if its
+  // edge does not come: timeout_periods after the one before it (0 before the first cycle).
+  int64_t conversion_ns_ = 0;
+  int64_t next_conversion_ns_ = 0;
   int64_t next_poll_ns_ = 0;
   uint64_t edge_timeouts_ = 0;   // waits that ended without an edge (sensors polled)
   uint64_t edge_errors_ = 0;     // waits that failed outright
