@@ -90,9 +90,11 @@ void Loop::cycle() noexcept {
   // The burst's read lowers the LSM9DS0's data-ready level; the next edge is raised by the
   // first conversion after it (a period on, or more when this cycle came late), and is
   // polled for a quarter period after that one. A late loop thus never polls for a
-  // conversion whose edge its own late read swallowed.
+  // conversion whose edge its own late read swallowed. The burst's end stands for the read:
+  // a read that straddled a conversion may have swallowed its edge, and if it did not, that
+  // edge is queued and taken at once.
   if (conversion_ns_ != 0) {
-    const int64_t behind = bus_start_ns > conversion_ns_ ? (bus_start_ns - conversion_ns_) / params_.period_ns : 0;
+    const int64_t behind = bus_end_ns > conversion_ns_ ? (bus_end_ns - conversion_ns_) / params_.period_ns : 0;
     next_conversion_ns_ = conversion_ns_ + (behind + 1) * params_.period_ns;
     next_poll_ns_ = next_conversion_ns_ + poll_after_ns - params_.period_ns;
   }
