@@ -26,7 +26,7 @@ add_dependencies(balancer_jump_up_test cube-balancer cubed)
 set_tests_properties(balancer_jump_up_test PROPERTIES RUN_SERIAL TRUE)
 # 1 % of the data-ready edges lost, 60 s of balancing: the real binaries, alone.
 cubed_add_gtest(NAME balancer_dropped_edges_test SOURCES dropped_edges_test.cpp LIBS cubed_latency_probe cubed::shm
-                TIMEOUT 120)
+                TIMEOUT 300)
 target_compile_definitions(balancer_dropped_edges_test PRIVATE CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>"
                            CUBED_EXE="$<TARGET_FILE:cubed>")
 add_dependencies(balancer_dropped_edges_test cube-balancer cubed)
