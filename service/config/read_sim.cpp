@@ -52,6 +52,7 @@ void read_sensor_model(TableReader& sim, sim::SensorModelParams& p) {
   t.number("accel_bias_sigma_mg", p.accel_bias_sigma_mg, {0, 200}, "mg");
   t.number("gyro_bias_sigma_dps", p.gyro_bias_sigma_dps, {0, 30}, "dps");
   t.number("clock_error_max", p.clock_error_max, {0, 0.05}, "");
+  t.number("clock_phase", p.clock_phase, {-1, 0.999}, "fraction of a period, -1 = drawn");
   t.number("accel_sensitivity_mg_per_lsb", p.accel_sensitivity_mg_per_lsb, {1e-3, 10}, "mg/LSB");
   t.number("gyro_sensitivity_mdps_per_lsb", p.gyro_sensitivity_mdps_per_lsb, {1e-2, 100}, "mdps/LSB");
   t.number("standard_gravity_m_s2", p.standard_gravity_m_s2, {1, 20}, "m/s^2");

@@ -17,7 +17,7 @@ DieClock make_clock(const SensorModelParams& p, unsigned sensor, lsm9ds0::Die di
   const bool locked = sensor == 0 && die == lsm9ds0::Die::accel;  // its DRDY is the loop's edge
   const uint64_t stream = 0xC10C0 + sensor * 2 + static_cast<unsigned>(die);
   const double error = p.clock_error_max * (2.0 * uniform01(p.seed, stream, 0) - 1.0);
-  const double phase = p.clock_error_max > 0.0 ? uniform01(p.seed, stream, 1) : 0.0;
+  const double phase = p.clock_phase >= 0.0 ? p.clock_phase : p.clock_error_max > 0.0 ? uniform01(p.seed, stream, 1) : 0.0;
   return DieClock(error, phase, locked);
 }
 
@@ -45,7 +45,7 @@ CubeSimulator::CubeSimulator(const PlantParams& plant, const SensorModelParams& 
 
 void CubeSimulator::record() noexcept {
   const PlantState& s = plant_.state();
-  const double phi_ddot = last_inputs_.held ? 0.0 : plant_.phi_ddot(s, last_inputs_);
+  const double phi_ddot = last_inputs_.held ? last_inputs_.held_phi_ddot : plant_.phi_ddot(s, last_inputs_);
   history_.push({plant_t_ns_, s.phi, s.phi_dot, phi_ddot, s.wheel_speed});
 }
 

@@ -89,7 +89,7 @@ double Plant::phi_ddot(const PlantState& s, const PlantInputs& inputs) const noe
 void Plant::step(const PlantInputs& in) noexcept {
   if (in.held) {
     state_.phi = in.held_phi;
-    state_.phi_dot = 0.0;
+    state_.phi_dot = in.held_phi_dot;
   }
   const double h = params_.substep_s;
   auto add = [](const PlantState& s, const Derivative& d, double dt) {

@@ -32,8 +32,10 @@ struct PlantInputs {
   double motor_torque_nm = 0.0;  // T_M on the wheel (+ accelerates ψ̇), clamped to the motor's max
   bool motor_enabled = true;     // false: driver off, T_M = 0 whatever is commanded
   bool brake = false;            // brake engaged: stops the wheel relative to the body
-  bool held = false;             // a hand holds the body still at held_phi (static poses)
+  bool held = false;             // a hand holds the body at held_phi (static poses, rocking)
   double held_phi = 0.0;         // rad
+  double held_phi_dot = 0.0;     // rad/s, the hand's motion (0 for a static pose)
+  double held_phi_ddot = 0.0;    // rad/s², reported to the sensors (the hand supplies the torque)
 };
 
 class Plant {

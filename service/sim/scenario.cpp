@@ -8,6 +8,7 @@
 
 #include "sim/balance_law.hpp"
 #include "sim/counter_random.hpp"
+#include "sim/motion_scenarios.hpp"
 
 namespace cubed::sim {
 namespace {
@@ -163,6 +164,8 @@ const char* scenario_help() noexcept {
          "balance      near upright, stabilised by the built-in law, tapped every 1.5 s\n"
          "fall:DEG     released at DEG degrees (default 0.5) with no input, falls onto a face\n"
          "jumpup       from the face at -45 deg: wheel spin-up, brake, caught upright\n"
+         "taps         balancing, tapped every 1.5 s (20 ms pulses, 1-1.5 rad/s)\n"
+         "rock         rocked by hand about upright, up to +-20 deg at 0.5-4 Hz\n"
          "external:DEG at rest at DEG degrees (default -45), inputs from the actuator calls\n";
 }
 
@@ -193,8 +196,16 @@ std::unique_ptr<Scenario> parse_scenario(std::string_view spec, const Plant& pla
     no_argument();
     return std::make_unique<JumpUp>(plant);
   }
+  if (name == "taps") {
+    no_argument();
+    return make_taps(plant, seed);
+  }
+  if (name == "rock") {
+    no_argument();
+    return make_rock(plant);
+  }
   throw std::invalid_argument("unknown scenario '" + std::string(spec) +
-                              "': expected static[:DEG], balance, fall[:DEG], jumpup or external[:DEG]");
+                              "': expected static[:DEG], balance, taps, rock, fall[:DEG], jumpup or external[:DEG]");
 }
 
 }  // namespace cubed::sim

@@ -7,6 +7,7 @@
 //   jumpup       lying at −45°: the motor spins the wheel up (its reaction presses the cube
 //                onto the floor), the brake then hands the wheel's momentum to the body, which
 //                rises; near upright the brake is released and the BalanceLaw catches it.
+//   taps, rock   disturbances for the estimator (motion_scenarios.hpp).
 //   external:DEG starts at rest at DEG (default −45, on a face); inputs come only from
 //                CubeSimulator::set_motor_torque / set_brake / set_motor_enabled.
 // command() is called once per plant sub-step, in time order, from the simulator's thread;

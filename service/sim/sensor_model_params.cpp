@@ -79,6 +79,7 @@ void validate(const SensorModelParams& p) {
   check("sensors.accel_bias_sigma_mg", p.accel_bias_sigma_mg, 0, 200);
   check("sensors.gyro_bias_sigma_dps", p.gyro_bias_sigma_dps, 0, 30);
   check("sensors.clock_error_max", p.clock_error_max, 0, 0.05);
+  if (p.clock_phase != -1.0) check("sensors.clock_phase", p.clock_phase, 0, 0.999);
   check("sensors.accel_sensitivity_mg_per_lsb", p.accel_sensitivity_mg_per_lsb, 1e-3, 10);
   check("sensors.gyro_sensitivity_mdps_per_lsb", p.gyro_sensitivity_mdps_per_lsb, 1e-2, 100);
   check("sensors.standard_gravity_m_s2", p.standard_gravity_m_s2, 1, 20);

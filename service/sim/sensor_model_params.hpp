@@ -44,6 +44,10 @@ struct SensorModelParams {
   // start phase uniformly in one period; sensor 1's accelerometer is exempt (its DRDY is the
   // loop's edge). fraction, [0, 0.05], default 0.003 ("a few 0.1 %").
   double clock_error_max = 0.003;
+  // The start phase of every free-running die, as a fraction of its period; −1 = drawn as above.
+  // With clock_error_max = 0 a fixed phase stays put: near 1 every die's newest conversion is
+  // almost one period old at the read (the worst case for the estimator's timing). [−1, 1).
+  double clock_phase = -1.0;
   // Full-scale sensitivities (LSM9DS0 datasheet, table 3, ±2 g and ±245 dps; seed §1.2).
   double accel_sensitivity_mg_per_lsb = 0.061;
   double gyro_sensitivity_mdps_per_lsb = 8.75;
