@@ -26,8 +26,8 @@ mkdir -p "$out"
 
 # The seed's calibration poses (seed §2.1), then the moving scenarios.
 poses=(static:-45 static:-30 static:-15 static:0 static:15 static:30 static:45)
-moving=(balance fall jumpup)
-declare -A duration_s=([balance]=30 [fall]=3 [jumpup]=8)
+moving=(balance taps rock fall jumpup)
+declare -A duration_s=([balance]=30 [taps]=30 [rock]=30 [fall]=3 [jumpup]=8)
 
 for s in "${poses[@]}" "${moving[@]}"; do
   name=${s//:/_}

@@ -124,7 +124,9 @@ int main(int argc, char** argv) {
       "The model mode takes the config's [estimator.model] (sim.toml: the simulated plant's values)\n"
       "and the raw log's drive columns (cube-sim writes them) as its inputs; it is not valid on\n"
       "rows without them (a log without drive columns: 0% valid).\n"
-      "Errors are over the samples the estimator marked valid; the delay is the shift of the\n"
+      "The first table's errors are over every sample after the first 0.5 s, valid or not, with the\n"
+      "share of invalid samples and the longest run of them; the second's over the samples the\n"
+      "estimator marked valid. The delay is the shift of the\n"
       "estimate against the truth that minimises the RMS error (positive = late; nan where the\n"
       "truth hardly moves). A second table leaves out 0.5 s after every step of the true phi_dot\n"
       "(taps, floor impacts).",
@@ -176,9 +178,13 @@ int main(int argc, char** argv) {
       }
     }
 
-    std::cout << fmt::format("\n{:<12} {:<5} {:>6} | {:>15} {:>7} | {:>15} {:>7} | {:>15} {:>7} | {:>13}\n",
-                             "scenario", "mode", "valid", "phi deg rms/max", "lag ms", "phi_dot d/s", "lag ms",
-                             "phi_ddot r/s2", "lag ms", "theta deg");
+    const std::string header = fmt::format(
+        "{:<12} {:<5} {:>6} | {:>15} {:>7} | {:>15} {:>7} | {:>15} {:>7} | {:>13}\n", "scenario", "mode",
+        "valid", "phi deg rms/max", "lag ms", "phi_dot d/s", "lag ms", "phi_ddot r/s2", "lag ms", "theta deg");
+    // Every sample after the warm-up counts in the first table, valid or not: what a controller
+    // that rides through invalid samples on the last published state actually gets.
+    constexpr double kWarmupS = 0.5;
+    std::string all_table, valid_table;
     const double period_ms = cfg.service.period_ms;
     // Taps (balance) and floor impacts (fall, jumpup) are steps of phi_dot; how long after one
     // the error is counted as its transient in the second table.
@@ -218,22 +224,37 @@ int main(int argc, char** argv) {
             no_drive += fmt::format(" {} {}/{}", scenario, summary.rows - summary.drive_valid, summary.rows);
           }
         }
+        std::vector<bool> after_warmup(truth.t_s.size());
+        for (std::size_t i = 0; i < after_warmup.size(); ++i) after_warmup[i] = truth.t_s[i] >= kWarmupS;
+        const accuracy::Validity v = accuracy::validity(tracks[m].valid, after_warmup);
+        row["after_warmup"]["samples"] = v.counted;
+        row["after_warmup"]["invalid"] = v.invalid;
+        row["after_warmup"]["longest_invalid_run"] = v.longest_run;
         std::string line = fmt::format("{:<12} {:<5} {:>5.1f}%", scenario, mode_name,
                                        100.0 * static_cast<double>(valid) / static_cast<double>(truth.t_s.size()));
+        std::string all_line = fmt::format("{:<12} {:<5} {:>5.2f}% {:>4}", scenario, mode_name,
+                                           100.0 * static_cast<double>(v.invalid) / static_cast<double>(std::max<std::size_t>(v.counted, 1)),
+                                           v.longest_run);
         for (const Quantity& q : kQuantities) {
           std::vector<double> e = tracks[m].*q.member, t = truth.*q.member;
           for (double& x : e) x *= q.scale;
           for (double& x : t) x *= q.scale;
           const accuracy::ErrorFigures f = accuracy::error_figures(e, t, tracks[m].valid);
+          const accuracy::ErrorFigures a = accuracy::error_figures(e, t, after_warmup);
           row[q.key] = {{"unit", q.unit},       {"rms", f.rms}, {"max", f.max_abs}, {"lag_samples", f.lag_samples},
                         {"lag_ms", f.lag_samples * period_ms}, {"count", f.count}};
+          row["after_warmup"][q.key] = {{"unit", q.unit}, {"rms", a.rms}, {"max", a.max_abs},
+                                        {"lag_ms", a.lag_samples * period_ms}, {"count", a.count}};
           if (q.member == &Track::theta) {
             line += fmt::format(" | {:>6.3f}/{:<6.3f}", f.rms, f.max_abs);
+            all_line += fmt::format(" | {:>6.3f}/{:<6.3f}", a.rms, a.max_abs);
           } else {
             line += fmt::format(" | {:>7.4f}/{:<7.3f} {:>7.2f}", f.rms, f.max_abs, f.lag_samples * period_ms);
+            all_line += fmt::format(" | {:>7.4f}/{:<7.3f} {:>7.2f}", a.rms, a.max_abs, a.lag_samples * period_ms);
           }
         }
-        std::cout << line << '\n';
+        valid_table += line + '\n';
+        all_table += all_line + '\n';
         if (transient_count > 0) {
           std::vector<bool> quiet = tracks[m].valid;
           for (std::size_t i = 0; i < quiet.size(); ++i) quiet[i] = quiet[i] && !transient[i];
@@ -256,6 +277,13 @@ int main(int argc, char** argv) {
         if (q.member != &Track::theta) plot(dir, scenario, q, truth, tracks);
       }
     }
+    std::cout << fmt::format("\nEvery sample after the first {} s (valid or not; 'invalid' = share not valid, 'run' = "
+                             "longest run of invalid samples):\n", kWarmupS);
+    std::cout << fmt::format("{:<12} {:<5} {:>6} {:>4} | {:>15} {:>7} | {:>15} {:>7} | {:>15} {:>7} | {:>13}\n",
+                             "scenario", "mode", "invalid", "run", "phi deg rms/max", "lag ms", "phi_dot d/s", "lag ms",
+                             "phi_ddot r/s2", "lag ms", "theta deg");
+    std::cout << all_table;
+    std::cout << "\nValid samples only:\n" << header << valid_table;
     // The model mode's valid share is lower where the drive could not be its input (stale or
     // absent: replay/drive_input.hpp); its errors are over its own valid samples, as for the others.
     std::cout << fmt::format("\nmodel: [estimator.model] of {}, inputs from the raw logs' drive columns;\n"

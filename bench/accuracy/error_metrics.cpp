@@ -89,3 +89,23 @@ std::vector<bool> transient_mask(const std::vector<double>& t_s, const std::vect
 }
 
 }  // namespace cubed::accuracy
+
+namespace cubed::accuracy {
+
+Validity validity(const std::vector<bool>& valid, const std::vector<bool>& counted) {
+  Validity v;
+  std::size_t run = 0;
+  for (std::size_t i = 0; i < valid.size() && i < counted.size(); ++i) {
+    if (!counted[i]) continue;
+    ++v.counted;
+    if (valid[i]) {
+      run = 0;
+      continue;
+    }
+    ++v.invalid;
+    v.longest_run = std::max(v.longest_run, ++run);
+  }
+  return v;
+}
+
+}  // namespace cubed::accuracy

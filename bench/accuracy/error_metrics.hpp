@@ -34,3 +34,16 @@ std::vector<bool> transient_mask(const std::vector<double>& t_s, const std::vect
                                  const std::vector<double>& phi_ddot, double after_s);
 
 }  // namespace cubed::accuracy
+
+namespace cubed::accuracy {
+
+// How often, and for how long at a stretch, the estimator withheld validity among the samples
+// that count (after the warm-up): what a controller that must ride through invalid samples sees.
+struct Validity {
+  std::size_t counted = 0;       // samples considered
+  std::size_t invalid = 0;       // of them not valid
+  std::size_t longest_run = 0;   // most consecutive invalid samples
+};
+Validity validity(const std::vector<bool>& valid, const std::vector<bool>& counted);
+
+}  // namespace cubed::accuracy
