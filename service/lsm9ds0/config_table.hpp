@@ -122,6 +122,33 @@ constexpr bool matches(const RegisterSetting& s, uint8_t value) noexcept {
   return (value & s.set_bits) == s.set_bits && (value & s.clear_bits) == 0;
 }
 
+// How old a die's newest conversion is at the edge, from the rates above (the estimator's
+// measurement model, estimator/sample_timing.hpp): sensor 1's accelerometer converts at the edge
+// itself (age 0); a free-running die's newest conversion lies anywhere in the last period of its
+// own clock, so its age is uniform in [0, 1/ODR): mean half a period, width one period. The
+// burst reads within a millisecond of the edge, so a conversion can also fall after the edge;
+// that shifts the range by the read latency (≈ 0.1–0.5 ms on a Pi), which is left out here.
+struct SampleTiming {
+  double age_s = 0;     // expected age at the edge
+  double spread_s = 0;  // width of the uniform range the age lies in (0: known)
+};
+
+constexpr double configured_odr_hz(unsigned sensor, Die die) noexcept {
+  for (const RegisterSetting& s : config_table(sensor)) {
+    if (die == Die::gyro && s.die == Die::gyro && s.reg == reg(GyroRegister::CTRL_REG1_G)) return gyro_odr_hz(s.set_bits);
+    if (die == Die::accel && s.die == Die::accel && s.reg == reg(AccelRegister::CTRL_REG1_XM)) return accel_odr_hz(s.set_bits);
+  }
+  return 0.0;
+}
+
+constexpr SampleTiming sample_timing(unsigned sensor, Die die) noexcept {
+  if (sensor == 0 && die == Die::accel) return {};
+  const double period_s = 1.0 / configured_odr_hz(sensor, die);
+  return {0.5 * period_s, period_s};
+}
+static_assert(configured_odr_hz(0, Die::accel) == 200.0 && configured_odr_hz(1, Die::accel) == 400.0);
+static_assert(configured_odr_hz(0, Die::gyro) == 380.0 && configured_odr_hz(1, Die::gyro) == 380.0);
+
 // Overruns are by design on dies that convert faster than the loop reads; only where a die
 // converts once per cycle does ZYXOR mean a lost sample (counted as overrun_samples).
 constexpr bool overrun_expected(unsigned sensor, Die die) noexcept {

@@ -25,9 +25,6 @@
 
 namespace {
 
-// The gyro ODR the service configures (NOTES.md LSM9DS0: the gyro has no 200 Hz, 190 Hz is
-// the nearest). The accelerometers run at 1/period (AODR 0111 = 200 Hz at 5 ms).
-constexpr double kGyroOdrHz = 190.0;
 // Virtual CLOCK_MONOTONIC at t = 0: past 2³² ns on purpose, so 32-bit time bugs show.
 constexpr int64_t kStartNs = 10'000'000'000;
 
@@ -163,7 +160,6 @@ int main(int argc, char** argv) {
     sim::CubeSimulator sim(plant_params, sensor_params, sim::parse_scenario(scenario_spec, scratch, seed));
 
     const auto period_ns = static_cast<int64_t>(std::llround(period_ms * 1e6));
-    const double accel_odr_hz = 1e9 / static_cast<double>(period_ns);
     sim.anchor(kStartNs);
 
     std::ofstream raw_file = open_out(raw_path);
@@ -173,7 +169,8 @@ int main(int argc, char** argv) {
     logfmt::StateLogWriter truth(truth_file, kTruthExtra);
 
     const auto edges = static_cast<int64_t>(std::floor(duration_s * 1e9 / static_cast<double>(period_ns)));
-    sim::RawSampler sampler(accel_odr_hz, kGyroOdrHz);
+    // The dies at the rates cubed configures (RawSampler::as_configured).
+    sim::RawSampler sampler = sim::RawSampler::as_configured(period_ns);
     for (int64_t k = 1; k <= edges; ++k) {
       const int64_t edge_ns = kStartNs + k * period_ns;
       const logfmt::RawRow row = sampler.sample(sim, edge_ns);

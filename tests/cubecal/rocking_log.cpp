@@ -16,14 +16,12 @@ namespace cubed::cubecal::testing {
 RockingStats write_rocking_log(const config::Config& cfg, double amplitude_deg, double frequency_hz,
                                double duration_s, uint64_t seed, const std::string& path) {
   constexpr int64_t kStartNs = 10'000'000'000;  // past 2^32 ns, as cube-sim
-  constexpr double kGyroOdrHz = 190.0;          // the service's gyro ODR (NOTES.md: no 200 Hz)
   sim::SensorModelParams sensors = cfg.sensors;
   sensors.seed = seed;
   const sim::Plant scratch(cfg.plant);
   sim::CubeSimulator sim(cfg.plant, sensors, sim::parse_scenario("external:0", scratch, seed));
   sim.anchor(kStartNs);
   const auto period_ns = static_cast<int64_t>(std::llround(cfg.service.period_ms * 1e6));
-  const double accel_odr_hz = 1e9 / static_cast<double>(period_ns);
 
   std::ofstream file(path, std::ios::binary | std::ios::trunc);
   if (!file) throw std::runtime_error(path + ": cannot open for writing");
@@ -35,7 +33,7 @@ RockingStats write_rocking_log(const config::Config& cfg, double amplitude_deg, 
   // ω_n = 20 rad/s, critically damped: well inside the 200 Hz update.
   constexpr double kP = 400.0, kD = 40.0;
   RockingStats st{1e9, -1e9, 0};
-  sim::RawSampler sampler(accel_odr_hz, kGyroOdrHz);
+  sim::RawSampler sampler = sim::RawSampler::as_configured(period_ns);  // cubed's rates
   const auto edges = static_cast<int64_t>(duration_s * 1e9 / static_cast<double>(period_ns));
   for (int64_t k = 1; k <= edges; ++k) {
     const int64_t edge_ns = kStartNs + k * period_ns;

@@ -13,7 +13,6 @@ namespace cubed::cubeid::testing {
 std::vector<ExperimentRow> run_experiment(const sim::PlantParams& plant, const sim::SensorModelParams& sensors,
                                           int64_t period_ns, double duration_s, uint64_t seed) {
   constexpr int64_t kStartNs = 10'000'000'000;  // past 2^32 ns, as cube-sim
-  constexpr double kGyroOdrHz = 190.0;
   constexpr double kDeg = std::numbers::pi / 180.0;
   // Cycle: fall with the motor off until |phi| > 4° (~0.2 s from 0.5°), then 2.5 s of balancing
   // with a ±0.04 N m step every 0.25 s, drawn from the seed.
@@ -22,14 +21,13 @@ std::vector<ExperimentRow> run_experiment(const sim::PlantParams& plant, const s
   sim::CubeSimulator sim(plant, sensors, sim::parse_scenario("external:0.5", scratch, seed));
   sim.anchor(kStartNs);
   const double J = scratch.body_inertia_about_pivot(), mlg = scratch.gravity_torque_gain();
-  const double accel_odr_hz = 1e9 / static_cast<double>(period_ns);
 
   std::vector<ExperimentRow> rows;
   bool falling = true;
   int64_t balance_start_ns = 0;
   double applied = 0.0;  // what the plant integrated over the last interval
   sim.set_motor_enabled(false);
-  sim::RawSampler sampler(accel_odr_hz, kGyroOdrHz);
+  sim::RawSampler sampler = sim::RawSampler::as_configured(period_ns);  // cubed's rates
   const auto edges = static_cast<int64_t>(duration_s * 1e9 / static_cast<double>(period_ns));
   uint64_t steps = 0;
   for (int64_t k = 1; k <= edges; ++k) {
