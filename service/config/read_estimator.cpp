@@ -52,6 +52,7 @@ void read_estimator(TableReader& root, Config& config) {
   t.number("gravity_tolerance", p.gravity_tolerance, {0, 1, true}, "");
   t.number("innovation_gate_sigma", p.innovation_gate_sigma, {3, 100}, "standard deviations");
   t.number("gyro_scale_tolerance", p.gyro_scale_tolerance, {0, 0.5}, "");
+  t.integer("max_excused_samples", p.max_excused_samples, 0, 20, "number of samples");
   t.integer("max_bad_samples", p.max_bad_samples, 1, 1000, "number of samples");
   t.integer("warmup_samples", p.warmup_samples, 1, 10'000, "number of samples");
   t.integer("rewarmup_samples", p.rewarmup_samples, 1, 10'000, "number of samples");
@@ -63,6 +64,8 @@ void read_estimator(TableReader& root, Config& config) {
   model.number("pivot_friction_nm_s", p.model.pivot_friction_nm_s, {0, 0.1}, "N m s/rad");
   model.number("wheel_friction_nm_s", p.model.wheel_friction_nm_s, {0, 0.01}, "N m s/rad");
   model.number("disturbance_psd_rad2_s5", p.model.disturbance_psd_rad2_s5, {0, 1e6, true}, "(rad/s^2)^2/s");
+  model.number("max_torque_nm", p.model.max_torque_nm, {0, 50, true}, "N m");
+  model.number("max_wheel_speed_rad_s", p.model.max_wheel_speed_rad_s, {0, 1e4, true}, "rad/s");
   model.finish();
   t.finish();
   // If max_gap_s was left at its default and period_ms grew past half of it.

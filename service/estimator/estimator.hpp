@@ -32,14 +32,27 @@ class Estimator {
 
  private:
   struct Measured;  // one cycle's calibrated, checked measurements (estimator.cpp)
+  struct Motion {   // magnitudes the plausibility checks allow for
+    double phi_dot = 0, phi_ddot = 0, phi_dddot = 0;
+  };
 
+  double advance_clock(int64_t edge_time_ns, Measured& m, Output& out) noexcept;
+  Motion motion_envelope(const Measured& m) const noexcept;
+  void measure_accel_pair(const Input& in, const Vec3 (&f)[2], const bool (&usable)[2], Motion& motion, Measured& m,
+                          Output& out) noexcept;
+  void measure_gyros(const Input& in, const Vec3 (&w)[2], const bool (&gyro_usable)[2], Motion& motion, Measured& m,
+                     Output& out) noexcept;
+  void check_radial(const Vec3 (&f)[2], const bool (&usable)[2], const Motion& motion, Measured& m,
+                    Output& out) noexcept;
   template <class Filter, class PredictCorrect>
-  bool advance_filter(Filter& filter, int phi_dot_index, const Measured& m, bool restart,
-                      PredictCorrect&& predict_correct, Output& out) noexcept;
+  bool advance_filter(Filter& filter, int phi_dot_index, Measured& m, PredictCorrect&& predict_correct,
+                      Output& out) noexcept;
+  bool excuse_allowed() const noexcept;
+  bool judge(const Measured& m, const CorrectResult& r, Output& out) noexcept;
   void mark_warmup_and_validity(bool usable, Output& out) const noexcept;
-  void run_fused(const Measured& m, double dt_s, bool restart, Output& out) noexcept;
-  void run_seed(const Measured& m, bool restart, Output& out) noexcept;
-  void run_model(const Measured& m, double dt_s, bool restart, const DriveInput& drive, Output& out) noexcept;
+  void run_fused(Measured& m, double dt_s, Output& out) noexcept;
+  void run_seed(Measured& m, Output& out) noexcept;
+  void run_model(Measured& m, double dt_s, const DriveInput& drive, Output& out) noexcept;
 
   Params params_;
   Calibration calibration_;
@@ -50,9 +63,12 @@ class Estimator {
   bool have_edge_ = false;
   int64_t last_edge_ns_ = 0;
   bool initialised_ = false;
+  bool restart_ = false;  // this cycle starts the filter afresh (first sample, long gap)
   uint32_t good_since_start_ = 0;
   bool converged_once_ = false;  // a full warm-up has completed: the gyro bias is known
   uint32_t bad_run_ = 0;
+  uint32_t excused_run_ = 0;
+  int last_gyro_count_ = 0;  // gyros the last good sample ingested (0 after a bad one)  // consecutive samples whose accelerometer pair a tap excused
   double last_phi_dot_gyro_ = 0;
   SeedMode::Result seed_last_{0, 0, 0, 0};
 };

@@ -77,7 +77,8 @@ FusedFilter::FusedFilter(const Params& params) noexcept
       nominal_dt_s_(params.nominal_period_s),
       F_nominal_(transition(params.nominal_period_s)),
       Q_nominal_(process_noise(params, params.nominal_period_s)),
-      theta_meas_var_(theta_noise(params)) {}
+      theta_meas_var_(theta_noise(params)),
+      geometry_{params.r1_m, params.r2_m, params.g_mps2} {}
 
 void FusedFilter::initialise(const FusedMeasurement& m) noexcept {
   const double bias = x_(gyro_bias);
@@ -117,52 +118,84 @@ void FusedFilter::predict(double dt_s) noexcept {
   theta_var_ += params_.theta_psd_rad2_s * dt_s;
 }
 
-bool FusedFilter::correct(const FusedMeasurement& m) noexcept {
-  // Gate every part against the prediction first, so one bad part rejects the whole sample.
-  // Only quantities the model predicts well are gated: phi_acc (G cancels all motion, and phi
-  // is carried by the gyro between samples) and theta_acc. phi_ddot_tan is not gated: a torque
-  // step really does move it by far more than its noise in one sample, and any corruption of
-  // f1_x or f2_x that moves it also moves G_x, so the phi_acc gate sees it.
+CorrectResult FusedFilter::correct(const FusedMeasurement& m, bool excuse_allowed) noexcept {
+  // Only quantities the model predicts well are gated: phi_acc (G cancels all motion but what the
+  // dies' sample instants leave, which the timing model carries) and theta_acc. phi_ddot_tan is
+  // not gated: a torque step really does move it by far more than its noise in one sample, and
+  // any corruption of f1_x or f2_x that moves it also moves G_x, so the phi_acc gate sees it.
+  CorrectResult result;
+  const timing::Kinematics k{x_(phi), x_(phi_dot), x_(phi_ddot), x_(phi_dddot), theta_};
   Eigen::Matrix<double, 2, state_size> Ha = Eigen::Matrix<double, 2, state_size>::Zero();
-  Ha(0, phi) = 1.0;
-  Ha(1, phi_ddot) = 1.0;
   Eigen::Vector2d ya = Eigen::Vector2d::Zero();
   Eigen::Matrix2d Sa = Eigen::Matrix2d::Identity();
   double yt = 0, st = 1;
+  bool apply_accel = false;
   if (m.has_accel) {
-    ya << wrap_pi(m.phi_acc - x_(phi)), m.phi_ddot_tan - x_(phi_ddot);
-    Sa = Ha * P_ * Ha.transpose() + accel_noise(params_, x_(phi), theta_);
-    if (!(ya(0) * ya(0) <= gate2_ * Sa(0, 0))) return false;  // NaN fails too
+    const timing::AccelShift shift = timing::accel_shift(geometry_, m.ages, k);
+    Ha(0, phi) = 1.0;
+    Ha(0, phi_dot) = shift.dphi_acc[0];
+    Ha(0, phi_ddot) = shift.dphi_acc[1];
+    Ha(0, phi_dddot) = shift.dphi_acc[2];
+    Ha(1, phi_dot) = shift.dphi_ddot_tan[0];
+    Ha(1, phi_ddot) = 1.0 + shift.dphi_ddot_tan[1];
+    Ha(1, phi_dddot) = shift.dphi_ddot_tan[2];
+    ya << wrap_pi(m.phi_acc - x_(phi) - shift.phi_acc), m.phi_ddot_tan - x_(phi_ddot) - shift.phi_ddot_tan;
+    Eigen::Matrix2d R = accel_noise(params_, x_(phi), theta_);
+    R(0, 0) += shift.var[0];
+    R(1, 1) += shift.var[1];
+    R(0, 1) += shift.var[2];
+    R(1, 0) += shift.var[2];
+    Sa = Ha * P_ * Ha.transpose() + R;
     yt = m.theta_acc - theta_;
     st = theta_var_ + theta_meas_var_;
-    if (!(yt * yt <= gate2_ * st)) return false;
+    apply_accel = ya(0) * ya(0) <= gate2_ * Sa(0, 0) && yt * yt <= gate2_ * st;  // NaN fails too
+    result.accel_rejected = !apply_accel;
   }
+  if (m.accel_failed_checks) result.accel_rejected = true;
   Eigen::Matrix<double, 1, state_size> Hg = Eigen::Matrix<double, 1, state_size>::Zero();
-  Hg(phi_dot) = 1.0;
-  Hg(gyro_bias) = 1.0;
-  const double gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / std::max(m.gyro_count, 1);
-  if (m.gyro_count == 1) {
-    // Two gyros are cross-checked by the Estimator; a lone one (the other not fresh) is gated
-    // here, allowing the change of rate the accelerometers report beyond the prediction.
-    const double y = m.phi_dot_gyro - Hg * x_;
-    const double unmodelled = m.has_accel ? (m.phi_ddot_tan - x_(phi_ddot)) * nominal_dt_s_ : 0.0;
+  double yg = 0, gyro_var = 0;
+  if (m.gyro_count > 0) {
+    // The gyro reads phi_dot at t − a_g: phi_dot − a_g·phi_ddot + ½·a_g²·phi_dddot (+ bias).
+    Hg(phi_dot) = 1.0;
+    Hg(phi_ddot) = -m.ages.gyro_s;
+    Hg(phi_dddot) = 0.5 * m.ages.gyro_s * m.ages.gyro_s;
+    Hg(gyro_bias) = 1.0;
+    gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count + timing::gyro_shift_var(m.ages, k);
+    yg = m.phi_dot_gyro - (Hg * x_)(0, 0);
     const double s = (Hg * P_ * Hg.transpose())(0, 0) + gyro_var;
-    if (!(y * y <= gate2_ * s + unmodelled * unmodelled)) return false;
+    if (m.gyro_count == 1) {
+      // Two gyros are cross-checked by the Estimator; a lone one (the other not fresh) is gated
+      // here, allowing the change of rate the accelerometers report beyond the prediction.
+      const double unmodelled = apply_accel ? ya(1) * nominal_dt_s_ : 0.0;
+      if (!(yg * yg <= gate2_ * s + unmodelled * unmodelled)) {
+        result.gyro_rejected = true;
+        return result;
+      }
+    } else {
+      result.gyro_surprise = !(yg * yg <= gate2_ * s);
+    }
   }
 
   // Apply: the accelerometer pair and the gyro have independent noise, so sequential updates
-  // equal the joint one. The pair's gain was gated with the prior; recompute nothing but K.
-  if (m.has_accel) {
+  // equal the joint one.
+  // The gyros are still applied when two of them agree (the Estimator cross-checked them): a
+  // filter left to predict alone runs off within a few samples of an impact.
+  if (result.accel_rejected) {
+    result.excused = excuse_allowed && result.gyro_surprise;
+    apply_accel = false;
+    if (m.gyro_count < 2) return result;
+  }
+  if (apply_accel) {
     measurement_update(x_, P_, Ha, ya, Sa);
     const double kt = theta_var_ / st;
     theta_ += kt * yt;
     theta_var_ *= 1.0 - kt;
   }
   // The gyros last, from the state the accelerometer update left (kalman_update.hpp: taps).
-  if (m.gyro_count > 0) gyro_update(x_, P_, phi_dot, gyro_bias, m.phi_dot_gyro, m.gyro_count, gyro_var, gate2_);
+  if (m.gyro_count > 0) gyro_update(x_, P_, Hg, phi_dot, m.phi_dot_gyro, m.gyro_count, gyro_var, gate2_);
   P_ = 0.5 * (P_ + P_.transpose());  // keep it symmetric against rounding
   x_(phi) = wrap_pi(x_(phi));
-  return true;
+  return result;
 }
 
 }  // namespace cubed::estimator

@@ -19,9 +19,12 @@
 // tracks motion up to constant jerk without lag.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 
 #include "estimator/params.hpp"
+#include "estimator/sample_timing.hpp"
 
 namespace cubed::estimator {
 
@@ -46,10 +49,22 @@ double theta_noise(const Params& params) noexcept;
 }  // namespace fused
 
 struct FusedMeasurement {
-  bool has_accel = false;  // both accelerometers fresh and usable
+  bool has_accel = false;  // both accelerometers fresh, usable and passing the Estimator's checks
   double phi_acc = 0, phi_ddot_tan = 0, theta_acc = 0;
   int gyro_count = 0;      // usable fresh gyros averaged into phi_dot_gyro (0, 1 or 2)
   double phi_dot_gyro = 0;
+  timing::Ages ages;       // when the dies converted (sample_timing.hpp)
+  bool accel_failed_checks = false;  // the pair failed the Estimator's |G| or radial check
+};
+
+// What a filter's correct() did with each part of a measurement. The Estimator judges the
+// sample from it: a rejected accelerometer pair is a fault unless the gyros explain it.
+struct CorrectResult {
+  bool accel_rejected = false;  // phi_acc or theta_acc outside the gate: the pair not applied
+  bool gyro_rejected = false;   // a lone gyro outside its gate: nothing applied
+  bool gyro_surprise = false;   // two (cross-checked) gyros agree on a rate outside the gate:
+                                // real motion the process model did not foresee (a tap)
+  bool excused = false;         // the pair was rejected but the surprise excused it: gyros applied
 };
 
 class FusedFilter {
@@ -60,8 +75,21 @@ class FusedFilter {
   // bias, not one re-learned at every start).
   void initialise(const FusedMeasurement& m) noexcept;
   void predict(double dt_s) noexcept;
-  // Applies m if every part passes the gate; false (nothing applied) otherwise.
-  bool correct(const FusedMeasurement& m) noexcept;
+  // Applies m when every part passes its gate. A lone gyro that fails: nothing applied. An
+  // accelerometer pair that fails (its gate or m.accel_failed_checks): not applied, the two
+  // cross-checked gyros still are (a lone one is not); excused when excuse_allowed and the
+  // gyros' surprise explain it.
+  CorrectResult correct(const FusedMeasurement& m, bool excuse_allowed) noexcept;
+  // False when the state or covariance is no longer finite (the caller restarts the filter).
+  // Forgets everything, the learnt gyro bias included (after numbers went non-finite).
+  void reset() noexcept {
+    x_.setZero();
+    P_.setIdentity();
+    theta_ = 0;
+    theta_var_ = 1;
+    bias_known_ = false;
+  }
+  bool healthy() const noexcept { return x_.allFinite() && P_.allFinite() && std::isfinite(theta_) && std::isfinite(theta_var_); }
 
   const fused::State& state() const noexcept { return x_; }
   const fused::Covariance& covariance() const noexcept { return P_; }
@@ -78,6 +106,7 @@ class FusedFilter {
   double theta_ = 0, theta_var_ = 1;
   bool bias_known_ = false;  // initialise() ran before: x_ and P_ hold a bias estimate
   double theta_meas_var_;
+  timing::Geometry geometry_;
 };
 
 }  // namespace cubed::estimator

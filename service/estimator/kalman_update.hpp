@@ -19,24 +19,23 @@ void measurement_update(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N,
   P = (Eigen::Matrix<double, N, N>::Identity() - K * H) * P;
 }
 
-// The mean of gyro_count gyros measures phi_dot + bias (= −omega_z, NOTES). A tap or an impact
-// steps phi_dot within one sample, which neither filter's process model follows: its prior on
-// phi_dot is far too confident and the gain too small (the fused filter took ~10 samples to
-// catch up). When two gyros — cross-checked against each other by the Estimator, so this is
-// motion, not a fault — agree on a rate outside the gate, the prior on phi_dot is widened by the
-// innovation itself: the gain goes to ~1 and phi_dot follows the gyros at once. (A lone gyro is
-// gated by the caller instead.)
+// The mean of gyro_count gyros measures H·x: phi_dot + bias (= −omega_z), H also carrying the
+// sample age's terms (sample_timing.hpp). A tap or an impact steps phi_dot within one sample,
+// which neither filter's process model follows: its prior on phi_dot is far too confident and
+// the gain too small (the fused filter took ~10 samples to catch up). When two gyros —
+// cross-checked against each other by the Estimator, so this is motion, not a fault — agree on a
+// rate outside the gate, the prior on phi_dot is widened by the innovation itself: the gain goes
+// to ~1 and phi_dot follows the gyros at once. (Widening the acceleration as well, as if y/dt had
+// acted over the period, made phi_ddot overshoot by hundreds of rad/s² on cube-sim's impacts.)
+// A lone gyro is gated by the caller instead.
 template <int N>
-void gyro_update(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& P, int phi_dot, int bias,
-                 double phi_dot_gyro, int gyro_count, double gyro_var, double gate2) noexcept {
-  Eigen::Matrix<double, 1, N> H = Eigen::Matrix<double, 1, N>::Zero();
-  H(phi_dot) = 1.0;
-  H(bias) = 1.0;
+void gyro_update(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<double, 1, N>& H,
+                 int phi_dot, double phi_dot_gyro, int gyro_count, double gyro_var, double gate2) noexcept {
   Eigen::Matrix<double, 1, 1> y{phi_dot_gyro - (H * x)(0, 0)};
   Eigen::Matrix<double, 1, 1> s{(H * P * H.transpose())(0, 0) + gyro_var};
   if (gyro_count >= 2 && y(0) * y(0) > gate2 * s(0)) {
     P(phi_dot, phi_dot) += y(0) * y(0);
-    s(0) += y(0) * y(0);
+    s(0) = (H * P * H.transpose())(0, 0) + gyro_var;
   }
   measurement_update(x, P, H, y, s);
 }

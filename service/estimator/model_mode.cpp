@@ -25,7 +25,8 @@ ModelFilter::ModelFilter(const Params& params) noexcept
       b_wheel_(params.model.wheel_friction_nm_s / params.model.inertia_kg_m2),
       c_(1.0 / params.model.inertia_kg_m2),
       gate2_(params.innovation_gate_sigma * params.innovation_gate_sigma),
-      theta_meas_var_(fused::theta_noise(params)) {}
+      theta_meas_var_(fused::theta_noise(params)),
+      geometry_{params.r1_m, params.r2_m, params.g_mps2} {}
 
 double ModelFilter::phi_ddot(const State& x, const DriveInput& drive) const noexcept {
   const double wheel = drive.valid ? drive.wheel_speed_rad_s : 0.0;
@@ -83,9 +84,14 @@ void ModelFilter::predict(double dt, const DriveInput& drive) noexcept {
   theta_var_ += params_.theta_psd_rad2_s * dt;
 }
 
-bool ModelFilter::correct(const FusedMeasurement& m, const DriveInput& drive) noexcept {
+CorrectResult ModelFilter::correct(const FusedMeasurement& m, const DriveInput& drive, bool excuse_allowed) noexcept {
   // As the fused mode (fused.cpp): gate phi_acc and theta_acc, never phi_ddot_tan (a real torque
-  // step moves it far beyond its noise; here the model even predicts that step).
+  // step moves it far beyond its noise; here the model even predicts that step). The dies'
+  // sample ages enter as offsets computed from the model's own phi_ddot (sample_timing.hpp; the
+  // model carries no jerk).
+  CorrectResult result;
+  const double acc = phi_ddot(x_, drive);
+  const timing::Kinematics k{x_(phi), x_(phi_dot), acc, 0.0, theta_};
   Eigen::Matrix<double, 2, state_size> Ha = Eigen::Matrix<double, 2, state_size>::Zero();
   Ha(0, phi) = 1.0;
   Ha(1, phi) = a_ * std::cos(x_(phi));
@@ -94,34 +100,59 @@ bool ModelFilter::correct(const FusedMeasurement& m, const DriveInput& drive) no
   Eigen::Vector2d ya = Eigen::Vector2d::Zero();
   Eigen::Matrix2d Sa = Eigen::Matrix2d::Identity();
   double yt = 0, st = 1;
+  bool apply_accel = false;
   if (m.has_accel) {
-    ya << wrap_pi(m.phi_acc - x_(phi)), m.phi_ddot_tan - phi_ddot(x_, drive);
-    Sa = Ha * P_ * Ha.transpose() + fused::accel_noise(params_, x_(phi), theta_);
-    if (!(ya(0) * ya(0) <= gate2_ * Sa(0, 0))) return false;  // NaN fails too
+    const timing::AccelShift shift = timing::accel_shift(geometry_, m.ages, k);
+    Ha(0, phi_dot) = shift.dphi_acc[0];
+    ya << wrap_pi(m.phi_acc - x_(phi) - shift.phi_acc), m.phi_ddot_tan - acc - shift.phi_ddot_tan;
+    Eigen::Matrix2d R = fused::accel_noise(params_, x_(phi), theta_);
+    R(0, 0) += shift.var[0];
+    R(1, 1) += shift.var[1];
+    R(0, 1) += shift.var[2];
+    R(1, 0) += shift.var[2];
+    Sa = Ha * P_ * Ha.transpose() + R;
     yt = m.theta_acc - theta_;
     st = theta_var_ + theta_meas_var_;
-    if (!(yt * yt <= gate2_ * st)) return false;
+    apply_accel = ya(0) * ya(0) <= gate2_ * Sa(0, 0) && yt * yt <= gate2_ * st;  // NaN fails too
+    result.accel_rejected = !apply_accel;
   }
+  if (m.accel_failed_checks) result.accel_rejected = true;
   Eigen::Matrix<double, 1, state_size> Hg = Eigen::Matrix<double, 1, state_size>::Zero();
   Hg(phi_dot) = 1.0;
   Hg(gyro_bias) = 1.0;
-  const double gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / std::max(m.gyro_count, 1);
-  if (m.gyro_count == 1) {
-    const double y = m.phi_dot_gyro - Hg * x_;
+  double gyro_z = m.phi_dot_gyro, gyro_var = 0;
+  if (m.gyro_count > 0) {
+    gyro_z -= timing::gyro_shift(m.ages, k);  // the reading moved to the edge
+    gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count + timing::gyro_shift_var(m.ages, k);
+    const double y = gyro_z - (Hg * x_)(0, 0);
     const double s = (Hg * P_ * Hg.transpose())(0, 0) + gyro_var;
-    const double unmodelled = m.has_accel ? ya(1) * params_.nominal_period_s : 0.0;
-    if (!(y * y <= gate2_ * s + unmodelled * unmodelled)) return false;
+    if (m.gyro_count == 1) {
+      const double unmodelled = apply_accel ? ya(1) * params_.nominal_period_s : 0.0;
+      if (!(y * y <= gate2_ * s + unmodelled * unmodelled)) {
+        result.gyro_rejected = true;
+        return result;
+      }
+    } else {
+      result.gyro_surprise = !(y * y <= gate2_ * s);
+    }
   }
-  if (m.has_accel) {
+  // The gyros are still applied when two of them agree (the Estimator cross-checked them): a
+  // filter left to predict alone runs off within a few samples of an impact.
+  if (result.accel_rejected) {
+    result.excused = excuse_allowed && result.gyro_surprise;
+    apply_accel = false;
+    if (m.gyro_count < 2) return result;
+  }
+  if (apply_accel) {
     measurement_update(x_, P_, Ha, ya, Sa);
     const double kt = theta_var_ / st;
     theta_ += kt * yt;
     theta_var_ *= 1.0 - kt;
   }
-  if (m.gyro_count > 0) gyro_update(x_, P_, phi_dot, gyro_bias, m.phi_dot_gyro, m.gyro_count, gyro_var, gate2_);
+  if (m.gyro_count > 0) gyro_update(x_, P_, Hg, phi_dot, gyro_z, m.gyro_count, gyro_var, gate2_);
   P_ = 0.5 * (P_ + P_.transpose());
   x_(phi) = wrap_pi(x_(phi));
-  return true;
+  return result;
 }
 
 }  // namespace cubed::estimator

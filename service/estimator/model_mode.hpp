@@ -13,6 +13,8 @@
 // Fixed-size Eigen: nothing here allocates.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 
 #include "estimator/fused.hpp"
@@ -43,8 +45,17 @@ class ModelFilter {
 
   void initialise(const FusedMeasurement& m) noexcept;
   void predict(double dt_s, const DriveInput& drive) noexcept;
-  // Applies m if phi_acc and theta_acc pass the gate; false (nothing applied) otherwise.
-  bool correct(const FusedMeasurement& m, const DriveInput& drive) noexcept;
+  // Applies each part of m that passes its gate (as FusedFilter::correct).
+  CorrectResult correct(const FusedMeasurement& m, const DriveInput& drive, bool excuse_allowed) noexcept;
+  // Forgets everything, the learnt gyro bias included (after numbers went non-finite).
+  void reset() noexcept {
+    x_.setZero();
+    P_.setIdentity();
+    theta_ = 0;
+    theta_var_ = 1;
+    bias_known_ = false;
+  }
+  bool healthy() const noexcept { return x_.allFinite() && P_.allFinite() && std::isfinite(theta_) && std::isfinite(theta_var_); }
 
   const model::State& state() const noexcept { return x_; }
   const model::Covariance& covariance() const noexcept { return P_; }
@@ -58,6 +69,7 @@ class ModelFilter {
   model::Covariance P_ = model::Covariance::Identity();
   double theta_ = 0, theta_var_ = 1, theta_meas_var_;
   bool bias_known_ = false;
+  timing::Geometry geometry_;
 };
 
 }  // namespace cubed::estimator

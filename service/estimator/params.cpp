@@ -36,6 +36,7 @@ std::string check(const Params& p) {
       range("gravity_tolerance", p.gravity_tolerance, 0, 1, true),
       range("innovation_gate_sigma", p.innovation_gate_sigma, 3, 100),
       range("gyro_scale_tolerance", p.gyro_scale_tolerance, 0, 0.5),
+      range("max_excused_samples", p.max_excused_samples, 0, 20),
       range("max_bad_samples", p.max_bad_samples, 1, 1000),
       range("warmup_samples", p.warmup_samples, 1, 10000),
       range("rewarmup_samples", p.rewarmup_samples, 1, 10000),

@@ -26,6 +26,11 @@ struct ModelParams {
   // Smaller trusts the model more; 100 gave the lowest phi_ddot error on the simulated
   // falls and torque steps with J 20 % off as well (tests/cubeid/model_mode_test.cpp).
   double disturbance_psd_rad2_s5 = 100.0;
+  // What the motor can physically do: a drive report beyond it is clamped to it, so a corrupt
+  // report (1e200 N m) cannot push the filter's state out of the finite numbers. N m, (0, 50];
+  // rad/s, (0, 1e4]. Defaults: several times the simulated motor's 0.4 N m and top speed.
+  double max_torque_nm = 2.0;
+  double max_wheel_speed_rad_s = 2000.0;
 };
 
 struct Params {
@@ -62,6 +67,10 @@ struct Params {
   // The two gyros must agree (a rigid body) within noise, clock skew and this relative
   // sensitivity mismatch of the two chips (uncalibrated gyro scales differ by a few %).
   double gyro_scale_tolerance = 0.05;  // relative, [0, 0.5]
+  // A rejected accelerometer pair is excused (the sample stays valid on the gyros) while the two
+  // gyros report motion the prediction did not foresee, for at most this many samples in a row:
+  // the tap scenario's 20 ms pulses need 2–4 (cube-sim taps). samples, [0, 20]; 0 = never.
+  uint32_t max_excused_samples = 4;
   uint32_t max_bad_samples = 10;     // samples, [1, 1000]; more bad in a row restarts (warm-up)
   uint32_t warmup_samples = 40;      // samples, [1, 10000]; good samples before output is valid
   uint32_t rewarmup_samples = 5;     // samples, [1, 10000]; the same after a restart, once the

@@ -10,13 +10,17 @@ namespace cubed::estimator {
 SeedMode::SeedMode(const Params& params) noexcept
     : r2_m_(params.r2_m), g_mps2_(params.g_mps2), mu_(geometry::mu(params.r1_m, params.r2_m)) {}
 
-SeedMode::Result SeedMode::update(const Vec3& f1, const Vec3& f2, double phi_dot_gyro) noexcept {
+SeedMode::Result SeedMode::peek(const Vec3& f1, const Vec3& f2, double phi_dot_gyro) const noexcept {
   const Vec3 G = geometry::gravity_difference(f1, f2, mu_);
   const double phi = -std::atan(G[0] / G[1]);                                         // eq. 6
   const double theta = std::asin(std::clamp(G[2] / ((1.0 - mu_) * g_mps2_), -1.0, 1.0));
   const double phi_ddot = (f2[0] + g_mps2_ * std::sin(phi) * std::cos(theta)) / r2_m_;  // eq. 8
-  return {phi_.push(phi), phi_dot_.push(phi_dot_gyro), phi_ddot_.push(phi_ddot),
-          theta_.push(theta)};
+  return {phi, phi_dot_gyro, phi_ddot, theta};
+}
+
+SeedMode::Result SeedMode::update(const Vec3& f1, const Vec3& f2, double phi_dot_gyro) noexcept {
+  const Result r = peek(f1, f2, phi_dot_gyro);
+  return {phi_.push(r.phi), phi_dot_.push(r.phi_dot), phi_ddot_.push(r.phi_ddot), theta_.push(r.theta)};
 }
 
 void SeedMode::reset() noexcept {

@@ -28,6 +28,8 @@ class SeedMode {
 
   // f1, f2: calibrated specific forces (cube frame); phi_dot_gyro = −omega_z.
   Result update(const Vec3& f1, const Vec3& f2, double phi_dot_gyro) noexcept;
+  // This one sample's values (eqs. 6, 8), without entering them into the averages.
+  Result peek(const Vec3& f1, const Vec3& f2, double phi_dot_gyro) const noexcept;
   void reset() noexcept;
   bool full() const noexcept { return phi_.full(); }
 

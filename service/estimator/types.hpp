@@ -19,6 +19,10 @@ struct SensorInput {
   bool accel_saturated = false;  // ... an accelerometer axis
   bool gyro_saturated = false;   // ... a gyro axis (the accelerometers are still good then)
   bool ok = false;           // the transfer succeeded and the values are this cycle's
+  // When each die converted, relative to the edge (lsm9ds0/config_table.hpp sample_timing):
+  // expected age and the width of the uniform range it lies in. 0, 0 = at the edge exactly.
+  double accel_age_s = 0, accel_age_spread_s = 0;
+  double gyro_age_s = 0, gyro_age_spread_s = 0;
 };
 
 struct Input {

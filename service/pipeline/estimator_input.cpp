@@ -2,6 +2,7 @@
 
 #include <array>
 
+#include "lsm9ds0/config_table.hpp"
 #include "lsm9ds0/decode.hpp"
 
 namespace cubed::pipeline {
@@ -22,6 +23,12 @@ estimator::Input estimator_input(const lsm9ds0::BurstResult& burst, int64_t edge
     to.accel_saturated = from.accel_saturated;
     to.gyro_saturated = from.gyro_saturated;
     to.ok = from.ok && burst.error == 0;
+    const lsm9ds0::SampleTiming accel = lsm9ds0::sample_timing(static_cast<unsigned>(s), lsm9ds0::Die::accel);
+    const lsm9ds0::SampleTiming gyro = lsm9ds0::sample_timing(static_cast<unsigned>(s), lsm9ds0::Die::gyro);
+    to.accel_age_s = accel.age_s;
+    to.accel_age_spread_s = accel.spread_s;
+    to.gyro_age_s = gyro.age_s;
+    to.gyro_age_spread_s = gyro.spread_s;
   }
   return in;
 }

@@ -348,7 +348,8 @@ TEST(FusedRestart, KeepsTheBiasVariance) {
   EXPECT_DOUBLE_EQ(initial, p.initial_gyro_bias_sigma_rad_s * p.initial_gyro_bias_sigma_rad_s);
   for (int k = 0; k < 2000; ++k) {
     f.predict(p.nominal_period_s);
-    ASSERT_TRUE(f.correct(m));
+    const CorrectResult r = f.correct(m, false);
+    ASSERT_FALSE(r.accel_rejected || r.gyro_rejected);
   }
   const double learnt = f.covariance()(fused::gyro_bias, fused::gyro_bias);
   EXPECT_LT(learnt, initial / 100);

@@ -22,6 +22,7 @@
 #include "logfmt/format_error.hpp"
 #include "logfmt/raw_log.hpp"
 #include "logfmt/state_log.hpp"
+#include "lsm9ds0/config_table.hpp"
 #include "lsm9ds0/decode.hpp"
 #include "logfmt/drive_columns.hpp"
 #include "replay/drive_input.hpp"
@@ -191,6 +192,13 @@ TEST_P(ReplayGlue, EqualsDecodeAndEstimatorByHand) {
       flags.gyro_fresh[s] = si.gyro_fresh = row.fresh[su][1];
       si.saturated = lsm9ds0::is_saturated(row.accel[su]) || lsm9ds0::is_saturated(row.gyro[su]);
       si.ok = true;
+      // The dies' sample ages the driver knows from its rate table (config_table.hpp).
+      const lsm9ds0::SampleTiming accel = lsm9ds0::sample_timing(static_cast<unsigned>(s), lsm9ds0::Die::accel);
+      const lsm9ds0::SampleTiming gyro = lsm9ds0::sample_timing(static_cast<unsigned>(s), lsm9ds0::Die::gyro);
+      si.accel_age_s = accel.age_s;
+      si.accel_age_spread_s = accel.spread_s;
+      si.gyro_age_s = gyro.age_s;
+      si.gyro_age_spread_s = gyro.spread_s;
     }
     ASSERT_TRUE(row.drive.has_value());
     const estimator::DriveInput drive{true, logs.drive[rows].wheel_speed_rad_s, logs.drive[rows].motor_torque_nm};
