@@ -82,7 +82,8 @@ bool valid_scenario(const std::string& spec) {
 void read_sim(TableReader& root, Config& config) {
   TableReader sim = root.table("sim");
   sim.string("scenario", config.sim.scenario, valid_scenario,
-             "a scenario: \"balance\", \"external:DEG\", \"static:DEG\", \"fall:DEG\" or \"jumpup\"");
+             "a scenario: \"balance\", \"external:DEG\", \"static:DEG\", \"fall:DEG\", \"jumpup\" or "
+             "\"face:z-up|z-down\"");
   const char* channel = "\"\" or a POSIX shm name: \"/\" then 1..254 characters without another \"/\"";
   sim.string("command_channel", config.sim.command_channel, valid_channel_name, channel);
   read_plant(sim, config.plant);

@@ -8,6 +8,7 @@ add_library(cubed_sim STATIC
   state_history.cpp
   balance_law.cpp
   scenario.cpp
+  face_pose.cpp
   cube_sim.cpp
   commanded_plant.cpp
   raw_sampler.cpp

@@ -30,7 +30,9 @@ int64_t checked_step_ns(const PlantParams& p) {
 
 CubeSimulator::CubeSimulator(const PlantParams& plant, const SensorModelParams& sensors, std::unique_ptr<Scenario> scenario)
     : plant_(plant),
-      sensors_(sensors, plant.gravity_m_s2, plant.theta_deg * kDegToRad),
+      // `scenario` is still the argument here: scenario_ is declared (and moved into) after sensors_.
+      sensors_(sensors, plant.gravity_m_s2, plant.theta_deg * kDegToRad,
+               scenario ? scenario->cube_frame_up() : std::nullopt),
       scenario_(std::move(scenario)),
       history_(static_cast<std::size_t>(kHistoryNs / checked_step_ns(plant)) + 2, checked_step_ns(plant)),
       step_ns_(checked_step_ns(plant)),

@@ -93,7 +93,7 @@ class CubeSimulator final : public lsm9ds0::SampleSource {
   void record() noexcept;
 
   Plant plant_;
-  SensorModel sensors_;
+  SensorModel sensors_;  // before scenario_: built from the scenario's cube_frame_up()
   std::unique_ptr<Scenario> scenario_;
   StateHistory history_;
   int64_t step_ns_;

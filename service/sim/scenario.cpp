@@ -8,6 +8,7 @@
 
 #include "sim/balance_law.hpp"
 #include "sim/counter_random.hpp"
+#include "sim/face_pose.hpp"
 
 namespace cubed::sim {
 namespace {
@@ -163,7 +164,8 @@ const char* scenario_help() noexcept {
          "balance      near upright, stabilised by the built-in law, tapped every 1.5 s\n"
          "fall:DEG     released at DEG degrees (default 0.5) with no input, falls onto a face\n"
          "jumpup       from the face at -45 deg: wheel spin-up, brake, caught upright\n"
-         "external:DEG at rest at DEG degrees (default -45), inputs from the actuator calls\n";
+         "external:DEG at rest at DEG degrees (default -45), inputs from the actuator calls\n"
+         "face:z-up    lying still on a large face, z up (face:z-down: turned over); calibrates z\n";
 }
 
 std::unique_ptr<Scenario> parse_scenario(std::string_view spec, const Plant& plant, uint64_t seed) {
@@ -193,8 +195,12 @@ std::unique_ptr<Scenario> parse_scenario(std::string_view spec, const Plant& pla
     no_argument();
     return std::make_unique<JumpUp>(plant);
   }
+  if (name == "face") {
+    return make_face_pose(spec, arg, has_arg);
+  }
   throw std::invalid_argument("unknown scenario '" + std::string(spec) +
-                              "': expected static[:DEG], balance, fall[:DEG], jumpup or external[:DEG]");
+                              "': expected static[:DEG], balance, fall[:DEG], jumpup, external[:DEG] or "
+                              "face:z-up|z-down");
 }
 
 }  // namespace cubed::sim

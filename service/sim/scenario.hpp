@@ -9,12 +9,16 @@
 //                rises; near upright the brake is released and the BalanceLaw catches it.
 //   external:DEG starts at rest at DEG (default −45, on a face); inputs come only from
 //                CubeSimulator::set_motor_torque / set_brake / set_motor_enabled.
+//   face:z-up    lying still on a large face, z up (face:z-down: turned over, z down); the
+//                calibration of the accelerometer z axes (sim/face_pose.hpp).
 // command() is called once per plant sub-step, in time order, from the simulator's thread;
 // it must not allocate or throw.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -35,9 +39,13 @@ class Scenario {
   // actuator calls; scenarios that drive the cube themselves ignore them.
   virtual ScenarioCommand command(double t_s, const PlantState& state, const PlantInputs& external) noexcept = 0;
   virtual const std::string& name() const noexcept = 0;
+  // Where "up" points in the cube frame (a unit vector) for a scenario that puts the cube in a
+  // position the plant's φ does not describe (lying on a large face): the sensor model then
+  // reads the specific force g·up. Empty (the default): from the plant's φ and the print tilt Θ.
+  virtual std::optional<std::array<double, 3>> cube_frame_up() const noexcept { return std::nullopt; }
 };
 
-// "static:15", "balance", "fall", "fall:-2", "jumpup", "external:-45". seed drives the
+// "static:15", "balance", "fall", "fall:-2", "jumpup", "external:-45", "face:z-up". seed drives the
 // balance scenario's taps. Throws std::invalid_argument naming the spec and the valid names.
 std::unique_ptr<Scenario> parse_scenario(std::string_view spec, const Plant& plant, uint64_t seed);
 

@@ -19,8 +19,9 @@ constexpr uint64_t kBias = 2;
 
 }  // namespace
 
-SensorModel::SensorModel(const SensorModelParams& params, double gravity_m_s2, double theta_rad)
-    : params_(params), gravity_m_s2_(gravity_m_s2), theta_rad_(theta_rad) {
+SensorModel::SensorModel(const SensorModelParams& params, double gravity_m_s2, double theta_rad,
+                         std::optional<std::array<double, 3>> cube_frame_up)
+    : params_(params), gravity_m_s2_(gravity_m_s2), theta_rad_(theta_rad), cube_frame_up_(cube_frame_up) {
   validate(params_);
   for (unsigned s = 0; s < 2; ++s) {
     for (unsigned a = 0; a < 3; ++a) {
@@ -31,8 +32,12 @@ SensorModel::SensorModel(const SensorModelParams& params, double gravity_m_s2, d
 }
 
 std::array<double, 3> SensorModel::specific_force(unsigned sensor, const Kinematics& k) const noexcept {
-  const double r = params_.chips[sensor & 1u].radius_m;
   const double g = gravity_m_s2_;
+  if (cube_frame_up_) {  // lying still on a face: gravity only
+    const auto& up = *cube_frame_up_;
+    return {g * up[0], g * up[1], g * up[2]};
+  }
+  const double r = params_.chips[sensor & 1u].radius_m;
   const double cos_theta = std::cos(theta_rad_);
   return {r * k.phi_ddot - g * std::sin(k.phi) * cos_theta,  //
           g * std::cos(k.phi) * cos_theta - r * k.phi_dot * k.phi_dot,

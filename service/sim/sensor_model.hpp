@@ -3,13 +3,15 @@
 // Cube frame: x tangential (the way φ grows), y radial outward, z = x × y. At radius r:
 //   f_x = r·φ̈ − g·sin φ·cos Θ,  f_y = g·cos φ·cos Θ − r·φ̇² − r·Θ̇²,  f_z = g·sin Θ + r·Θ̈
 // (specific force f = a − g⃗; Θ is constant here, so Θ̇ = Θ̈ = 0) and the right-handed gyro
-// reads ω = (0, 0, −φ̇). In chip axes, per axis:
+// reads ω = (0, 0, −φ̇). A cube lying on a large face (the face:z-up/z-down scenarios) reads
+// f = g·up instead, up the scenario's cube-frame up direction, and no motion. In chip axes:
 //   raw = int16(round(sign·(v·(1 + gain_error) + offset + bias + noise) / sensitivity))
 // saturating at −32768 / 32767 like the chip's output registers.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <optional>
 
 #include "lsm9ds0/sample_source.hpp"
 #include "sim/sensor_model_params.hpp"
@@ -25,9 +27,11 @@ struct Kinematics {
 
 class SensorModel {
  public:
-  // gravity_m_s2 and theta_rad are the plant's (PlantParams). Validates, throws
+  // gravity_m_s2 and theta_rad are the plant's (PlantParams). cube_frame_up: the scenario's
+  // (Scenario::cube_frame_up), empty for the in-plane model. Validates, throws
   // std::invalid_argument. Draws the per-run biases from params.seed.
-  SensorModel(const SensorModelParams& params, double gravity_m_s2, double theta_rad);
+  SensorModel(const SensorModelParams& params, double gravity_m_s2, double theta_rad,
+              std::optional<std::array<double, 3>> cube_frame_up = std::nullopt);
 
   // Cube-frame specific force at sensor `sensor`'s radius, m/s² (no errors).
   std::array<double, 3> specific_force(unsigned sensor, const Kinematics& k) const noexcept;
@@ -47,6 +51,7 @@ class SensorModel {
   SensorModelParams params_;
   double gravity_m_s2_;
   double theta_rad_;
+  std::optional<std::array<double, 3>> cube_frame_up_;
   // Per-run turn-on biases [sensor][axis]: mg and dps.
   std::array<std::array<double, 3>, 2> accel_bias_mg_{};
   std::array<std::array<double, 3>, 2> gyro_bias_dps_{};
