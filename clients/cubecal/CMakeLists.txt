@@ -6,6 +6,7 @@ add_library(cubecal_core STATIC
   raw_samples.cpp
   pose_stats.cpp
   pose_fit.cpp
+  face_fit.cpp
   gyro_motion_fit.cpp
   angle_error.cpp
   calibration_toml.cpp

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
+#include <string_view>
 
 #include "calibration_toml.hpp"
 #include "config/config.hpp"
@@ -38,6 +40,17 @@ PoseArg parse_pose_arg(const std::string& text) {
   return arg;
 }
 
+FaceArg parse_face_arg(const std::string& text) {
+  const auto colon = text.find(':');
+  const std::optional<Face> face =
+      colon == std::string::npos ? std::nullopt : face_from_name(std::string_view(text).substr(0, colon));
+  if (!face || colon + 1 == text.size()) {
+    throw std::invalid_argument(
+        fmt::format("--face '{}': expected z-up:FILE or z-down:FILE, e.g. z-up:face_z-up.csv", text));
+  }
+  return {*face, text.substr(colon + 1)};
+}
+
 FitOutcome run_fit(const FitOptions& options, std::ostream& report) {
   const config::Config cfg = config::load_config(options.config_path);
   const double mu = estimator::geometry::mu(cfg.estimator.r1_m, cfg.estimator.r2_m);
@@ -46,8 +59,10 @@ FitOutcome run_fit(const FitOptions& options, std::ostream& report) {
   for (const PoseArg& arg : options.poses) {
     poses.push_back({arg.phi_deg * kDegToRad, arg.path, read_raw_samples(arg.path)});
   }
+  std::vector<FaceRecording> faces;
+  for (const FaceArg& arg : options.faces) faces.push_back({arg.face, arg.path, read_raw_samples(arg.path)});
   FitOutcome outcome;
-  outcome.fit = fit_poses(poses, cfg.calibration, cfg.estimator);
+  outcome.fit = fit_poses(poses, cfg.calibration, cfg.estimator, faces);
   if (options.motion_path) {
     const std::vector<estimator::Input> motion = read_raw_samples(*options.motion_path);
     const std::array<double, 2> rest{outcome.fit.gyro_rest_rad_s[0][2], outcome.fit.gyro_rest_rad_s[1][2]};
@@ -71,9 +86,14 @@ FitOutcome run_fit(const FitOptions& options, std::ostream& report) {
   std::string header = fmt::format("Written by cubecal fit from {} poses (config {}).\n", poses.size(),
                                    options.config_path);
   for (const PoseArg& arg : options.poses) header += fmt::format("  pose {:+.2f} deg: {}\n", arg.phi_deg, arg.path);
+  for (const FaceArg& arg : options.faces) header += fmt::format("  face {}: {}\n", face_name(arg.face), arg.path);
   if (options.motion_path) header += fmt::format("  motion: {}\n", *options.motion_path);
-  header += "The accelerometer z axes are not determined by poses in the plane of rotation (NOTES.md\n"
-            "\"Calibration\"): scale 1, offset 0; theta stays uncalibrated.\n";
+  if (outcome.fit.faces) {
+    header += "The accelerometer z axes are fitted from the two face recordings: theta is calibrated.\n";
+  } else {
+    header += "The accelerometer z axes are not determined by poses about the pivot and no face recordings\n"
+              "were given (fit --face=z-up:FILE --face=z-down:FILE): scale 1, offset 0; theta stays uncalibrated.\n";
+  }
   if (!options.motion_path) header += "Gyro z sign and scale are the config's (no motion recording).\n";
   header += "Paste these sections over the [calibration.*] sections of cubed.toml.";
   write_calibration_toml(out, outcome.fit.calibration, header);

@@ -1,5 +1,6 @@
 // `cubecal fit`: the whole of the seed's §2 from recorded poses to a calibration file and a
-// report — read the logs, fit the poses (pose_fit.hpp), optionally the gyro z from a motion
+// report — read the logs, fit the poses (pose_fit.hpp) and, given the cube lying on its two
+// large faces, the accelerometer z axes (face_fit.hpp), optionally the gyro z from a motion
 // recording (gyro_motion_fit.hpp), measure the angle error per pose before and after
 // (angle_error.hpp), write the TOML sections and the SVG. Offline only.
 #pragma once
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "angle_error.hpp"
+#include "face_fit.hpp"
 #include "gyro_motion_fit.hpp"
 #include "pose_fit.hpp"
 #include "svg_figure.hpp"
@@ -24,9 +26,18 @@ struct PoseArg {
 // "DEG:FILE", e.g. "-45:pose_m45.csv". Throws std::invalid_argument saying what was expected.
 PoseArg parse_pose_arg(const std::string& text);
 
+struct FaceArg {
+  Face face = Face::z_up;
+  std::string path;
+};
+
+// "z-up:FILE" or "z-down:FILE". Throws std::invalid_argument saying what was expected.
+FaceArg parse_face_arg(const std::string& text);
+
 struct FitOptions {
   std::string config_path;          // geometry, g and the mounting signs to compare against
   std::vector<PoseArg> poses;
+  std::vector<FaceArg> faces;       // none, or one z-up and one z-down: the accelerometer z axes
   std::string out_path;             // CAL.toml
   std::optional<std::string> motion_path;
   std::optional<std::string> plot_path;

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "estimator/two_accel_geometry.hpp"
 #include "least_squares.hpp"
 #include "lsm9ds0/decode.hpp"
 
@@ -33,25 +34,15 @@ void require_distinct_angles(const std::vector<PoseRecording>& poses) {
   }
 }
 
-void require_usable(const PoseRecording& p, const PoseStats& st) {
-  if (st.not_ok > 0) {
-    throw std::invalid_argument(fmt::format("{}: {} sample(s) with a failed transfer; record the pose again",
-                                            p.source, st.not_ok));
+// Mean cube-frame specific force per sensor: the calibration applied to the chip means (it is
+// affine, so this is the mean of the calibrated samples).
+std::array<estimator::Vec3, 2> calibrated_means(const PoseStats& st, const estimator::Calibration& calibration) {
+  std::array<estimator::Vec3, 2> f{};
+  for (std::size_t s = 0; s < 2; ++s) {
+    const estimator::Vec3 chip{st.accel[s][0].mean, st.accel[s][1].mean, st.accel[s][2].mean};
+    f[s] = estimator::apply(calibration.sensor[s].accel, chip);
   }
-  if (st.saturated > 0) {
-    for (std::size_t s = 0; s < 2; ++s) {
-      for (std::size_t a = 0; a < 3; ++a) {
-        if (st.accel[s][a].max_abs >= lsm9ds0::kSaturationRaw * lsm9ds0::kAccelMps2PerLsb ||
-            st.gyro[s][a].max_abs >= lsm9ds0::kSaturationRaw * lsm9ds0::kGyroRadSPerLsb) {
-          throw std::invalid_argument(fmt::format(
-              "{}: sensor{} {} axis {} saturated (|raw| >= {}): a clipped axis cannot be calibrated", p.source, s + 1,
-              st.accel[s][a].max_abs >= lsm9ds0::kSaturationRaw * lsm9ds0::kAccelMps2PerLsb ? "accel" : "gyro",
-              kAxisName[a], lsm9ds0::kSaturationRaw));
-        }
-      }
-    }
-    throw std::invalid_argument(fmt::format("{}: {} saturated sample(s)", p.source, st.saturated));
-  }
+  return f;
 }
 
 }  // namespace
@@ -62,29 +53,39 @@ double rest_specific_force(std::size_t axis, double phi_rad, double theta_rad, d
 }
 
 PoseFit fit_poses(const std::vector<PoseRecording>& poses, const estimator::Calibration& base,
-                  const estimator::Params& params) {
+                  const estimator::Params& params, const std::vector<FaceRecording>& faces) {
   require_distinct_angles(poses);
   PoseFit fit;
   fit.calibration = base;
   fit.g_mps2 = params.g_mps2;
   for (const PoseRecording& p : poses) {
     fit.stats.push_back(pose_stats(p.samples));
-    require_usable(p, fit.stats.back());
+    require_usable(p.source, fit.stats.back());
   }
   const std::size_t n = poses.size();
 
-  // Θ per sensor from the z axis as read (signed by the mounting a right-handed chip has).
+  // With the faces, the z axes are known before the in-plane fit (fit_faces needs nothing else).
+  if (!faces.empty()) fit.faces = fit_faces(faces, params.g_mps2);
+
+  // Θ per sensor for the targets' cos Θ. Calibrated by the faces, f_z = g·sin Θ at rest gives it
+  // without the in-plane axes; as read, atan2 against |f_xy| at the datasheet sensitivity.
   for (std::size_t s = 0; s < 2; ++s) {
     double sum = 0;
     for (const PoseStats& st : fit.stats) {
       const auto& m = st.accel[s];
-      sum += std::atan2(m[2].mean, std::hypot(m[0].mean, m[1].mean));
+      if (fit.faces) {
+        const double f_z = fit.faces->sensor[s].k * m[2].mean + fit.faces->sensor[s].c;
+        sum += std::asin(std::clamp(f_z / params.g_mps2, -1.0, 1.0));
+      } else {
+        sum += std::atan2(m[2].mean, std::hypot(m[0].mean, m[1].mean));
+      }
     }
     fit.theta_rad[s] = sum / static_cast<double>(n);
   }
-  // The z signs are unknown before the x/y fit; a sign only flips a sensor's Θ, and cos Θ is
-  // even, so the targets use the mean magnitude.
-  fit.theta_used_rad = 0.5 * (std::fabs(fit.theta_rad[0]) + std::fabs(fit.theta_rad[1]));
+  // Without the faces the z signs are unknown before the x/y fit; a sign only flips a sensor's
+  // Θ, and cos Θ is even, so the targets use the mean magnitude.
+  fit.theta_used_rad = fit.faces ? 0.5 * (fit.theta_rad[0] + fit.theta_rad[1])
+                                 : 0.5 * (std::fabs(fit.theta_rad[0]) + std::fabs(fit.theta_rad[1]));
 
   for (std::size_t s = 0; s < 2; ++s) {
     estimator::TriadCalibration& accel = fit.calibration.sensor[s].accel;
@@ -134,8 +135,22 @@ PoseFit fit_poses(const std::vector<PoseRecording>& poses, const estimator::Cali
                                       "sign {:+.0f}, the config had {:+.0f}", s + 1, accel.axis[0].sign,
                                       accel.axis[1].sign, sign_z, base.sensor[s].accel.axis[2].sign));
     }
-    accel.axis[2] = {sign_z, 1.0, 0.0};
-    fit.theta_rad[s] *= sign_z;
+    if (fit.faces) {
+      const FaceZFit& z = fit.faces->sensor[s];
+      const double sign = z.k < 0 ? -1.0 : 1.0;
+      if (sign != sign_z) {
+        throw std::invalid_argument(fmt::format(
+            "sensor{} accel z: the faces give sign {:+.0f} (z reads {:+.3f} g in {} as z-up and {:+.3f} g in {} as "
+            "z-down), but a right-handed chip with x, y signs {:+.0f} {:+.0f} needs sign {:+.0f}: were the two face "
+            "recordings swapped (z-up is the one lying with the cube's z pointing up), or is the chip mounted "
+            "mirrored?",
+            s + 1, sign, z.chip_up / params.g_mps2, fit.faces->up_source, z.chip_down / params.g_mps2,
+            fit.faces->down_source, accel.axis[0].sign, accel.axis[1].sign, sign_z));
+      }
+      accel.axis[2] = {sign, std::fabs(z.k), z.c};
+    } else {
+      accel.axis[2] = {sign_z, 1.0, 0.0};
+    }
 
     // Gyro: the dies share the package axes, so x and y take the accelerometer's signs; z keeps
     // the base sign (motion decides it). Offsets make the mean rate at rest zero.
@@ -149,10 +164,27 @@ PoseFit fit_poses(const std::vector<PoseRecording>& poses, const estimator::Cali
       gyro.axis[a].offset = -gyro.axis[a].sign * gyro.axis[a].scale * rest;
     }
   }
-  fit.notes.push_back(fmt::format(
-      "z axes not determined by in-plane poses (NOTES.md): scale 1, offset 0; theta from the uncorrected z: "
-      "sensor1 {:.2f} deg, sensor2 {:.2f} deg (includes the z offsets, about 1 deg per 17 mg)",
-      fit.theta_rad[0] * kRadToDeg, fit.theta_rad[1] * kRadToDeg));
+
+  // Θ with the fitted calibration, as the estimator computes it (theta_from_g of G = f1 − μ·f2),
+  // per pose and per sensor; and the faces as the calibration now reads them.
+  const double mu = estimator::geometry::mu(params.r1_m, params.r2_m);
+  fit.mu = mu;
+  fit.theta_rad = {0.0, 0.0};
+  for (const PoseStats& st : fit.stats) {
+    const std::array<estimator::Vec3, 2> f = calibrated_means(st, fit.calibration);
+    fit.theta_pose_rad.push_back(estimator::geometry::theta_from_g(estimator::geometry::gravity_difference(f[0], f[1], mu), mu));
+    for (std::size_t s = 0; s < 2; ++s) {
+      fit.theta_rad[s] += std::atan2(f[s][2], std::hypot(f[s][0], f[s][1])) / static_cast<double>(n);
+    }
+  }
+  if (fit.faces) {
+    fit.face_f = {calibrated_means(fit.faces->up, fit.calibration), calibrated_means(fit.faces->down, fit.calibration)};
+  } else {
+    fit.notes.push_back(fmt::format(
+        "z axes not determined by the pivot poses, and no face recordings given: scale 1, offset 0; theta "
+        "uncalibrated (sensor1 {:.2f} deg, sensor2 {:.2f} deg as read, z offsets included)",
+        fit.theta_rad[0] * kRadToDeg, fit.theta_rad[1] * kRadToDeg));
+  }
   return fit;
 }
 

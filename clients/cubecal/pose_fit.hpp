@@ -1,15 +1,17 @@
-// The seed's static-pose calibration (seed §2.1–2.2, NOTES.md "Calibration") in the team's
+// The seed's static-pose calibration (seed §2.1–2.2) in the team's
 // physical convention (estimator/two_accel_geometry.hpp): at rest in pose phi the cube-frame
 // specific force is f_x = −g·sin phi·cos Θ, f_y = g·cos phi·cos Θ. Per sensor and in-plane
 // accelerometer axis, a first-order least-squares fit f_true = k·chip + c over the pose means
 // gives sign = sign(k) (the mounting, found from the data: the seed's chips read x and y
 // inverted), scale = |k| (the correction of the datasheet sensitivity) and offset = c.
 //
-// What in-plane poses cannot determine (NOTES.md): the z accelerometer axis, since its offset
-// is indistinguishable from Θ. It gets scale 1, offset 0 and the sign a right-handed chip must
-// have, sign_z = sign_x·sign_y (a mounting is a rotation, det = +1). Θ itself is estimated
-// from the uncorrected z mean (so it carries the z offset: 20 mg ≈ 1°) only to put cos Θ into
-// the targets, where even a few degrees of error move the scale by < 0.2 %.
+// What in-plane poses cannot determine: the z accelerometer axis, since its offset is
+// indistinguishable from Θ. Given the two face recordings (face_fit.hpp) its sign, scale and
+// offset come from them, and the sign must agree with the one a right-handed chip must have,
+// sign_z = sign_x·sign_y (a mounting is a rotation, det = +1). Without them z gets that sign,
+// scale 1 and offset 0, and Θ stays uncalibrated (it carries the z offsets: 20 mg ≈ 1° on one
+// chip). Θ enters the targets as cos Θ, where even a few degrees of error move the scale by
+// < 0.2 %; it is taken from the calibrated z when the faces are given.
 // Gyro: zero-rate offsets from the mean at rest over all poses; x and y signs follow the same
 // chip's accelerometer (the LSM9DS0's dies share the package axes), z and every gyro scale are
 // left to the motion fit (gyro_motion_fit.hpp) or to `base`.
@@ -17,12 +19,14 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "estimator/calibration.hpp"
 #include "estimator/params.hpp"
 #include "estimator/types.hpp"
+#include "face_fit.hpp"
 #include "pose_stats.hpp"
 
 namespace cubed::cubecal {
@@ -45,18 +49,26 @@ struct PoseFit {
   estimator::Calibration calibration;          // base with the fitted fields replaced
   std::vector<PoseStats> stats;                // per pose
   std::array<std::array<AxisLineFit, 2>, 2> accel;  // [sensor][x, y]
-  std::array<double, 2> theta_rad{};           // per sensor, from the uncorrected z axis
-  double theta_used_rad = 0;                   // their mean magnitude, in the targets
+  std::optional<FaceFit> faces;                // the z axes' fit, when the face recordings were given
+  std::array<double, 2> theta_rad{};           // per sensor, atan2(f_z, |f_xy|) with the fitted calibration
+                                               // (uncorrected z without faces), mean over the poses
+  std::vector<double> theta_pose_rad;          // per pose: Θ as the estimator computes it, theta_from_g
+                                               // of G = f1 − mu·f2, with the fitted calibration
+  double theta_used_rad = 0;                   // in the targets (calibrated, or the mean magnitude as read)
+  std::array<std::array<estimator::Vec3, 2>, 2> face_f{};  // [z-up, z-down][sensor]: calibrated mean f
+                                               // on the faces, ideally (0, 0, ±g); with faces only
   double g_mps2 = 0;                           // the g of the targets (estimator.g_mps2)
+  double mu = 0;                               // r1/r2 of the geometry, for G = f1 − mu·f2
   std::array<estimator::Vec3, 2> gyro_rest_rad_s{};  // mean chip rate at rest over all poses
   std::vector<std::string> notes;              // e.g. a sign that differs from the config's
 };
 
 // Refuses (std::invalid_argument with a message naming the pose file, sensor and axis) when
 // fewer than three distinct angles (1° apart) are given, a pose has failed or saturated samples,
-// or an in-plane axis did not change with the pose as it must (a dead or stuck sensor).
+// or an in-plane axis did not change with the pose as it must (a dead or stuck sensor); with
+// faces also as fit_faces does, and when a face-fitted z sign contradicts the x, y signs.
 PoseFit fit_poses(const std::vector<PoseRecording>& poses, const estimator::Calibration& base,
-                  const estimator::Params& params);
+                  const estimator::Params& params, const std::vector<FaceRecording>& faces = {});
 
 // f_true at rest in pose phi for axis 0 (x) or 1 (y), team convention.
 double rest_specific_force(std::size_t axis, double phi_rad, double theta_rad, double g_mps2) noexcept;

@@ -1,7 +1,12 @@
 #include "pose_stats.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "lsm9ds0/decode.hpp"
 
 namespace cubed::cubecal {
 
@@ -45,6 +50,27 @@ PoseStats pose_stats(const std::vector<estimator::Input>& samples) {
     }
   }
   return st;
+}
+
+void require_usable(const std::string& source, const PoseStats& st) {
+  if (st.not_ok > 0) {
+    throw std::invalid_argument(fmt::format("{}: {} sample(s) with a failed transfer; record the pose again",
+                                            source, st.not_ok));
+  }
+  if (st.saturated > 0) {
+    for (std::size_t s = 0; s < 2; ++s) {
+      for (std::size_t a = 0; a < 3; ++a) {
+        if (st.accel[s][a].max_abs >= lsm9ds0::kSaturationRaw * lsm9ds0::kAccelMps2PerLsb ||
+            st.gyro[s][a].max_abs >= lsm9ds0::kSaturationRaw * lsm9ds0::kGyroRadSPerLsb) {
+          throw std::invalid_argument(fmt::format(
+              "{}: sensor{} {} axis {} saturated (|raw| >= {}): a clipped axis cannot be calibrated", source, s + 1,
+              st.accel[s][a].max_abs >= lsm9ds0::kSaturationRaw * lsm9ds0::kAccelMps2PerLsb ? "accel" : "gyro",
+              "xyz"[a], lsm9ds0::kSaturationRaw));
+        }
+      }
+    }
+    throw std::invalid_argument(fmt::format("{}: {} saturated sample(s)", source, st.saturated));
+  }
 }
 
 }  // namespace cubed::cubecal

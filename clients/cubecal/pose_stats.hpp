@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "estimator/types.hpp"
@@ -29,5 +30,9 @@ struct PoseStats {
 
 // Two-pass (mean, then squared deviations) so a 1 g mean does not cost the variance its digits.
 PoseStats pose_stats(const std::vector<estimator::Input>& samples);
+
+// Refuses (std::invalid_argument naming `source`, the file) a recording with failed transfers
+// or a saturated axis: its means are not a pose's. For the pivot and the face poses alike.
+void require_usable(const std::string& source, const PoseStats& st);
 
 }  // namespace cubed::cubecal

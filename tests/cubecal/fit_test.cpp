@@ -1,6 +1,7 @@
 // The pieces of cubecal fit on synthetic data where the answer is known exactly: the least-
-// squares line and its standard errors, the pose fit's recovery and its refusals, the TOML
-// round trip through the service's loader, the --pose argument and the stillness check.
+// squares line and its standard errors, the pose fit's recovery and its refusals, the z axes
+// from the two faces and their refusals, the TOML round trip through the service's loader, the
+// --pose and --face arguments and the stillness check.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -87,12 +88,10 @@ struct Chip {
   std::array<double, 3> sign{-1, -1, 1}, gain{0.04, -0.03, 0}, offset{0.3, -0.2, 0};
 };
 
-PoseRecording synthetic_pose(double phi_deg, const std::array<Chip, 2>& chips, std::size_t n = 20) {
-  PoseRecording p;
-  p.phi_rad = phi_deg * kDegToRad;
-  p.source = "pose" + std::to_string(static_cast<int>(phi_deg)) + ".csv";
-  const double g = 9.80665;
-  const estimator::Vec3 f{-g * std::sin(p.phi_rad), g * std::cos(p.phi_rad), 0.0};
+// n samples of the cube-frame specific force f through both chips.
+std::vector<estimator::Input> synthetic_samples(const estimator::Vec3& f, const std::array<Chip, 2>& chips,
+                                                std::size_t n) {
+  std::vector<estimator::Input> samples;
   for (std::size_t i = 0; i < n; ++i) {
     estimator::Input in;
     in.edge_time_ns = 10'000'000'000 + static_cast<int64_t>(i) * 5'000'000;
@@ -103,9 +102,35 @@ PoseRecording synthetic_pose(double phi_deg, const std::array<Chip, 2>& chips, s
       }
       in.sensor[s].ok = in.sensor[s].accel_fresh = in.sensor[s].gyro_fresh = true;
     }
-    p.samples.push_back(in);
+    samples.push_back(in);
   }
+  return samples;
+}
+
+constexpr double kG = 9.80665;
+
+// At rest in pose phi with the print tilt theta (team convention, two_accel_geometry.hpp).
+PoseRecording synthetic_pose(double phi_deg, const std::array<Chip, 2>& chips, std::size_t n = 20,
+                             double theta_deg = 0.0) {
+  PoseRecording p;
+  p.phi_rad = phi_deg * kDegToRad;
+  p.source = "pose" + std::to_string(static_cast<int>(phi_deg)) + ".csv";
+  const double t = theta_deg * kDegToRad;
+  const estimator::Vec3 f{-kG * std::sin(p.phi_rad) * std::cos(t), kG * std::cos(p.phi_rad) * std::cos(t),
+                          kG * std::sin(t)};
+  p.samples = synthetic_samples(f, chips, n);
   return p;
+}
+
+// Lying on a large face: f = (0, 0, +g) z up, (0, 0, −g) z down.
+cubecal::FaceRecording synthetic_face(cubecal::Face face, const std::array<Chip, 2>& chips) {
+  const double up = face == cubecal::Face::z_up ? 1.0 : -1.0;
+  return {face, std::string("face_") + cubecal::face_name(face) + ".csv",
+          synthetic_samples({0.0, 0.0, up * kG}, chips, 20)};
+}
+
+std::vector<cubecal::FaceRecording> both_faces(const std::array<Chip, 2>& chips) {
+  return {synthetic_face(cubecal::Face::z_up, chips), synthetic_face(cubecal::Face::z_down, chips)};
 }
 
 std::vector<PoseRecording> seven_poses(const std::array<Chip, 2>& chips) {
@@ -176,6 +201,146 @@ TEST(PoseFit, RefusesFailedTransfers) {
   poses[0].samples[0].sensor[1].ok = false;
   const std::string why = refusal(poses);
   EXPECT_NE(why.find("pose-45.csv: 1 sample(s) with a failed transfer"), std::string::npos) << why;
+}
+
+// Chips with z errors (and chip 2 turned about y: x and z inverted), a print tilt of 1.5°.
+std::array<Chip, 2> chips_with_z_errors() {
+  std::array<Chip, 2> chips;
+  chips[0].gain = {0.04, -0.03, 0.02};
+  chips[0].offset = {0.3, -0.2, 0.196};  // z: 20 mg
+  chips[1].sign = {-1, 1, -1};
+  chips[1].gain = {-0.05, 0.02, -0.01};
+  chips[1].offset = {-0.1, 0.25, -0.196};
+  return chips;
+}
+
+std::vector<PoseRecording> seven_tilted_poses(const std::array<Chip, 2>& chips, double theta_deg) {
+  std::vector<PoseRecording> poses;
+  for (double deg : {-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0}) {
+    poses.push_back(synthetic_pose(deg, chips, 20, theta_deg));
+  }
+  return poses;
+}
+
+TEST(FaceFit, RecoversTheZAxesAndTheTrueThetaExactlyFromNoiselessFaces) {
+  const std::array<Chip, 2> chips = chips_with_z_errors();
+  const cubecal::PoseFit fit =
+      cubecal::fit_poses(seven_tilted_poses(chips, 1.5), {}, estimator::Params{}, both_faces(chips));
+  ASSERT_TRUE(fit.faces.has_value());
+  for (std::size_t s = 0; s < 2; ++s) {
+    SCOPED_TRACE("sensor" + std::to_string(s + 1));
+    const estimator::AxisCalibration& z = fit.calibration.sensor[s].accel.axis[2];
+    EXPECT_EQ(z.sign, chips[s].sign[2]);
+    EXPECT_NEAR(z.scale, 1 / (1 + chips[s].gain[2]), 1e-12);
+    EXPECT_NEAR(z.offset, -chips[s].offset[2] / (1 + chips[s].gain[2]), 1e-12);
+    // The in-plane fit is exact too: its targets' cos Θ is the calibrated Θ.
+    for (std::size_t a = 0; a < 2; ++a) {
+      EXPECT_NEAR(fit.calibration.sensor[s].accel.axis[a].scale, 1 / (1 + chips[s].gain[a]), 1e-9);
+    }
+    // The faces read (0, 0, ±g) with the whole calibration.
+    for (std::size_t f = 0; f < 2; ++f) {
+      EXPECT_NEAR(fit.face_f[f][s][0], 0.0, 1e-9);
+      EXPECT_NEAR(fit.face_f[f][s][1], 0.0, 1e-9);
+      EXPECT_NEAR(fit.face_f[f][s][2], f == 0 ? kG : -kG, 1e-9);
+    }
+    EXPECT_NEAR(fit.theta_rad[s], 1.5 * kDegToRad, 1e-9);
+  }
+  EXPECT_NEAR(fit.theta_used_rad, 1.5 * kDegToRad, 1e-12);
+  ASSERT_EQ(fit.theta_pose_rad.size(), 7u);
+  for (double t : fit.theta_pose_rad) EXPECT_NEAR(t, 1.5 * kDegToRad, 1e-9);
+}
+
+TEST(FaceFit, WithoutTheFacesZIsIdentityAndThetaCarriesTheOffsets) {
+  const std::array<Chip, 2> chips = chips_with_z_errors();
+  const cubecal::PoseFit fit = cubecal::fit_poses(seven_tilted_poses(chips, 1.5), {}, estimator::Params{});
+  EXPECT_FALSE(fit.faces.has_value());
+  for (std::size_t s = 0; s < 2; ++s) {
+    const estimator::AxisCalibration& z = fit.calibration.sensor[s].accel.axis[2];
+    EXPECT_EQ(z.sign, chips[s].sign[0] * chips[s].sign[1]);
+    EXPECT_EQ(z.scale, 1.0);
+    EXPECT_EQ(z.offset, 0.0);
+  }
+  // +20 mg on chip 1, −20 mg on chip 2 (in the cube frame): G_z gains (1 + mu)·20 mg.
+  for (double t : fit.theta_pose_rad) EXPECT_GT(t - 1.5 * kDegToRad, 2.0 * kDegToRad);
+}
+
+std::string face_refusal(const std::vector<cubecal::FaceRecording>& faces) {
+  const std::array<Chip, 2> chips = chips_with_z_errors();
+  try {
+    (void)cubecal::fit_poses(seven_tilted_poses(chips, 1.5), {}, estimator::Params{}, faces);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+TEST(FaceFit, RefusesOneFaceOnly) {
+  const std::array<Chip, 2> chips = chips_with_z_errors();
+  const std::string up = face_refusal({synthetic_face(cubecal::Face::z_up, chips)});
+  EXPECT_NE(up.find("only the z-up face is given (face_z-up.csv)"), std::string::npos) << up;
+  EXPECT_NE(up.find("--face z-down"), std::string::npos) << up;
+  const std::string down = face_refusal({synthetic_face(cubecal::Face::z_down, chips)});
+  EXPECT_NE(down.find("only the z-down face is given (face_z-down.csv)"), std::string::npos) << down;
+  const std::string twice = face_refusal({synthetic_face(cubecal::Face::z_up, chips),
+                                          synthetic_face(cubecal::Face::z_up, chips),
+                                          synthetic_face(cubecal::Face::z_down, chips)});
+  EXPECT_NE(twice.find("2 z-up recordings given"), std::string::npos) << twice;
+}
+
+TEST(FaceFit, RefusesARecordingOfACubeNotLyingOnAFace) {
+  const std::array<Chip, 2> chips = chips_with_z_errors();
+  // Standing on its edge (a pose about the pivot given as a face).
+  cubecal::FaceRecording edge{cubecal::Face::z_down, "edge.csv", synthetic_pose(10, chips).samples};
+  const std::string why = face_refusal({synthetic_face(cubecal::Face::z_up, chips), edge});
+  EXPECT_NE(why.find("edge.csv: sensor1 accel reads"), std::string::npos) << why;
+  EXPECT_NE(why.find("not lying on a large face"), std::string::npos) << why;
+  // Propped up: z still 0.9 g, but x 0.3 g.
+  const double a = std::asin(0.3);
+  cubecal::FaceRecording propped{cubecal::Face::z_up, "propped.csv",
+                                 synthetic_samples({kG * std::sin(a), 0.0, kG * std::cos(a)}, chips, 20)};
+  const std::string tilted = face_refusal({propped, synthetic_face(cubecal::Face::z_down, chips)});
+  EXPECT_NE(tilted.find("propped.csv: sensor1 accel reads x"), std::string::npos) << tilted;
+}
+
+TEST(FaceFit, RefusesTheSameFaceTwiceAndSwappedFacesNamingTheFiles) {
+  const std::array<Chip, 2> chips = chips_with_z_errors();
+  cubecal::FaceRecording up_again = synthetic_face(cubecal::Face::z_up, chips);
+  up_again.face = cubecal::Face::z_down;
+  up_again.source = "again.csv";
+  const std::string same = face_refusal({synthetic_face(cubecal::Face::z_up, chips), up_again});
+  EXPECT_NE(same.find("in face_z-up.csv (z-up) and"), std::string::npos) << same;
+  EXPECT_NE(same.find("in again.csv (z-down), the same sign"), std::string::npos) << same;
+
+  cubecal::FaceRecording up = synthetic_face(cubecal::Face::z_down, chips), down = synthetic_face(cubecal::Face::z_up, chips);
+  up.face = cubecal::Face::z_up;
+  down.face = cubecal::Face::z_down;
+  const std::string swapped = face_refusal({up, down});
+  EXPECT_NE(swapped.find("sensor1 accel z: the faces give sign -1"), std::string::npos) << swapped;
+  EXPECT_NE(swapped.find("face_z-down.csv as z-up"), std::string::npos) << swapped;
+  EXPECT_NE(swapped.find("needs sign +1"), std::string::npos) << swapped;
+}
+
+TEST(FaceFit, RefusesAFaceWithFailedTransfers) {
+  const std::array<Chip, 2> chips = chips_with_z_errors();
+  cubecal::FaceRecording down = synthetic_face(cubecal::Face::z_down, chips);
+  down.samples[4].sensor[0].ok = false;
+  const std::string why = face_refusal({synthetic_face(cubecal::Face::z_up, chips), down});
+  EXPECT_NE(why.find("face_z-down.csv: 1 sample(s) with a failed transfer"), std::string::npos) << why;
+}
+
+TEST(FaceArgument, ParsesBothFacesAndRefusesGarbage) {
+  const cubecal::FaceArg up = cubecal::parse_face_arg("z-up:dir/face:1.csv");
+  EXPECT_EQ(up.face, cubecal::Face::z_up);
+  EXPECT_EQ(up.path, "dir/face:1.csv");
+  EXPECT_EQ(cubecal::parse_face_arg("z-down:f.csv").face, cubecal::Face::z_down);
+  for (const char* bad : {"z-up", "z-up:", "x-up:f.csv", "up:f.csv", ":f.csv"}) {
+    try {
+      (void)cubecal::parse_face_arg(bad);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("expected z-up:FILE or z-down:FILE"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(CalibrationToml, TheServiceLoaderReadsBackExactlyWhatWasWritten) {
