@@ -1,5 +1,6 @@
 // cubecal: the seed's calibration procedures (§1.4, §2) as a tool. `record` captures one pose
-// from the running service's ring; `fit` turns the poses into the config's calibration sections.
+// (or the cube lying on a large face) from the running service's ring; `fit` turns the poses
+// and faces into the config's calibration sections.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -17,9 +18,15 @@ int main(int argc, char** argv) {
       "cubecal - calibrate the cube's two LSM9DS0 (seed sections 1.4 and 2)\n\n"
       "  1. For each pose (-45 -30 -15 0 15 30 45 deg), hold the cube still at the angle and run\n"
       "     cubecal record --angle DEG --out pose_DEG.csv   (10,000 samples, 50 s at 5 ms)\n"
-      "  2. Optionally record the cube rocked slowly by hand through +-20 deg for ~20 s\n"
+      "  2. For the accelerometer z axes (and so the print tilt theta), lay the cube still on a large\n"
+      "     face with z up and run cubecal record --face z-up --out face_z-up.csv, then turn it over\n"
+      "     onto the other large face and run cubecal record --face z-down --out face_z-down.csv.\n"
+      "     Without them z keeps scale 1 and offset 0 and theta stays uncalibrated (the z offsets read\n"
+      "     as tilt: 20 mg on sensor 1 is about 2 deg of theta).\n"
+      "  3. Optionally record the cube rocked slowly by hand through +-20 deg for ~20 s\n"
       "     (cubecal record --moving --samples 4000 --out motion.csv) for the gyro z sign and scale.\n"
-      "  3. cubecal fit --config /etc/cubed/cubed.toml --pose=-45:pose_-45.csv ... --out cal.toml\n"
+      "  4. cubecal fit --config /etc/cubed/cubed.toml --pose=-45:pose_-45.csv ... \\\n"
+      "       --face=z-up:face_z-up.csv --face=z-down:face_z-down.csv --out cal.toml\n"
       "     and paste cal.toml's sections into the config. See docs/calibration.md.\n\n"
       "Exit status: 0 ok, 1 refused or failed (the message says why), 2 bad arguments.",
       "cubecal"};
@@ -27,9 +34,17 @@ int main(int argc, char** argv) {
 
   RecordOptions rec;
   CLI::App* record = app.add_subcommand("record", "Record raw samples at rest from the running service's ring");
-  record->add_option("--angle", rec.angle_deg, "The pose angle in degrees, for the progress line; give it "
-                                               "again to fit as --pose=DEG:FILE")
-      ->check(CLI::Range(-90.0, 90.0));
+  auto* angle_opt = record->add_option("--angle", rec.angle_deg, "The pose angle in degrees, for the progress line; "
+                                                                  "give it again to fit as --pose=DEG:FILE")
+                        ->check(CLI::Range(-90.0, 90.0));
+  std::string face_text;
+  auto* face_opt =
+      record->add_option("--face", face_text, "A face recording instead of a pose: the cube lying still on a large "
+                                              "face, z-up or z-down (z is the cube's axis, normal to the large "
+                                              "faces). Refused unless the first second reads |z| >= 0.8 g and |x|, "
+                                              "|y| <= 0.2 g on both chips. Fit it as --face=z-up:FILE")
+          ->check(CLI::IsMember({"z-up", "z-down"}))
+          ->excludes(angle_opt);
   record->add_option("--samples", rec.samples, "How many samples (default 10000: 50 s at 5 ms, seed 1.4)")
       ->check(CLI::Range(uint64_t{10}, uint64_t{10'000'000}));
   record->add_option("--out", rec.out_path, "Raw-log CSV to write")->required();
@@ -38,16 +53,22 @@ int main(int argc, char** argv) {
                                                                   "deviation per axis (mg)");
   record->add_option("--max-gyro-sd-dps", rec.limits.gyro_sd_dps, "Refuse above this gyro standard deviation per "
                                                                   "axis (dps)");
-  record->add_flag("--moving", rec.moving, "Record motion on purpose (for fit --motion): no stillness check");
+  record->add_flag("--moving", rec.moving, "Record motion on purpose (for fit --motion): no stillness check")
+      ->excludes(face_opt);
 
   FitOptions fit;
   std::vector<std::string> pose_texts;
   std::string motion, plot;
-  CLI::App* fit_cmd = app.add_subcommand("fit", "Fit the calibration from recorded poses");
+  CLI::App* fit_cmd = app.add_subcommand("fit", "Fit the calibration from recorded poses and faces");
   fit_cmd->add_option("--config", fit.config_path, "The service's TOML config (geometry, g, mounting signs)")
       ->required();
   fit_cmd->add_option("--pose", pose_texts, "DEG:FILE, one per pose; write --pose=-45:FILE for negative angles")
       ->required();
+  std::vector<std::string> face_texts;
+  fit_cmd->add_option("--face", face_texts, "z-up:FILE and z-down:FILE, the two face recordings (give both, once "
+                                            "each): fit the accelerometer z axes, so theta is calibrated; "
+                                            "without them z keeps scale 1, offset 0")
+      ->type_name("z-up|z-down:FILE");
   fit_cmd->add_option("--out", fit.out_path, "Calibration TOML to write ([calibration.sensorN.accel|gyro])")
       ->required();
   fit_cmd->add_option("--motion", motion, "Raw log of the cube rocked by hand: fits gyro z sign and scale");
@@ -55,8 +76,12 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*record) return run_record(rec, std::cout, std::cerr);
+    if (*record) {
+      if (!face_text.empty()) rec.face = face_from_name(face_text);
+      return run_record(rec, std::cout, std::cerr);
+    }
     for (const std::string& t : pose_texts) fit.poses.push_back(parse_pose_arg(t));
+    for (const std::string& t : face_texts) fit.faces.push_back(parse_face_arg(t));
     if (!motion.empty()) fit.motion_path = motion;
     if (!plot.empty()) fit.plot_path = plot;
     (void)run_fit(fit, std::cout);

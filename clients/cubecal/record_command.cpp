@@ -3,16 +3,20 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 #include <fstream>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include <cubed/shm/clock.hpp>
 #include <cubed/shm/reader.hpp>
 #include <cubed/shm/segment_error.hpp>
 
 #include "logfmt/raw_log.hpp"
+#include "lsm9ds0/decode.hpp"
 
 namespace cubed::cubecal {
 namespace {
@@ -29,8 +33,8 @@ std::optional<std::string> fault_of(uint32_t status) {
 
 class Progress {
  public:
-  Progress(std::ostream& out, uint64_t total, int64_t period_ns, double angle_deg)
-      : out_(out), total_(total), period_ns_(period_ns), angle_deg_(angle_deg), tty_(isatty(STDOUT_FILENO) != 0) {}
+  Progress(std::ostream& out, uint64_t total, int64_t period_ns, std::string what)
+      : out_(out), total_(total), period_ns_(period_ns), what_(std::move(what)), tty_(isatty(STDOUT_FILENO) != 0) {}
 
   void show(uint64_t done) {
     const uint64_t tenth = done * 10 / total_;
@@ -40,7 +44,7 @@ class Progress {
     const int filled = static_cast<int>(done * kWidth / total_);
     const double left_s = static_cast<double>(total_ - done) * static_cast<double>(period_ns_) * 1e-9;
     out_ << (tty_ ? "\r" : "")
-         << fmt::format("pose {:+.1f} deg [{}{}] {}/{} samples, {:.0f} s left", angle_deg_, std::string(filled, '#'),
+         << fmt::format("{} [{}{}] {}/{} samples, {:.0f} s left", what_, std::string(filled, '#'),
                         std::string(kWidth - filled, '.'), done, total_, left_s)
          << (tty_ ? "" : "\n") << std::flush;
   }
@@ -52,9 +56,33 @@ class Progress {
   std::ostream& out_;
   uint64_t total_;
   int64_t period_ns_;
-  double angle_deg_;
+  std::string what_;
   bool tty_;
   uint64_t last_tenth_ = ~uint64_t{0};
+};
+
+// The first second of a face recording (or all of it, if shorter): is the cube lying on a face?
+class FaceCheck {
+ public:
+  explicit FaceCheck(uint64_t samples) : samples_(samples) {}
+  // Nothing until the samples are in, then once the verdict: a reason to refuse, or nothing.
+  std::optional<std::string> add(const int16_t (&raw)[2][6]) {
+    if (done_ >= samples_) return std::nullopt;
+    for (std::size_t s = 0; s < 2; ++s) {
+      for (std::size_t a = 0; a < 3; ++a) sum_[s][a] += raw[s][a];
+    }
+    if (++done_ < samples_) return std::nullopt;
+    std::array<std::array<double, 3>, 2> mean{};
+    for (std::size_t s = 0; s < 2; ++s) {
+      for (std::size_t a = 0; a < 3; ++a) mean[s][a] = sum_[s][a] / static_cast<double>(done_) * lsm9ds0::kAccelMps2PerLsb;
+    }
+    return off_face_reason(mean, lsm9ds0::kStandardGravity_mps2);
+  }
+
+ private:
+  uint64_t samples_;
+  uint64_t done_ = 0;
+  std::array<std::array<double, 3>, 2> sum_{};
 };
 
 }  // namespace
@@ -81,8 +109,11 @@ int run_record(const RecordOptions& options, std::ostream& progress, std::ostrea
   // The ring has no STATUS ZYXDA flags: the log carries the registers only.
   logfmt::RawLogWriter writer(file, false);
   const int64_t period_ns = reader->header().period_ns > 0 ? reader->header().period_ns : 5'000'000;
-  Progress bar(progress, options.samples, period_ns, options.angle_deg);
+  const std::string what = options.face ? fmt::format("face {}", face_name(*options.face))
+                                        : fmt::format("pose {:+.1f} deg", options.angle_deg);
+  Progress bar(progress, options.samples, period_ns, what);
   StillnessCheck still(options.limits);
+  FaceCheck on_face(std::min<uint64_t>(options.samples, options.limits.block_samples));
   shm::RingCursor cursor = reader->ring_cursor();
   uint64_t done = 0;
   int64_t last_sample_ns = shm::monotonic_ns();
@@ -120,6 +151,12 @@ int run_record(const RecordOptions& options, std::ostream& progress, std::ostrea
         return refuse(fmt::format("the cube is moving: {}; let it rest (or raise the limit, see --help)", *moved));
       }
     }
+    if (options.face) {
+      if (const auto off = on_face.add(sample.raw)) {
+        return refuse(fmt::format("{} (cubecal record --face {} is for the cube lying still on that face)", *off,
+                                  face_name(*options.face)));
+      }
+    }
     logfmt::RawRow row;
     row.t_ns = sample.edge_time_ns;
     for (std::size_t s = 0; s < 2; ++s) {
@@ -142,7 +179,7 @@ int run_record(const RecordOptions& options, std::ostream& progress, std::ostrea
     errors << fmt::format("cubecal record: {}: write failed\n", options.out_path);
     return 1;
   }
-  progress << fmt::format("{}: {} samples at {:+.1f} deg\n", options.out_path, done, options.angle_deg);
+  progress << fmt::format("{}: {} samples, {}\n", options.out_path, done, what);
   return 0;
 }
 

@@ -32,7 +32,7 @@ int16_t still_value(uint64_t seq, int sensor, int axis) {
 }
 
 struct Publisher {
-  enum class Mode { still, moving, sensor2_fails_at_300, stops_at_300 };
+  enum class Mode { still, moving, sensor2_fails_at_300, stops_at_300, on_face };
   Publisher(std::string name, Mode mode)
       : writer(shm::SegmentWriter::create(name, {5'000'000, shm::kSimulated})), mode_(mode) {
     writer.set_running();
@@ -53,6 +53,13 @@ struct Publisher {
         for (int a = 0; a < 6; ++a) raw[s][a] = still_value(seq, s, a);
       }
       if (mode_ == Mode::moving && seq > 100) raw[1][0] = static_cast<int16_t>(raw[1][0] + (seq % 2 ? 3000 : -3000));
+      if (mode_ == Mode::on_face) {  // lying on a large face: about 1 g on z, little on x and y
+        for (int s = 0; s < 2; ++s) {
+          raw[s][0] = static_cast<int16_t>(raw[s][0] + 200);
+          raw[s][1] = static_cast<int16_t>(raw[s][1] + 16000);
+          raw[s][2] = static_cast<int16_t>(raw[s][2] + 16000);
+        }
+      }
       writer.publish(st, raw);
       seq_.store(seq);
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -110,6 +117,25 @@ TEST_F(Record, RecordsEverySampleOnceAndInOrderInTheRawLogFormat) {
   EXPECT_EQ(n, 600u);
   EXPECT_NE(progress_.str().find("600/600 samples"), std::string::npos) << progress_.str();
   EXPECT_NE(progress_.str().find("s left"), std::string::npos);
+}
+
+TEST_F(Record, RecordsAFaceAndSaysWhichOne) {
+  Publisher pub(name_, Publisher::Mode::on_face);
+  opt_.face = cubecal::Face::z_down;
+  ASSERT_EQ(record(), 0) << errors_.str();
+  EXPECT_NE(progress_.str().find("face z-down ["), std::string::npos) << progress_.str();
+  EXPECT_NE(progress_.str().find("600 samples, face z-down"), std::string::npos) << progress_.str();
+  EXPECT_TRUE(fs::exists(out_));
+}
+
+TEST_F(Record, RefusesAFaceRecordingOfACubeNotLyingOnAFace) {
+  Publisher pub(name_, Publisher::Mode::still);  // standing on its edge: y reads about 1 g
+  opt_.face = cubecal::Face::z_up;
+  EXPECT_EQ(record(), 1);
+  EXPECT_NE(errors_.str().find("refused after 199 samples: sensor1 accel reads"), std::string::npos) << errors_.str();
+  EXPECT_NE(errors_.str().find("not lying on a large face"), std::string::npos) << errors_.str();
+  EXPECT_NE(errors_.str().find("--face z-up"), std::string::npos) << errors_.str();
+  EXPECT_FALSE(fs::exists(out_));
 }
 
 TEST_F(Record, RefusesAMovingCubeAndLeavesNoFile) {
