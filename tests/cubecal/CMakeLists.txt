@@ -6,7 +6,7 @@ target_link_libraries(cubecal_test_support PUBLIC cubed_sim cubed_config cubed_l
 cubed_add_gtest(NAME cubecal_fit_test SOURCES fit_test.cpp LIBS cubecal_core)
 cubed_add_gtest(NAME cubecal_e2e_test SOURCES cubecal_e2e_test.cpp LIBS cubecal_core cubecal_test_support cubed_test_support
                 TIMEOUT 300)
-add_dependencies(cubecal_e2e_test cubecal cube-sim)
+add_dependencies(cubecal_e2e_test cubecal cube-sim cube-replay)
 cubed_add_gtest(NAME cubecal_record_test SOURCES record_test.cpp LIBS cubecal_core LABELS concurrency)
 # They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
 cubed_tests_spawn(cubecal_e2e_test)
