@@ -85,4 +85,29 @@ estimator::Calibration fit_static_poses(const std::vector<StaticPose>& poses, co
   return cal;
 }
 
+estimator::Calibration fit_static_poses(const std::vector<StaticPose>& poses, const FacePoses& faces,
+                                        const estimator::Calibration& base, double g_mps2) {
+  estimator::Calibration cal = fit_static_poses(poses, base, g_mps2);
+  const PoseMeans up = mean_of(faces.z_up_log), down = mean_of(faces.z_down_log);
+  for (std::size_t s = 0; s < 2; ++s) {
+    const double chip_up = up.accel[s][2], chip_down = down.accel[s][2];
+    if ((chip_up > 0) == (chip_down > 0)) {
+      throw std::invalid_argument(fmt::format("face fit: sensor{} accel z reads {:+.3f} m/s^2 in {} (z up) and "
+                                              "{:+.3f} m/s^2 in {} (z down): not the two opposite faces",
+                                              s + 1, chip_up, faces.z_up_log, chip_down, faces.z_down_log));
+    }
+    const double k = 2.0 * g_mps2 / (chip_up - chip_down);
+    const double sign = k < 0 ? -1.0 : 1.0;
+    const auto& xy = cal.sensor[s].accel.axis;
+    if (sign != xy[0].sign * xy[1].sign) {
+      throw std::invalid_argument(fmt::format("face fit: sensor{} accel z: {} and {} give sign {:+.0f}, its x, y "
+                                              "signs {:+.0f} {:+.0f} need {:+.0f} (faces swapped?)",
+                                              s + 1, faces.z_up_log, faces.z_down_log, sign, xy[0].sign, xy[1].sign,
+                                              xy[0].sign * xy[1].sign));
+    }
+    cal.sensor[s].accel.axis[2] = {sign, std::fabs(k), g_mps2 - k * chip_up};
+  }
+  return cal;
+}
+
 }  // namespace cubed::replay
