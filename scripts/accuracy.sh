@@ -2,7 +2,8 @@
 # make accuracy: runs every simulator scenario through cube-sim (config/sim.toml's plant and
 # datasheet-level sensor noise, its default seed), then `accuracy` replays each raw log in the
 # three estimator modes (seed, fused, model; the model mode's inputs are the drive columns cube-sim
-# writes into the raw log) through the service's own path and prints the error table.
+# writes into the raw log) through the service's own path and prints the error table. The
+# calibration is fitted from the static poses and, for z (theta), the two face poses.
 # Usage: scripts/accuracy.sh BUILD_DIR [OUT_DIR]   (OUT_DIR default BUILD_DIR/accuracy)
 set -euo pipefail
 
@@ -26,10 +27,12 @@ mkdir -p "$out"
 
 # The seed's calibration poses (seed §2.1), then the moving scenarios.
 poses=(static:-45 static:-30 static:-15 static:0 static:15 static:30 static:45)
+# The cube lying on its two large faces: they calibrate the accelerometer z axes, so theta.
+faces=(face:z-up face:z-down)
 moving=(balance fall jumpup)
 declare -A duration_s=([balance]=30 [fall]=3 [jumpup]=8)
 
-for s in "${poses[@]}" "${moving[@]}"; do
+for s in "${poses[@]}" "${faces[@]}" "${moving[@]}"; do
   name=${s//:/_}
   "$sim" --config "$config" --scenario "$s" --duration "${duration_s[$s]:-5}" \
     --out "$out/$name.raw.csv" --truth "$out/$name.truth.csv"
@@ -37,4 +40,5 @@ done
 
 pose_args=()
 for p in "${poses[@]}"; do pose_args+=(--pose "$p"); done
+for f in "${faces[@]}"; do pose_args+=(--face "$f"); done
 "$tool" --config "$config" --dir "$out" --scenario "${poses[@]}" "${moving[@]}" "${pose_args[@]}"

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -118,7 +119,9 @@ int main(int argc, char** argv) {
       "Expects, for every --scenario NAME, DIR/NAME.raw.csv and DIR/NAME.truth.csv from cube-sim\n"
       "(':' in NAME written as '_'). Fits the calibration from the --pose scenarios (static:DEG,\n"
       "angle taken from their truth) the way the seed did (least-squares line per in-plane\n"
-      "accelerometer axis, gyro offsets at rest; z and gyro scales keep the config's), replays every\n"
+      "accelerometer axis, gyro offsets at rest; gyro scales keep the config's) and the accelerometer\n"
+      "z axes from the two --face scenarios (face:z-up, face:z-down; without them z keeps the\n"
+      "config's and theta carries the z offsets), replays every\n"
       "raw log in seed, fused and model mode through the service's own estimator path, and writes\n"
       "DIR/NAME.MODE.csv, DIR/NAME.QUANTITY.svg and the table (stdout and --json).\n"
       "The model mode takes the config's [estimator.model] (sim.toml: the simulated plant's values)\n"
@@ -130,12 +133,14 @@ int main(int argc, char** argv) {
       "(taps, floor impacts).",
       "accuracy"};
   std::string config_path, dir, json_path;
-  std::vector<std::string> scenarios, poses;
+  std::vector<std::string> scenarios, poses, faces;
   bool config_calibration = false;
   app.add_option("--config", config_path, "cubed TOML configuration (config/sim.toml)")->required();
   app.add_option("--dir", dir, "Directory with the cube-sim logs; outputs go here too")->required();
   app.add_option("--scenario", scenarios, "Scenario names, in table order")->required();
   app.add_option("--pose", poses, "static:DEG scenarios to fit the calibration from (default: none = config's)");
+  app.add_option("--face", faces, "face:z-up and face:z-down, both: fit the accelerometer z axes (theta) from them")
+      ->check(CLI::IsMember({"face:z-up", "face:z-down"}));
   app.add_option("--json", json_path, "Table as JSON (default DIR/accuracy.json)");
   app.add_flag("--config-calibration", config_calibration, "Use the config's calibration even if --pose is given");
   CLI11_PARSE(app, argc, argv);
@@ -159,9 +164,16 @@ int main(int argc, char** argv) {
         const Track truth = read_track(fmt::format("{}/{}.truth.csv", dir, file_name(p)), false);
         fit_from.push_back({fmt::format("{}/{}.raw.csv", dir, file_name(p)), mean(truth.phi)});
       }
-      calibration = replay::fit_static_poses(fit_from, cfg.calibration, cfg.estimator.g_mps2);
-      report["calibration"] = "fitted from static poses";
-      std::cout << "Calibration fitted from " << poses.size() << " static poses (cube = sign*scale*chip + offset):\n";
+      const bool with_faces = std::count(faces.begin(), faces.end(), "face:z-up") > 0 &&
+                              std::count(faces.begin(), faces.end(), "face:z-down") > 0;
+      if (!faces.empty() && !with_faces) throw std::invalid_argument("--face: give both face:z-up and face:z-down");
+      const replay::FacePoses face_logs{fmt::format("{}/{}.raw.csv", dir, file_name("face:z-up")),
+                                        fmt::format("{}/{}.raw.csv", dir, file_name("face:z-down"))};
+      calibration = with_faces ? replay::fit_static_poses(fit_from, face_logs, cfg.calibration, cfg.estimator.g_mps2)
+                               : replay::fit_static_poses(fit_from, cfg.calibration, cfg.estimator.g_mps2);
+      report["calibration"] = with_faces ? "fitted from static poses and the two faces" : "fitted from static poses";
+      std::cout << "Calibration fitted from " << poses.size() << " static poses"
+                << (with_faces ? " and the two faces" : "") << " (cube = sign*scale*chip + offset):\n";
       for (std::size_t s = 0; s < 2; ++s) {
         for (std::size_t a = 0; a < 2; ++a) {
           const auto& ax = calibration.sensor[s].accel.axis[a];
@@ -169,6 +181,13 @@ int main(int argc, char** argv) {
                                    "xy"[a], ax.sign, ax.scale, ax.offset);
           report["fitted"][fmt::format("sensor{}", s + 1)]["accel"]["xy"[a] + std::string()] = {
               {"sign", ax.sign}, {"scale", ax.scale}, {"offset_mps2", ax.offset}};
+        }
+        if (with_faces) {
+          const auto& z = calibration.sensor[s].accel.axis[2];
+          std::cout << fmt::format("  sensor{} accel z: sign {:+.0f} scale {:.5f} offset {:+.5f} m/s^2\n", s + 1,
+                                   z.sign, z.scale, z.offset);
+          report["fitted"][fmt::format("sensor{}", s + 1)]["accel"]["z"] = {
+              {"sign", z.sign}, {"scale", z.scale}, {"offset_mps2", z.offset}};
         }
         const auto& gz = calibration.sensor[s].gyro.axis[2];
         std::cout << fmt::format("  sensor{} gyro z: offset {:+.3f} deg/s\n", s + 1, gz.offset * kDeg);
