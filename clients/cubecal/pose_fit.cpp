@@ -172,7 +172,8 @@ PoseFit fit_poses(const std::vector<PoseRecording>& poses, const estimator::Cali
   fit.theta_rad = {0.0, 0.0};
   for (const PoseStats& st : fit.stats) {
     const std::array<estimator::Vec3, 2> f = calibrated_means(st, fit.calibration);
-    fit.theta_pose_rad.push_back(estimator::geometry::theta_from_g(estimator::geometry::gravity_difference(f[0], f[1], mu), mu));
+    const estimator::Vec3 G = estimator::geometry::gravity_difference(f[0], f[1], mu);
+    fit.theta_pose_rad.push_back(estimator::geometry::theta_from_g(G, mu));
     for (std::size_t s = 0; s < 2; ++s) {
       fit.theta_rad[s] += std::atan2(f[s][2], std::hypot(f[s][0], f[s][1])) / static_cast<double>(n);
     }
