@@ -1,5 +1,7 @@
 #include "pipeline/state_status.hpp"
 
+#include <cmath>
+
 #include <cubed/shm/layout.hpp>
 
 #include "lsm9ds0/config_table.hpp"
@@ -31,7 +33,10 @@ uint32_t state_status(const estimator::Output& estimate, const lsm9ds0::BurstRes
   if (flags.deadline_missed) s |= shm::kDeadlineMissed;
 
   const bool upstream_ok = burst.error == 0 && !burst.register_mismatch && burst.sensor[0].ok && burst.sensor[1].ok;
-  if ((e & es::valid) && upstream_ok) s |= shm::kValid;
+  // The last line of defence: whatever the estimator says, a non-finite value is never valid.
+  const bool finite = std::isfinite(estimate.phi) && std::isfinite(estimate.phi_dot) &&
+                      std::isfinite(estimate.phi_ddot) && std::isfinite(estimate.theta);
+  if ((e & es::valid) && upstream_ok && finite) s |= shm::kValid;
   return s;
 }
 

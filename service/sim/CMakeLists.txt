@@ -9,6 +9,7 @@ add_library(cubed_sim STATIC
   balance_law.cpp
   scenario.cpp
   motion_scenarios.cpp
+  face_pose.cpp
   cube_sim.cpp
   commanded_plant.cpp
   raw_sampler.cpp

@@ -8,6 +8,7 @@
 
 #include "sim/balance_law.hpp"
 #include "sim/counter_random.hpp"
+#include "sim/face_pose.hpp"
 #include "sim/motion_scenarios.hpp"
 
 namespace cubed::sim {
@@ -166,7 +167,8 @@ const char* scenario_help() noexcept {
          "jumpup       from the face at -45 deg: wheel spin-up, brake, caught upright\n"
          "taps         balancing, tapped every 1.5 s (20 ms pulses, 1-1.5 rad/s)\n"
          "rock         rocked by hand about upright, up to +-20 deg at 0.5-4 Hz\n"
-         "external:DEG at rest at DEG degrees (default -45), inputs from the actuator calls\n";
+         "external:DEG at rest at DEG degrees (default -45), inputs from the actuator calls\n"
+         "face:z-up    lying still on a large face, z up (face:z-down: turned over); calibrates z\n";
 }
 
 std::unique_ptr<Scenario> parse_scenario(std::string_view spec, const Plant& plant, uint64_t seed) {
@@ -204,8 +206,12 @@ std::unique_ptr<Scenario> parse_scenario(std::string_view spec, const Plant& pla
     no_argument();
     return make_rock(plant);
   }
+  if (name == "face") {
+    return make_face_pose(spec, arg, has_arg);
+  }
   throw std::invalid_argument("unknown scenario '" + std::string(spec) +
-                              "': expected static[:DEG], balance, taps, rock, fall[:DEG], jumpup or external[:DEG]");
+                              "': expected static[:DEG], balance, taps, rock, fall[:DEG], jumpup, external[:DEG] or "
+                              "face:z-up|z-down");
 }
 
 }  // namespace cubed::sim
