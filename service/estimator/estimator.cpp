@@ -304,9 +304,11 @@ bool Estimator::advance_filter(Filter& filter, int phi_dot_index, Measured& m, P
 // The excuse is short-lived and needs a filter that was on track: a tap's jerk is over within a
 // few samples (max_excused_samples), and only a filter that ingested the gyros and a good sample
 // just before can tell a tap from its own error (after a saturated fall the gyros' return is a
-// surprise too, to a filter that is simply lost).
-bool Estimator::excuse_allowed() const noexcept {
-  return excused_run_ < params_.max_excused_samples && bad_run_ == 0 && last_gyro_count_ > 0;
+// surprise too, to a filter that is simply lost). A tap begins with a surprise; for its next
+// samples the gyros have been followed and surprise no more, while the pulse's jerk still moves G.
+Excuse Estimator::excuse() const noexcept {
+  if (excused_run_ >= params_.max_excused_samples || bad_run_ != 0 || last_gyro_count_ == 0) return Excuse::none;
+  return excused_run_ > 0 ? Excuse::continuing : Excuse::on_surprise;
 }
 
 bool Estimator::judge(const Measured& m, const CorrectResult& r, Output& out) noexcept {
@@ -343,7 +345,7 @@ void Estimator::run_fused(Measured& m, double dt_s, Output& out) noexcept {
   const bool bad = advance_filter(fused_, fused::phi_dot, m,
                                   [&](bool bad_sample) {
                                     fused_.predict(dt_s);
-                                    return bad_sample ? CorrectResult{} : fused_.correct(m.fused, excuse_allowed());
+                                    return bad_sample ? CorrectResult{} : fused_.correct(m.fused, excuse());
                                   },
                                   out);
   const fused::State& x = fused_.state();
@@ -405,7 +407,7 @@ void Estimator::run_model(Measured& m, double dt_s, const DriveInput& raw_drive,
   const bool bad = advance_filter(model_, model::phi_dot, m,
                                   [&](bool bad_sample) {
                                     model_.predict(dt_s, drive);
-                                    return bad_sample ? CorrectResult{} : model_.correct(m.fused, drive, excuse_allowed());
+                                    return bad_sample ? CorrectResult{} : model_.correct(m.fused, drive, excuse());
                                   },
                                   out);
   if (!drive.valid) out.status |= status::stale;

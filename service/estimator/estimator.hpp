@@ -47,7 +47,7 @@ class Estimator {
   template <class Filter, class PredictCorrect>
   bool advance_filter(Filter& filter, int phi_dot_index, Measured& m, PredictCorrect&& predict_correct,
                       Output& out) noexcept;
-  bool excuse_allowed() const noexcept;
+  Excuse excuse() const noexcept;
   bool judge(const Measured& m, const CorrectResult& r, Output& out) noexcept;
   void mark_warmup_and_validity(bool usable, Output& out) const noexcept;
   void run_fused(Measured& m, double dt_s, Output& out) noexcept;

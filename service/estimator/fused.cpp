@@ -118,7 +118,7 @@ void FusedFilter::predict(double dt_s) noexcept {
   theta_var_ += params_.theta_psd_rad2_s * dt_s;
 }
 
-CorrectResult FusedFilter::correct(const FusedMeasurement& m, bool excuse_allowed) noexcept {
+CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noexcept {
   // Only quantities the model predicts well are gated: phi_acc (G cancels all motion but what the
   // dies' sample instants leave, which the timing model carries) and theta_acc. phi_ddot_tan is
   // not gated: a torque step really does move it by far more than its noise in one sample, and
@@ -181,7 +181,7 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, bool excuse_allowe
   // The gyros are still applied when two of them agree (the Estimator cross-checked them): a
   // filter left to predict alone runs off within a few samples of an impact.
   if (result.accel_rejected) {
-    result.excused = excuse_allowed && result.gyro_surprise;
+    result.excused = m.gyro_count >= 2 && (excuse == Excuse::continuing || (excuse == Excuse::on_surprise && result.gyro_surprise));
     apply_accel = false;
     if (m.gyro_count < 2) return result;
   }

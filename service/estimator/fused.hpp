@@ -57,6 +57,13 @@ struct FusedMeasurement {
   bool accel_failed_checks = false;  // the pair failed the Estimator's |G| or radial check
 };
 
+// When a filter may excuse a rejected accelerometer pair (Estimator::excuse).
+enum class Excuse {
+  none,         // never: the pair's failure makes the sample bad
+  on_surprise,  // if the two gyros report motion the prediction did not foresee (a tap begins)
+  continuing,   // the tap of the last samples is still on: two agreeing gyros suffice
+};
+
 // What a filter's correct() did with each part of a measurement. The Estimator judges the
 // sample from it: a rejected accelerometer pair is a fault unless the gyros explain it.
 struct CorrectResult {
@@ -77,9 +84,8 @@ class FusedFilter {
   void predict(double dt_s) noexcept;
   // Applies m when every part passes its gate. A lone gyro that fails: nothing applied. An
   // accelerometer pair that fails (its gate or m.accel_failed_checks): not applied, the two
-  // cross-checked gyros still are (a lone one is not); excused when excuse_allowed and the
-  // gyros' surprise explain it.
-  CorrectResult correct(const FusedMeasurement& m, bool excuse_allowed) noexcept;
+  // cross-checked gyros still are (a lone one is not); excused as `excuse` says.
+  CorrectResult correct(const FusedMeasurement& m, Excuse excuse) noexcept;
   // False when the state or covariance is no longer finite (the caller restarts the filter).
   // Forgets everything, the learnt gyro bias included (after numbers went non-finite).
   void reset() noexcept {

@@ -84,7 +84,7 @@ void ModelFilter::predict(double dt, const DriveInput& drive) noexcept {
   theta_var_ += params_.theta_psd_rad2_s * dt;
 }
 
-CorrectResult ModelFilter::correct(const FusedMeasurement& m, const DriveInput& drive, bool excuse_allowed) noexcept {
+CorrectResult ModelFilter::correct(const FusedMeasurement& m, const DriveInput& drive, Excuse excuse) noexcept {
   // As the fused mode (fused.cpp): gate phi_acc and theta_acc, never phi_ddot_tan (a real torque
   // step moves it far beyond its noise; here the model even predicts that step). The dies'
   // sample ages enter as offsets computed from the model's own phi_ddot (sample_timing.hpp; the
@@ -139,7 +139,7 @@ CorrectResult ModelFilter::correct(const FusedMeasurement& m, const DriveInput& 
   // The gyros are still applied when two of them agree (the Estimator cross-checked them): a
   // filter left to predict alone runs off within a few samples of an impact.
   if (result.accel_rejected) {
-    result.excused = excuse_allowed && result.gyro_surprise;
+    result.excused = m.gyro_count >= 2 && (excuse == Excuse::continuing || (excuse == Excuse::on_surprise && result.gyro_surprise));
     apply_accel = false;
     if (m.gyro_count < 2) return result;
   }

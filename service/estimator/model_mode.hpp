@@ -46,7 +46,7 @@ class ModelFilter {
   void initialise(const FusedMeasurement& m) noexcept;
   void predict(double dt_s, const DriveInput& drive) noexcept;
   // Applies each part of m that passes its gate (as FusedFilter::correct).
-  CorrectResult correct(const FusedMeasurement& m, const DriveInput& drive, bool excuse_allowed) noexcept;
+  CorrectResult correct(const FusedMeasurement& m, const DriveInput& drive, Excuse excuse) noexcept;
   // Forgets everything, the learnt gyro bias included (after numbers went non-finite).
   void reset() noexcept {
     x_.setZero();

@@ -348,7 +348,7 @@ TEST(FusedRestart, KeepsTheBiasVariance) {
   EXPECT_DOUBLE_EQ(initial, p.initial_gyro_bias_sigma_rad_s * p.initial_gyro_bias_sigma_rad_s);
   for (int k = 0; k < 2000; ++k) {
     f.predict(p.nominal_period_s);
-    const CorrectResult r = f.correct(m, false);
+    const CorrectResult r = f.correct(m, Excuse::none);
     ASSERT_FALSE(r.accel_rejected || r.gyro_rejected);
   }
   const double learnt = f.covariance()(fused::gyro_bias, fused::gyro_bias);

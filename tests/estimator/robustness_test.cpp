@@ -102,6 +102,46 @@ TEST(Tap, StaysValidAndTheRateFollowsTheGyrosWithinOneSample) {
   }
 }
 
+// A steady rotation seen by dies that sample at their expected ages: the timing model removes
+// what the ages do to phi_acc (0.9 mrad per rad/s at 1.25 ms) and to the tangential difference
+// (0.175 rad/s² per rad/s), so phi and phi_ddot carry no error that follows phi_dot.
+TEST(SampleTiming, ASteadyRotationSeenByLateDiesLeavesNoBias) {
+  double ignored[2] = {0, 0};
+  for (bool modelled : {false, true}) {
+    const Params p;
+    Estimator e(p, Calibration{});
+    test::SyntheticImus imus(p, {p.accel_noise_mps2, p.gyro_noise_rad_s});
+    auto motion = [](double t) { return test::Motion{-0.6 + 0.6 * t, 0.6, 0.0, 0.01}; };  // 0.6 rad/s for 2 s
+    double phi_error = 0, phi_ddot_error = 0;
+    int n = 0;
+    for (int k = 0; k < 400; ++k) {
+      const double t = k * 0.005;
+      Input in = imus.read(motion(t), k * test::period_ns);
+      in.sensor[1].accel_mps2 = imus.read(motion(t - 1.25e-3), 0).sensor[1].accel_mps2;
+      for (SensorInput& si : in.sensor) si.gyro_rad_s = imus.read(motion(t - 1.3e-3), 0).sensor[0].gyro_rad_s;
+      if (modelled) set_ages(in);
+      const Output out = e.update(in);
+      if (k < 100) continue;
+      phi_error += out.phi - motion(t).phi;
+      phi_ddot_error += out.phi_ddot;
+      ++n;
+    }
+    phi_error /= n;
+    phi_ddot_error /= n;
+    std::printf("steady 0.6 rad/s, dies late by 1.25/1.3 ms, timing %s: mean phi error %.5f rad, phi_ddot %.4f rad/s2\n",
+                modelled ? "modelled" : "ignored", phi_error, phi_ddot_error);
+    if (modelled) {
+      EXPECT_NEAR(phi_error, 0.0, 1e-4);
+      EXPECT_NEAR(phi_ddot_error, 0.0, 0.015);
+      EXPECT_LT(std::fabs(phi_error), 0.5 * std::fabs(ignored[0]));
+      EXPECT_LT(std::fabs(phi_ddot_error), 0.5 * std::fabs(ignored[1]));
+    } else {
+      ignored[0] = phi_error;
+      ignored[1] = phi_ddot_error;
+    }
+  }
+}
+
 // Model mode: a corrupt drive report (1e200 N m, 1e200 rad/s) is clamped to the motor's limits;
 // the filter may reject the next samples but is valid again soon, never latched invalid.
 TEST(NumericalSafety, AnAbsurdDriveInputDoesNotLatchTheModelModeInvalid) {
