@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# make accuracy: runs every simulator scenario through cube-sim (config/sim.toml's plant and
+# make accuracy: runs every simulator scenario (and taps and rock again with the dies at their
+# worst sample phases, NAME@late) through cube-sim (config/sim.toml's plant and
 # datasheet-level sensor noise, its default seed), then `accuracy` replays each raw log in the
 # three estimator modes (seed, fused, model; the model mode's inputs are the drive columns cube-sim
 # writes into the raw log) through the service's own path and prints the error table. The
@@ -38,7 +39,21 @@ for s in "${poses[@]}" "${faces[@]}" "${moving[@]}"; do
     --out "$out/$name.raw.csv" --truth "$out/$name.truth.csv"
 done
 
+# The worst case of the dies' sample phases: every free-running die fixed (no clock error) just
+# after a conversion at the edge, so its newest reading is almost one of its periods old
+# ([sim.sensors] clock_phase). Logged as NAME@late.
+late_config=$out/sim-late.toml
+sed -e 's/^clock_error_max = .*/clock_error_max = 0.0/' -e '/^clock_error_max = /a clock_phase = 0.02' \
+  "$config" > "$late_config"
+grep -q '^clock_phase = 0.02' "$late_config" || { echo "$0: could not derive $late_config" >&2; exit 2; }
+late=()
+for s in taps rock; do
+  "$sim" --config "$late_config" --scenario "$s" --duration "${duration_s[$s]}" \
+    --out "$out/$s@late.raw.csv" --truth "$out/$s@late.truth.csv"
+  late+=("$s@late")
+done
+
 pose_args=()
 for p in "${poses[@]}"; do pose_args+=(--pose "$p"); done
 for f in "${faces[@]}"; do pose_args+=(--face "$f"); done
-"$tool" --config "$config" --dir "$out" --scenario "${poses[@]}" "${moving[@]}" "${pose_args[@]}"
+"$tool" --config "$config" --dir "$out" --scenario "${poses[@]}" "${moving[@]}" "${late[@]}" "${pose_args[@]}"

@@ -192,7 +192,7 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noe
     theta_var_ *= 1.0 - kt;
   }
   // The gyros last, from the state the accelerometer update left (kalman_update.hpp: taps).
-  if (m.gyro_count > 0) gyro_update(x_, P_, Hg, phi_dot, m.phi_dot_gyro, m.gyro_count, gyro_var, gate2_);
+  if (m.gyro_count > 0) gyro_update(x_, P_, Hg, phi_dot, m.phi_dot_gyro, m.gyro_count, gyro_var, gate2_, params_.nominal_period_s);
   P_ = 0.5 * (P_ + P_.transpose());  // keep it symmetric against rounding
   x_(phi) = wrap_pi(x_(phi));
   return result;

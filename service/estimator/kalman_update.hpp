@@ -24,17 +24,24 @@ void measurement_update(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N,
 // which neither filter's process model follows: its prior on phi_dot is far too confident and
 // the gain too small (the fused filter took ~10 samples to catch up). When two gyros —
 // cross-checked against each other by the Estimator, so this is motion, not a fault — agree on a
-// rate outside the gate, the prior on phi_dot is widened by the innovation itself: the gain goes
-// to ~1 and phi_dot follows the gyros at once. (Widening the acceleration as well, as if y/dt had
-// acted over the period, made phi_ddot overshoot by hundreds of rad/s² on cube-sim's impacts.)
+// rate outside the gate, the prior is widened by the innovation itself along a step of phi_dot
+// at an unknown instant of the last period (phi moves by half the step times the period): the
+// gain goes to ~1 and phi_dot follows the gyros at once, phi with it (on cube-sim's taps this
+// halved the phi error that otherwise lingered for ~200 ms). Widening the acceleration as well,
+// as for a pulse's onset, made phi_ddot overshoot by hundreds of rad/s² on taps and impacts.
 // A lone gyro is gated by the caller instead.
 template <int N>
 void gyro_update(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<double, 1, N>& H,
-                 int phi_dot, double phi_dot_gyro, int gyro_count, double gyro_var, double gate2) noexcept {
+                 int phi_dot, double phi_dot_gyro, int gyro_count, double gyro_var, double gate2, double dt_s) noexcept {
   Eigen::Matrix<double, 1, 1> y{phi_dot_gyro - (H * x)(0, 0)};
   Eigen::Matrix<double, 1, 1> s{(H * P * H.transpose())(0, 0) + gyro_var};
   if (gyro_count >= 2 && y(0) * y(0) > gate2 * s(0)) {
-    P(phi_dot, phi_dot) += y(0) * y(0);
+    // A step of phi_dot at an unknown instant of the last period (on average its middle) also
+    // moved phi by half of it times the period.
+    Eigen::Matrix<double, N, 1> u = Eigen::Matrix<double, N, 1>::Zero();
+    u(phi_dot) = 1.0;
+    u(0) = 0.5 * dt_s;
+    P += y(0) * y(0) * u * u.transpose();
     s(0) = (H * P * H.transpose())(0, 0) + gyro_var;
   }
   measurement_update(x, P, H, y, s);

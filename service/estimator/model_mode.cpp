@@ -149,7 +149,7 @@ CorrectResult ModelFilter::correct(const FusedMeasurement& m, const DriveInput& 
     theta_ += kt * yt;
     theta_var_ *= 1.0 - kt;
   }
-  if (m.gyro_count > 0) gyro_update(x_, P_, Hg, phi_dot, gyro_z, m.gyro_count, gyro_var, gate2_);
+  if (m.gyro_count > 0) gyro_update(x_, P_, Hg, phi_dot, gyro_z, m.gyro_count, gyro_var, gate2_, params_.nominal_period_s);
   P_ = 0.5 * (P_ + P_.transpose());
   x_(phi) = wrap_pi(x_(phi));
   return result;

@@ -126,7 +126,8 @@ TEST(FusedAccuracy, FollowsAStepInPhiDotFromATapWithinTwoSamples) {
   for (int k = 0; k < tap + 200; ++k) {
     m.phi_ddot = 0.0;
     if (k == tap) {
-      m.phi_dot = step_rad_s;  // the impulse happened between the two samples
+      m.phi_dot = step_rad_s;  // the impulse happened halfway between the two samples
+      m.phi += 0.5 * step_rad_s * 0.005;
     }
     if (k > tap) m.phi += m.phi_dot * 0.005;
     const Output out = e.update(imus.read(m, k * test::period_ns));

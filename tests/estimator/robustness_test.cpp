@@ -65,7 +65,7 @@ TapRun run_tap(const Skew& skew) {
     in.sensor[1].accel_mps2 = imus.read(tap(t - skew.accel2_s), 0).sensor[1].accel_mps2;
     in.sensor[0].gyro_rad_s = imus.read(tap(t - skew.gyro1_s), 0).sensor[0].gyro_rad_s;
     in.sensor[1].gyro_rad_s = imus.read(tap(t - skew.gyro2_s), 0).sensor[1].gyro_rad_s;
-    set_ages(in);
+    if (skew.accel2_s > 0 || skew.gyro1_s > 0 || skew.gyro2_s > 0) set_ages(in);  // else simultaneous, known
     const Output out = e.update(in);
     if (k < 300) continue;  // warm-up and the bias's convergence at rest
     run = (out.status & status::valid) ? 0 : run + 1;
