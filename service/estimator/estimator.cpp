@@ -23,6 +23,7 @@ struct Estimator::Measured {
   bool bad = false;             // some part of this sample must not be used: predict only
   bool accel_suspect = false;   // the pair failed a check the gyros may yet explain (a tap)
   bool gyro_saturated = false;  // a gyro was dropped for saturation (no rate from it)
+  double accel_skew_s = 0;      // how far apart the two accelerometers' samples may be
   FusedMeasurement fused;       // what the filter may ingest
   Vec3 f1{}, f2{};              // calibrated specific forces (seed mode)
 };
@@ -94,7 +95,7 @@ Output Estimator::update(const Input& in, const DriveInput& drive) noexcept {
   }
 
   const double dt_s = advance_clock(in.edge_time_ns, m, out);
-  Motion motion = motion_envelope(m);
+  Motion motion = predicted_motion();
   measure_accel_pair(in, f, usable, motion, m, out);
   measure_gyros(in, w, gyro_usable, motion, m, out);
   check_radial(f, usable, motion, m, out);
@@ -130,10 +131,10 @@ double Estimator::advance_clock(int64_t edge_time_ns, Measured& m, Output& out) 
   return dt_s;
 }
 
-// The motion the checks must allow for: the filter's prediction, widened by what this cycle's
-// gyros and tangential difference show beyond it (a tap is in the measurements before the
-// prediction knows of it).
-Estimator::Motion Estimator::motion_envelope(const Measured&) const noexcept {
+// The motion the checks must allow for: the filter's prediction, which measure_accel_pair and
+// measure_gyros widen by what this cycle's tangential difference and gyros show beyond it (a
+// tap is in the measurements before the prediction knows of it).
+Estimator::Motion Estimator::predicted_motion() const noexcept {
   Motion k;
   const fused::State& x = fused_.state();
   k.phi_dot = std::fabs(x(fused::phi_dot));
@@ -161,6 +162,8 @@ void Estimator::measure_accel_pair(const Input& in, const Vec3 (&f)[2], const bo
   // |G| is (1 − mu)·g for any motion of a rigid body, but only for simultaneous samples: a die
   // that converted up to one period apart adds mu·period·|f2'| (sample_timing.hpp).
   const double period[2] = {in.sensor[0].accel_age_spread_s, in.sensor[1].accel_age_spread_s};
+  // The radial check allows the same skew; unknown timing (0) counts as one loop period.
+  m.accel_skew_s = std::max(period[0], period[1]) > 0 ? std::max(period[0], period[1]) : params_.nominal_period_s;
   double skew_mps2 = 0;
   for (std::size_t s = 0; s < 2; ++s) {
     const double r = s == 0 ? params_.r1_m : params_.r2_m;
@@ -234,9 +237,7 @@ void Estimator::check_radial(const Vec3 (&f)[2], const bool (&usable)[2], const 
   if (!(usable[0] && usable[1]) || m.fused.gyro_count == 0 || m.accel_suspect) return;
   const double phi_dot = m.fused.phi_dot_gyro - fused_.state()(fused::gyro_bias);
   const double expected = geometry::radial_difference(phi_dot, params_.r1_m, params_.r2_m);
-  const double period = std::max(m.fused.ages.accel_var_s2[0], m.fused.ages.accel_var_s2[1]) > 0
-                            ? std::sqrt(12.0 * std::max(m.fused.ages.accel_var_s2[0], m.fused.ages.accel_var_s2[1]))
-                            : params_.nominal_period_s;
+  const double period = m.accel_skew_s;
   const double skew = (2.0 * std::fabs(phi_dot) * motion.phi_ddot * (params_.r2_m - params_.r1_m) +
                        params_.g_mps2 * motion.phi_dot) * period;
   const double tolerance = params_.innovation_gate_sigma * std::sqrt(2.0) * params_.accel_noise_mps2 +

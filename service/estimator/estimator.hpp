@@ -37,7 +37,7 @@ class Estimator {
   };
 
   double advance_clock(int64_t edge_time_ns, Measured& m, Output& out) noexcept;
-  Motion motion_envelope(const Measured& m) const noexcept;
+  Motion predicted_motion() const noexcept;
   void measure_accel_pair(const Input& in, const Vec3 (&f)[2], const bool (&usable)[2], Motion& motion, Measured& m,
                           Output& out) noexcept;
   void measure_gyros(const Input& in, const Vec3 (&w)[2], const bool (&gyro_usable)[2], Motion& motion, Measured& m,
