@@ -15,35 +15,32 @@ constexpr double kPi = std::numbers::pi;
 class Taps final : public Scenario {
  public:
   Taps(const Plant& plant, uint64_t seed)
-      : law_(plant), inertia_(plant.body_inertia_about_pivot()), substep_s_(plant.params().substep_s), seed_(seed) {}
+      : law_(plant), inertia_(plant.body_inertia_about_pivot()), seed_(seed) {}
   PlantState initial_state() const noexcept override { return {1.0 * kPi / 180.0, 0.0, 0.0}; }
   ScenarioCommand command(double t_s, const PlantState& s, const PlantInputs&) noexcept override {
     ScenarioCommand c;
     c.inputs.motor_torque_nm = law_.torque_nm(s);
-    // The share of this sub-step [t, t + h] in the current tap's pulse, as an impulse.
+    // A torque on the body, not an impulse: the plant's phi_ddot, and so what the simulated
+    // accelerometers read, carries the pulse.
     const auto tap = static_cast<uint64_t>(std::floor(t_s / kInterval_s));
     if (tap == 0) return c;  // settle first
     const double tau = t_s - static_cast<double>(tap) * kInterval_s;
     if (tau < kPulse_s) {
       const double size = kMin_rad_s + (kMax_rad_s - kMin_rad_s) * uniform01(seed_, 0x7A95, tap);
       const double sign = uniform01(seed_, 0x7A96, tap) < 0.5 ? -1.0 : 1.0;
-      c.impulse_nms = sign * size * inertia_ * (pulse_share(tau + substep_s_) - pulse_share(tau));
+      // A half-sine of area size·J: peak π/2 · size / pulse.
+      c.inputs.body_torque_nm = sign * size * inertia_ * kPi / (2.0 * kPulse_s) * std::sin(kPi * tau / kPulse_s);
     }
     return c;
   }
   const std::string& name() const noexcept override { return name_; }
 
  private:
-  // Fraction of a half-sine pulse's area before tau.
-  static double pulse_share(double tau) noexcept {
-    if (tau >= kPulse_s) return 1.0;
-    return 0.5 * (1.0 - std::cos(kPi * tau / kPulse_s));
-  }
   static constexpr double kInterval_s = 1.5;
   static constexpr double kPulse_s = 0.02;
   static constexpr double kMin_rad_s = 1.0, kMax_rad_s = 1.5;
   BalanceLaw law_;
-  double inertia_, substep_s_;
+  double inertia_;
   uint64_t seed_;
   std::string name_ = "taps";
 };

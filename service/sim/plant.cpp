@@ -76,7 +76,8 @@ Plant::Derivative Plant::derivative(const PlantState& s, const PlantInputs& in) 
     // The hand holds the body; the wheel still spins against it.
     return {0.0, 0.0, internal / params_.wheel_inertia_kg_m2};
   }
-  const double body_external = gravity_gain_ * std::sin(s.phi) - params_.pivot_friction_nm_s * s.phi_dot + floor_torque(s);
+  const double body_external =
+      gravity_gain_ * std::sin(s.phi) - params_.pivot_friction_nm_s * s.phi_dot + floor_torque(s) + in.body_torque_nm;
   const double phi_ddot = (body_external - internal) / inertia_body_;
   const double wheel_ddot = internal / params_.wheel_inertia_kg_m2 - phi_ddot;
   return {s.phi_dot, phi_ddot, wheel_ddot};

@@ -36,6 +36,7 @@ struct PlantInputs {
   double held_phi = 0.0;         // rad
   double held_phi_dot = 0.0;     // rad/s, the hand's motion (0 for a static pose)
   double held_phi_ddot = 0.0;    // rad/s², reported to the sensors (the hand supplies the torque)
+  double body_torque_nm = 0.0;   // an external torque on the body about the pivot (a finger's tap)
 };
 
 class Plant {

@@ -2,6 +2,7 @@
 // jump-up is caught.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -90,6 +91,61 @@ TEST(Scenario, BadSpecsAreRejectedByName) {
       EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
     }
   }
+}
+
+// taps: every 1.5 s a 20 ms torque pulse whose impulse is 1–1.5 rad/s of phi_dot (what a
+// finger does); the built-in law's saturated motor takes back up to 0.4 N m / J · 20 ms ≈ 0.56
+// rad/s of it, and keeps the cube up between taps. The truth's phi_ddot (what the simulated
+// accelerometers read) carries the pulse.
+TEST(Scenario, TapsAreTwentyMillisecondTorquePulsesThatTheAccelerometersSee) {
+  PlantParams plant;
+  const Plant scratch(plant);
+  CubeSimulator sim(plant, SensorModelParams::ideal(), parse_scenario("taps", scratch, 3));
+  sim.anchor(0);
+  constexpr int64_t kStepNs = 1'000'000;  // 1 ms, finer than the loop, to see the pulse
+  int taps = 0;
+  for (int tap = 1; tap <= 5; ++tap) {
+    const int64_t start = static_cast<int64_t>(tap * 1.5e9);
+    const Truth before = sim.truth_at(start);
+    double peak_phi_ddot = 0;
+    for (int64_t t = start + kStepNs; t <= start + 20 * kStepNs; t += kStepNs) {
+      peak_phi_ddot = std::max(peak_phi_ddot, std::fabs(sim.truth_at(t).phi_ddot));
+    }
+    const Truth after = sim.truth_at(start + 21 * kStepNs);
+    // The law's own torque changes phi_dot by well under 0.1 rad/s in 21 ms.
+    const double step = std::fabs(after.phi_dot - before.phi_dot);
+    EXPECT_GT(step, 1.0 - 0.6) << "tap " << tap;
+    EXPECT_LT(step, 1.6) << "tap " << tap;
+    // The half-sine's peak, π/2 · (1…1.5 rad/s) / 20 ms = 79…118 rad/s², less the motor's 28.
+    EXPECT_GT(peak_phi_ddot, 50.0) << "tap " << tap;
+    EXPECT_LT(peak_phi_ddot, 150.0) << "tap " << tap;
+    EXPECT_LT(std::fabs(after.phi), 10 * kDeg) << "tap " << tap;
+    ++taps;
+  }
+  EXPECT_EQ(taps, 5);
+}
+
+// rock: the hand's motion is consistent (phi_dot is the slope of phi, phi_ddot that of phi_dot)
+// and spans about ±20°.
+TEST(Scenario, RockIsAConsistentHandMotionOfAboutTwentyDegrees) {
+  PlantParams plant;
+  const Plant scratch(plant);
+  CubeSimulator sim(plant, SensorModelParams::ideal(), parse_scenario("rock", scratch, 1));
+  sim.anchor(0);
+  double phi_max = 0, phi_dot_max = 0;
+  Truth prev = sim.truth_at(kPeriodNs);
+  for (int64_t k = 2; k * kPeriodNs <= 10'000'000'000; ++k) {
+    const Truth now = sim.truth_at(k * kPeriodNs);
+    const double dt = 5e-3;
+    EXPECT_NEAR((now.phi - prev.phi) / dt, 0.5 * (now.phi_dot + prev.phi_dot), 0.01) << "k " << k;
+    EXPECT_NEAR((now.phi_dot - prev.phi_dot) / dt, 0.5 * (now.phi_ddot + prev.phi_ddot), 0.5) << "k " << k;
+    phi_max = std::max(phi_max, std::fabs(now.phi));
+    phi_dot_max = std::max(phi_dot_max, std::fabs(now.phi_dot));
+    prev = now;
+  }
+  EXPECT_GT(phi_max, 17 * kDeg);
+  EXPECT_LT(phi_max, 21 * kDeg);
+  EXPECT_GT(phi_dot_max, 2.0);
 }
 
 }  // namespace
