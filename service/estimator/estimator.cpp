@@ -374,7 +374,7 @@ void Estimator::run_seed(Measured& m, Output& out) noexcept {
     // would stay for good.
     const SeedMode::Result r = seed_.peek(m.f1, m.f2, last_phi_dot_gyro_);
     if (std::isfinite(r.phi) && std::isfinite(r.phi_dot) && std::isfinite(r.phi_ddot) && std::isfinite(r.theta)) {
-      seed_last_ = seed_.update(m.f1, m.f2, last_phi_dot_gyro_);
+      seed_last_ = seed_.push(r);
     } else {
       bad = true;
       out.status |= status::implausible;

@@ -19,7 +19,10 @@ SeedMode::Result SeedMode::peek(const Vec3& f1, const Vec3& f2, double phi_dot_g
 }
 
 SeedMode::Result SeedMode::update(const Vec3& f1, const Vec3& f2, double phi_dot_gyro) noexcept {
-  const Result r = peek(f1, f2, phi_dot_gyro);
+  return push(peek(f1, f2, phi_dot_gyro));
+}
+
+SeedMode::Result SeedMode::push(const Result& r) noexcept {
   return {phi_.push(r.phi), phi_dot_.push(r.phi_dot), phi_ddot_.push(r.phi_ddot), theta_.push(r.theta)};
 }
 

@@ -30,6 +30,8 @@ class SeedMode {
   Result update(const Vec3& f1, const Vec3& f2, double phi_dot_gyro) noexcept;
   // This one sample's values (eqs. 6, 8), without entering them into the averages.
   Result peek(const Vec3& f1, const Vec3& f2, double phi_dot_gyro) const noexcept;
+  // Enters one sample's values (from peek) into the averages; returns the averages.
+  Result push(const Result& sample) noexcept;
   void reset() noexcept;
   bool full() const noexcept { return phi_.full(); }
 
