@@ -298,37 +298,39 @@ bool Estimator::advance_filter(Filter& filter, int phi_dot_index, Measured& m, P
 }
 
 // A sample is good when every part the filter was given passed, or when the only failure is the
-// accelerometer pair at a moment the two gyros — checked against each other — report motion the
-// prediction did not foresee: a tap, whose jerk the dies' sample skew turns into a G error
+// accelerometer pair during a tap: the two gyros — checked against each other — report motion
+// the prediction did not foresee, and the pulse's jerk, through the dies' sample skew, moves G
 // (sample_timing.hpp). The filter then followed the gyros; the pair waits for the next sample.
 // A lone accelerometer fault (a flipped bit) has no such motion in the gyros and stays flagged.
-// The excuse is short-lived and needs a filter that was on track: a tap's jerk is over within a
-// few samples (max_excused_samples), and only a filter that ingested the gyros and a good sample
-// just before can tell a tap from its own error (after a saturated fall the gyros' return is a
-// surprise too, to a filter that is simply lost). A tap begins with a surprise; for its next
-// samples the gyros have been followed and surprise no more, while the pulse's jerk still moves G.
+// A tap begins with a gyro surprise and lasts while the samples still surprise the filter (the
+// gyros, or the tangential acceleration at the pulse's end); for its later samples two agreeing
+// gyros suffice, since the filter has followed them and they surprise no more while the pulse
+// still moves G. The excuse is short-lived and needs a filter that was on track: a pulse is over
+// within a few samples (max_excused_samples excused per tap), and only a filter that ingested
+// the gyros and a good sample just before can tell a tap from its own error (after a saturated
+// fall the gyros' return is a surprise too, to a filter that is simply lost).
 Excuse Estimator::excuse() const noexcept {
   if (excused_run_ >= params_.max_excused_samples || bad_run_ != 0 || last_gyro_count_ == 0) return Excuse::none;
-  return excused_run_ > 0 ? Excuse::continuing : Excuse::on_surprise;
+  return in_tap_ ? Excuse::continuing : Excuse::on_surprise;
 }
 
 bool Estimator::judge(const Measured& m, const CorrectResult& r, Output& out) noexcept {
-  if (m.bad) return false;
-  if (r.gyro_rejected) {
-    out.status |= status::implausible;
+  const bool good = !m.bad && !r.gyro_rejected && (!r.accel_rejected || r.excused);
+  if (!good) {
+    in_tap_ = false;
+    excused_run_ = 0;
+    if (!m.bad) out.status |= status::implausible;
     return false;
   }
-  if (!r.accel_rejected) {
-    excused_run_ = 0;
-    return true;
-  }
   if (r.excused) {
+    in_tap_ = true;
     ++excused_run_;
     out.status &= ~status::implausible;
     return true;
   }
-  out.status |= status::implausible;
-  return false;
+  in_tap_ = in_tap_ ? r.gyro_surprise || r.accel_surprise : r.gyro_surprise;
+  if (!in_tap_) excused_run_ = 0;
+  return true;
 }
 
 void Estimator::mark_warmup_and_validity(bool usable, Output& out) const noexcept {

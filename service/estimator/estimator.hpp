@@ -67,8 +67,9 @@ class Estimator {
   uint32_t good_since_start_ = 0;
   bool converged_once_ = false;  // a full warm-up has completed: the gyro bias is known
   uint32_t bad_run_ = 0;
-  uint32_t excused_run_ = 0;
-  int last_gyro_count_ = 0;  // gyros the last good sample ingested (0 after a bad one)  // consecutive samples whose accelerometer pair a tap excused
+  bool in_tap_ = false;       // a tap began (the gyros surprised) and its motion still shows
+  uint32_t excused_run_ = 0;  // samples of the current tap whose accelerometer pair was excused
+  int last_gyro_count_ = 0;   // gyros the last good sample ingested (0 after a bad one)
   double last_phi_dot_gyro_ = 0;
   SeedMode::Result seed_last_{0, 0, 0, 0};
 };

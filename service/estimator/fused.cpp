@@ -124,13 +124,14 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noe
   // not gated: a torque step really does move it by far more than its noise in one sample, and
   // any corruption of f1_x or f2_x that moves it also moves G_x, so the phi_acc gate sees it.
   CorrectResult result;
-  const timing::Kinematics k{x_(phi), x_(phi_dot), x_(phi_ddot), x_(phi_dddot), theta_};
   Eigen::Matrix<double, 2, state_size> Ha = Eigen::Matrix<double, 2, state_size>::Zero();
   Eigen::Vector2d ya = Eigen::Vector2d::Zero();
   Eigen::Matrix2d Sa = Eigen::Matrix2d::Identity();
   double yt = 0, st = 1;
   bool apply_accel = false;
-  if (m.has_accel) {
+  // The pair's innovation and its covariance from the current prior.
+  auto linearise_accel = [&] {
+    const timing::Kinematics k{x_(phi), x_(phi_dot), x_(phi_ddot), x_(phi_dddot), theta_};
     const timing::AccelShift shift = timing::accel_shift(geometry_, m.ages, k);
     Ha(0, phi) = 1.0;
     Ha(0, phi_dot) = shift.dphi_acc[0];
@@ -146,10 +147,29 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noe
     R(0, 1) += shift.var[2];
     R(1, 0) += shift.var[2];
     Sa = Ha * P_ * Ha.transpose() + R;
+  };
+  if (m.has_accel) {
+    linearise_accel();
     yt = m.theta_acc - theta_;
     st = theta_var_ + theta_meas_var_;
     apply_accel = ya(0) * ya(0) <= gate2_ * Sa(0, 0) && yt * yt <= gate2_ * st;  // NaN fails too
     result.accel_rejected = !apply_accel;
+    if (apply_accel && ya(1) * ya(1) > gate2_ * Sa(1, 1)) {
+      // A change of acceleration the white-snap prior calls impossible: a torque pulse begins or
+      // ends (a tap). Left to the prior, phi_ddot follows with a gain of ~0.4 and the jerk it
+      // learns on the pulse's rise is extrapolated past its end: on cube-sim's taps phi_ddot
+      // overshot by 100 rad/s², and the pair's correlated noise turned that error into a phi
+      // 1.2° off, published as valid. Widening the prior of phi_ddot by the innovation and of the
+      // jerk by the innovation per period lets phi_ddot follow phi_ddot_tan within the sample and
+      // the jerk be learnt afresh. (Widening phi_dot and phi with them, as for a gyro step, cost
+      // phi accuracy after impacts.) A corrupt x axis that passes the phi_acc gate can do this
+      // for one sample, but it does not start a tap (Estimator::judge needs the gyros for that).
+      const double step = ya(1);
+      P_(phi_ddot, phi_ddot) += step * step;
+      P_(phi_dddot, phi_dddot) += step * step / (nominal_dt_s_ * nominal_dt_s_);
+      linearise_accel();
+      result.accel_surprise = true;
+    }
   }
   if (m.accel_failed_checks) result.accel_rejected = true;
   Eigen::Matrix<double, 1, state_size> Hg = Eigen::Matrix<double, 1, state_size>::Zero();
@@ -160,6 +180,7 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noe
     Hg(phi_ddot) = -m.ages.gyro_s;
     Hg(phi_dddot) = 0.5 * m.ages.gyro_s * m.ages.gyro_s;
     Hg(gyro_bias) = 1.0;
+    const timing::Kinematics k{x_(phi), x_(phi_dot), x_(phi_ddot), x_(phi_dddot), theta_};
     gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count + timing::gyro_shift_var(m.ages, k);
     yg = m.phi_dot_gyro - (Hg * x_)(0, 0);
     const double s = (Hg * P_ * Hg.transpose())(0, 0) + gyro_var;

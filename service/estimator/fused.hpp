@@ -71,6 +71,8 @@ struct CorrectResult {
   bool gyro_rejected = false;   // a lone gyro outside its gate: nothing applied
   bool gyro_surprise = false;   // two (cross-checked) gyros agree on a rate outside the gate:
                                 // real motion the process model did not foresee (a tap)
+  bool accel_surprise = false;  // the pair was applied, its phi_ddot_tan far outside the gate:
+                                // a torque pulse begins or ends (the filter widened to follow it)
   bool excused = false;         // the pair was rejected but the surprise excused it: gyros applied
 };
 

@@ -27,9 +27,12 @@ void measurement_update(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N,
 // rate outside the gate, the prior is widened by the innovation itself along a step of phi_dot
 // at an unknown instant of the last period (phi moves by half the step times the period): the
 // gain goes to ~1 and phi_dot follows the gyros at once, phi with it (on cube-sim's taps this
-// halved the phi error that otherwise lingered for ~200 ms). Widening the acceleration as well,
-// as for a pulse's onset, made phi_ddot overshoot by hundreds of rad/s² on taps and impacts.
-// A lone gyro is gated by the caller instead.
+// halved the phi error that otherwise lingered for ~200 ms). The instant is unknown, uniform over
+// the period, so phi also gets the variance (step·period)²/12 that no gyro resolves: the
+// accelerometers then pull phi in within a few samples (without it, a filter sure of phi kept
+// the 0.2° an impact left for seconds). Widening the acceleration here as well made phi_ddot
+// overshoot by hundreds of rad/s² on taps and impacts; the fused filter widens it from the
+// tangential acceleration instead (fused.cpp). A lone gyro is gated by the caller.
 template <int N>
 void gyro_update(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<double, 1, N>& H,
                  int phi_dot, double phi_dot_gyro, int gyro_count, double gyro_var, double gate2, double dt_s) noexcept {
@@ -42,6 +45,7 @@ void gyro_update(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& P,
     u(phi_dot) = 1.0;
     u(0) = 0.5 * dt_s;
     P += y(0) * y(0) * u * u.transpose();
+    P(0, 0) += y(0) * y(0) * dt_s * dt_s / 12.0;
     s(0) = (H * P * H.transpose())(0, 0) + gyro_var;
   }
   measurement_update(x, P, H, y, s);

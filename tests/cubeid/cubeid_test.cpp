@@ -207,12 +207,13 @@ std::vector<cubeid::IdSample> from_estimator(const config::Config& cfg) {
 }  // namespace
 
 // The estimator's phi_ddot is noisy (residual ~0.1 rad/s² against ~2.5 rad/s² of signal) and
-// smooth: its error is correlated over several samples, and for ~50–100 ms after a torque
-// step it lags the step. With the rows after a step left out (settle 100 ms) the fit comes
+// smooth: its error is correlated over several samples, and for a few samples after a torque
+// step it still settles (it follows the step within a sample, fused.cpp, but its jerk does not). With the rows after a step left out (settle 100 ms) the fit comes
 // within 4 of its stated (AR(1)-inflated) standard errors: the lag-1 inflation (~1.9 here)
 // does not capture the whole correlation length of the filter's error, and the weakest term,
 // the pivot friction (0.07·phi_dot ≈ 0.03 rad/s²), also takes up the estimator's small
-// phi_dot errors. Without the settling J comes out ~1 % high, many standard errors off.
+// phi_dot errors. Without the settling J comes out further off (0.56 % against 0.37 % when
+// this was written; ~1 % before the fused filter followed torque steps).
 TEST_F(CubeidFit, FromTheEstimatorsPhiAndPhiDdotWithinASmallMultipleOfTheStandardErrors) {
   const Truth want = plant_truth(cfg_.plant);
   const std::vector<cubeid::IdSample> samples = from_estimator(cfg_);
@@ -240,5 +241,5 @@ TEST_F(CubeidFit, FromTheEstimatorsPhiAndPhiDdotWithinASmallMultipleOfTheStandar
   EXPECT_NEAR(fit.wheel_friction_nm_s.value, want.C_w, 0.05 * want.C_w);
 
   const cubeid::DynamicsFit unsettled = cubeid::fit_dynamics(samples, {cfg_.plant.gravity_m_s2, 0.7, 0, 0.02});
-  EXPECT_GT(std::fabs(unsettled.inertia_kg_m2.value - want.J), 2 * std::fabs(fit.inertia_kg_m2.value - want.J));
+  EXPECT_GT(std::fabs(unsettled.inertia_kg_m2.value - want.J), std::fabs(fit.inertia_kg_m2.value - want.J));
 }

@@ -95,10 +95,12 @@ TEST_F(ModelMode, ItsProcessModelIsThePlantsEquation) {
   }
 }
 
-// The accuracy table for the lead (bench/accuracy is another engineer's): RMS errors against
-// the truth on 60 s of falls and torque steps. The model knows each torque step the moment it
-// is applied, so its φ̈ does not lag the step as the fused filter's white-snap prior must.
-TEST_F(ModelMode, FollowsTorqueStepsThatTheFusedModeLags) {
+// RMS errors against the truth on 60 s of falls and torque steps. The model knows each torque
+// step the moment it is applied, so its φ̈ follows the step at once; the fused filter now does
+// too (it widens its prior when the tangential acceleration jumps, fused.cpp), so the two are
+// close on φ̈ (0.149 and 0.151 rad/s² when this was written), and the model's prediction buys
+// φ and φ̇ (0.013° against 0.025°).
+TEST_F(ModelMode, FollowsTorqueSteps) {
   const Errors fused = run(estimator::Mode::fused, true);
   const Errors seed = run(estimator::Mode::seed, true);
   const Errors model = run(estimator::Mode::model, true);
@@ -107,17 +109,20 @@ TEST_F(ModelMode, FollowsTorqueStepsThatTheFusedModeLags) {
     std::printf("%s  %6zu   %7.4f  %13.4f  %16.4f\n", name, e.valid, e.phi_deg, e.phi_dot, e.phi_ddot);
   }
   ASSERT_GT(model.valid, rows_.size() * 9 / 10);
-  EXPECT_LT(model.phi_ddot, 0.5 * fused.phi_ddot);
-  EXPECT_LT(model.phi_deg, 1.3 * fused.phi_deg);
-  EXPECT_LT(model.phi_dot, 1.3 * fused.phi_dot);
+  EXPECT_LT(model.phi_ddot, 0.3) << "rad/s^2";
+  EXPECT_LT(model.phi_ddot, 1.3 * fused.phi_ddot);
+  EXPECT_LT(model.phi_ddot, 0.25 * seed.phi_ddot);
+  EXPECT_LT(model.phi_deg, fused.phi_deg);
+  EXPECT_LT(model.phi_dot, fused.phi_dot);
 }
 
 // cubeid's parameters are estimates: with J 20 % off the disturbance state takes up the
-// difference, and φ̈ stays far better than the fused mode's.
+// difference, and φ̈ and φ stay about as good.
 TEST_F(ModelMode, ToleratesAWrongInertia) {
   const Errors fused = run(estimator::Mode::fused, true);
   const Errors model = run(estimator::Mode::model, true, 1.2);
-  EXPECT_LT(model.phi_ddot, 0.5 * fused.phi_ddot);
+  EXPECT_LT(model.phi_ddot, 0.3) << "rad/s^2";
+  EXPECT_LT(model.phi_ddot, 1.3 * fused.phi_ddot);
   EXPECT_LT(model.phi_deg, 1.3 * fused.phi_deg);
 }
 

@@ -51,6 +51,8 @@ struct TapRun {
   int longest_invalid_run = 0;
   double worst_phi_dot_error = 0;  // rad/s, from one sample after the pulse's start on
   double phi_dot_error_after = 0;  // rad/s, 50 ms after the pulse
+  double worst_valid_phi_error = 0;       // rad, over the samples published valid after the start
+  double worst_valid_phi_ddot_error = 0;  // rad/s², the same samples from one period after the pulse
 };
 
 TapRun run_tap(const Skew& skew) {
@@ -73,32 +75,43 @@ TapRun run_tap(const Skew& skew) {
     const double error = std::fabs(out.phi_dot - tap(t).phi_dot);
     if (t >= 2.005) r.worst_phi_dot_error = std::max(r.worst_phi_dot_error, error);
     if (std::fabs(t - 2.07) < 1e-9) r.phi_dot_error_after = error;
+    if (t >= 2.0 && (out.status & status::valid)) {
+      r.worst_valid_phi_error = std::max(r.worst_valid_phi_error, std::fabs(out.phi - tap(t).phi));
+      if (t >= 2.025) {
+        r.worst_valid_phi_ddot_error = std::max(r.worst_valid_phi_ddot_error, std::fabs(out.phi_ddot - tap(t).phi_ddot));
+      }
+    }
   }
   std::printf("tap, skew accel2 %.2f ms gyros %.2f/%.2f ms: longest invalid run %d, worst phi_dot error "
-              "%.3f rad/s, 50 ms after %.4f rad/s\n",
+              "%.3f rad/s, 50 ms after %.4f rad/s; valid samples: worst phi error %.2f mrad, phi_ddot after "
+              "the pulse %.2f rad/s2\n",
               skew.accel2_s * 1e3, skew.gyro1_s * 1e3, skew.gyro2_s * 1e3, r.longest_invalid_run,
-              r.worst_phi_dot_error, r.phi_dot_error_after);
+              r.worst_phi_dot_error, r.phi_dot_error_after, r.worst_valid_phi_error * 1e3, r.worst_valid_phi_ddot_error);
   return r;
 }
 
 // Measured (the printed lines): with simultaneous dies, the mean ages the rate table gives, or a
-// late gyro the tap stays valid with at most one invalid sample. With sensor 2's accelerometer
-// and one gyro both at their oldest the pair is rejected for 4 samples in a row at the pulse's
-// peak jerk (the timing model knows only the ages' mean and spread); asserted here is that this
-// worst case never restarts the filter, which the old gates did for 15 samples.
+// late gyro the tap stays valid throughout. With sensor 2's accelerometer and one gyro both at
+// their oldest the pair is rejected for 4 samples in a row at the pulse's peak jerk (the timing
+// model knows only the ages' mean and spread); asserted there is that this worst case never
+// restarts the filter, which the old gates did for 15 samples. Whatever is published valid is
+// right: phi within 2 mrad (before the filter widened for the pulse's end, 6–16 mrad off while
+// valid) and phi_ddot within 1.1 rad/s² once the pulse is over (18–77 rad/s² before).
 TEST(Tap, StaysValidAndTheRateFollowsTheGyrosWithinOneSample) {
   struct Case {
     Skew skew;
     int max_invalid_run;
   };
   const Params p;
-  for (const Case& c : {Case{{0.0, 0.0, 0.0}, 1}, Case{{1.25e-3, 1.3e-3, 1.3e-3}, 1}, Case{{0.05e-3, 0.05e-3, 2.6e-3}, 1},
+  for (const Case& c : {Case{{0.0, 0.0, 0.0}, 0}, Case{{1.25e-3, 1.3e-3, 1.3e-3}, 0}, Case{{0.05e-3, 0.05e-3, 2.6e-3}, 0},
                         Case{{2.45e-3, 2.6e-3, 0.05e-3}, static_cast<int>(p.max_bad_samples)}}) {
     const TapRun r = run_tap(c.skew);
     EXPECT_LE(r.longest_invalid_run, c.max_invalid_run);
     // One sample of 5 ms into a 94 rad/s² pulse; the gyros' own lag (up to 2.6 ms) bounds it.
     EXPECT_LT(r.worst_phi_dot_error, 0.45);
     EXPECT_LT(r.phi_dot_error_after, 0.02);
+    EXPECT_LT(r.worst_valid_phi_error, 3e-3) << "rad, published valid";
+    EXPECT_LT(r.worst_valid_phi_ddot_error, 3.0) << "rad/s^2, published valid after the pulse";
   }
 }
 

@@ -245,12 +245,13 @@ TEST(ReplayDrive, ModelModeWithDriveColumnsIsValidAndPredictsPhiDdot) {
   std::printf("model, 4 s balance: %zu/%zu valid, phi rms %.3f deg, phi_dot rms %.2f deg/s, phi_ddot rms %.2f rad/s^2"
               " (fused %.2f)\n", m.valid, m.rows, m.phi_rms, m.phi_dot_rms, m.phi_ddot_rms, f.phi_ddot_rms);
   EXPECT_GT(m.valid, 700u);  // all but the warm-up and the odd gated sample after a tap
-  // Bounds with margin over what it reaches now (0.05°, 0.42 °/s, 0.20 rad/s² against the fused mode's 0.48). phi_ddot is what the
-  // inputs buy: the model predicts the torque steps the fused mode's white-snap prior lags, so it
-  // must beat the fused mode there; a wrong sign or a sample's shift of T_M breaks that.
+  // Bounds with margin over what it reaches now (0.05°, 0.28 °/s, 0.19 rad/s²; the fused mode
+  // 0.12 rad/s², since it follows torque steps within a sample too). A wrong sign or a sample's
+  // shift of T_M puts phi_ddot off by the torque's whole effect, several rad/s².
   EXPECT_LT(m.phi_rms, 0.4) << "deg";
   EXPECT_LT(m.phi_dot_rms, 5.0) << "deg/s";
-  EXPECT_LT(m.phi_ddot_rms, 0.8 * f.phi_ddot_rms) << "rad/s^2";
+  EXPECT_LT(m.phi_ddot_rms, 0.5) << "rad/s^2";
+  EXPECT_LT(m.phi_ddot_rms, 3.0 * f.phi_ddot_rms) << "rad/s^2";
 }
 
 TEST(ReplayDrive, ModelModeWithoutDriveColumnsIsNeverValid) {
