@@ -67,9 +67,9 @@ struct Params {
   // The two gyros must agree (a rigid body) within noise, clock skew and this relative
   // sensitivity mismatch of the two chips (uncalibrated gyro scales differ by a few %).
   double gyro_scale_tolerance = 0.05;  // relative, [0, 0.5]
-  // A rejected accelerometer pair is excused (the sample stays valid on the gyros) while the two
-  // gyros report motion the prediction did not foresee, for at most this many samples in a row:
-  // the tap scenario's 20 ms pulses need 2–4 (cube-sim taps). samples, [0, 20]; 0 = never.
+  // A rejected accelerometer pair is excused (the sample stays valid on the gyros) during a tap,
+  // which begins when the two gyros report motion the prediction did not foresee, for at most
+  // this many samples of one tap: cube-sim's 20 ms pulses need 2–4. samples, [0, 20]; 0 = never.
   uint32_t max_excused_samples = 4;
   uint32_t max_bad_samples = 10;     // samples, [1, 1000]; more bad in a row restarts (warm-up)
   uint32_t warmup_samples = 40;      // samples, [1, 10000]; good samples before output is valid
