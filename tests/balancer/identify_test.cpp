@@ -80,6 +80,8 @@ TEST(Identify, TheBalancerRunsTheExperimentAndCubeidRecoversThePlant) {
   int64_t balance_ns = 0, experiment_ns = 0;
   balancer::FaultReason first_fault = balancer::FaultReason::none;
   uint64_t falls_seen = 0;
+  std::vector<int64_t> fall_starts_ns;  // when the loop entered each fall phase
+  fall_starts_ns.reserve(64);
   bool began_before_balance = false;
   balancer::ExcitationPhase phase = balancer::ExcitationPhase::off;
   while (!stop.load()) {
@@ -94,7 +96,10 @@ TEST(Identify, TheBalancerRunsTheExperimentAndCubeidRecoversThePlant) {
     if (balance_ns == 0 && e.phase() != balancer::ExcitationPhase::off) began_before_balance = true;
     if (e.phase() != phase) {
       if (phase == balancer::ExcitationPhase::off) experiment_ns = e.started_ns();
-      if (e.phase() == balancer::ExcitationPhase::fall) ++falls_seen;
+      if (e.phase() == balancer::ExcitationPhase::fall) {
+        ++falls_seen;
+        fall_starts_ns.push_back(now);
+      }
       phase = e.phase();
     }
     if (balance_ns != 0 && static_cast<double>(now - balance_ns) * 1e-9 >= kBalance_s) stop = true;
@@ -126,9 +131,13 @@ TEST(Identify, TheBalancerRunsTheExperimentAndCubeidRecoversThePlant) {
   for (const Row& r : rows) {
     if (r.sample.t_ns < balance_ns) continue;
     max_phi = std::max(max_phi, std::abs(r.sample.phi));
-    const bool zero = r.motor_enabled && r.sample.torque_nm == 0.0;
+    // The brake holds the wheel at 0 N m too (a jump-up's): not a fall.
+    const bool zero = r.motor_enabled && r.sample.torque_nm == 0.0 && !r.sample.brake;
     run = zero ? run + 1 : 0;
-    if (run == 10) ++report_falls;  // 50 ms at 0 N m: the LQR never sits at exactly 0 that long
+    if (run == 10) {  // 50 ms at 0 N m: the LQR never sits at exactly 0 that long
+      ++report_falls;
+      std::printf("0 N m run from %.3f s after the catch\n", static_cast<double>(r.sample.t_ns - balance_ns) * 1e-9 - 0.045);
+    }
     if (zero) max_phi_in_falls = std::max(max_phi_in_falls, std::abs(r.sample.phi));
     if (report_falls > 0) max_phi_from_first_fall = std::max(max_phi_from_first_fall, std::abs(r.sample.phi));
     if (r.sample.t_ns >= experiment_ns) samples.push_back(r.sample);
@@ -140,6 +149,7 @@ TEST(Identify, TheBalancerRunsTheExperimentAndCubeidRecoversThePlant) {
               report_falls, max_phi_in_falls * kRadToDeg, static_cast<unsigned long long>(e.steps()),
               static_cast<unsigned long long>(e.falls_timed_out()), max_phi * kRadToDeg, max_phi_from_first_fall * kRadToDeg,
               cfg.limits.max_balance_phi_deg);
+  for (int64_t t : fall_starts_ns) std::printf("fall phase from %.3f s after the catch\n", static_cast<double>(t - balance_ns) * 1e-9);
   EXPECT_LT(max_phi * kRadToDeg, cfg.limits.max_balance_phi_deg);
   EXPECT_GE(e.falls(), 2U);
   // Every fall the balancer began reached the driver (the last one may be cut short by duration_s).
