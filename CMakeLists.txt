@@ -61,6 +61,7 @@ endif()
 # Where the shipped configuration files live in the source tree (tests and the demo use them).
 set(CUBED_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config")
 
+add_subdirectory(common)
 add_subdirectory(shm)
 add_subdirectory(service)
 add_subdirectory(clients)

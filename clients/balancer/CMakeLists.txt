@@ -26,8 +26,8 @@ target_link_libraries(cubed_balancer PUBLIC cubed::shm cubed_config cubed_rt cub
                       PRIVATE cubed_gpiod PkgConfig::GPIOD)
 
 add_executable(cube-balancer main.cpp)
-target_link_libraries(cube-balancer PRIVATE cubed_balancer CLI11::CLI11 fmt::fmt)
+target_link_libraries(cube-balancer PRIVATE cubed_balancer cubed_cli fmt::fmt)
 install(TARGETS cube-balancer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_executable(cube-balancer-lqr lqr_main.cpp)
-target_link_libraries(cube-balancer-lqr PRIVATE cubed_balancer CLI11::CLI11 fmt::fmt)
+target_link_libraries(cube-balancer-lqr PRIVATE cubed_balancer cubed_cli fmt::fmt)

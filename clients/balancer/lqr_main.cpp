@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <fmt/core.h>
 
+#include "cli/command_line.hpp"
 #include "config/config.hpp"
 #include "lqr_design.hpp"
 
@@ -27,7 +28,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-phi-dot", phi_dot, "Acceptable phi_dot, rad/s")->capture_default_str();
   app.add_option("--max-wheel-speed", wheel, "Acceptable wheel speed, rad/s")->capture_default_str();
   app.add_option("--max-torque", torque, "Acceptable torque, N m")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  cubed::cli::add_version_flag(app);
+  if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
   try {
     sim::PlantParams p;
     if (!config_path.empty()) p = config::load_config(config_path).plant;

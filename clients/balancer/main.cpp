@@ -24,6 +24,7 @@
 #include <cubed/shm/reader.hpp>
 #include <cubed/shm/segment_error.hpp>
 
+#include "cli/command_line.hpp"
 #include "actuator.hpp"
 #include "balancer_config.hpp"
 #include "balancer_loop.hpp"
@@ -164,7 +165,8 @@ int main(int argc, char** argv) {
                "named (file or line, cause), exit 1 then. kind = \"simulator\": nothing to drive, exit 0.");
   app.add_option("--cycles", cycles, "Exit after N cycles (tests); 0 = run until SIGTERM")->capture_default_str();
   app.add_option("--wait-s", wait_s, "Wait up to S seconds for cubed's state segment to appear")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  cubed::cli::add_version_flag(app);
+  if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 
   if (!check_path.empty()) {
     try {

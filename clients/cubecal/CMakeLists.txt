@@ -21,5 +21,5 @@ target_link_libraries(cubecal_core PUBLIC cubed_pipeline cubed_estimator cubed_l
                                           Eigen3::Eigen fmt::fmt)
 
 add_executable(cubecal main.cpp)
-target_link_libraries(cubecal PRIVATE cubecal_core CLI11::CLI11)
+target_link_libraries(cubecal PRIVATE cubecal_core cubed_cli)
 install(TARGETS cubecal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

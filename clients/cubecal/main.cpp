@@ -7,6 +7,7 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "cli/command_line.hpp"
 #include "config/config_error.hpp"
 #include "fit_command.hpp"
 #include "logfmt/format_error.hpp"
@@ -74,7 +75,8 @@ int main(int argc, char** argv) {
   fit_cmd->add_option("--motion", motion, "Raw log of the cube rocked by hand: fits gyro z sign and scale");
   fit_cmd->add_option("--plot", plot, "SVG of raw means with fitted lines and angle error per pose");
 
-  CLI11_PARSE(app, argc, argv);
+  cubed::cli::add_version_flag(app);
+  if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
   try {
     if (*record) {
       if (!face_text.empty()) rec.face = face_from_name(face_text);

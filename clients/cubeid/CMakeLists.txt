@@ -6,5 +6,5 @@ target_include_directories(cubeid_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cubeid_core PUBLIC cubecal_core cubed_logfmt cubed::shm fmt::fmt)
 
 add_executable(cubeid main.cpp)
-target_link_libraries(cubeid PRIVATE cubeid_core cubed_config CLI11::CLI11)
+target_link_libraries(cubeid PRIVATE cubeid_core cubed_config cubed_cli)
 install(TARGETS cubeid RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "cli/command_line.hpp"
 #include "config/config.hpp"
 #include "dynamics_fit.hpp"
 #include "id_log.hpp"
@@ -79,7 +80,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 2000.0));
   fit_cmd->add_option("--step-nm", step_nm, "A torque change between rows above this counts as a step (N m)")
       ->check(CLI::Range(0.0, 5.0));
-  CLI11_PARSE(app, argc, argv);
+  cubed::cli::add_version_flag(app);
+  if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
   try {
     const config::Config cfg = config::load_config(config_path);
     std::vector<cubeid::IdSample> samples;

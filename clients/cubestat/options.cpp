@@ -1,3 +1,4 @@
+#include "cli/command_line.hpp"
 #include "options.hpp"
 
 #include <CLI/CLI.hpp>
@@ -140,8 +141,8 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   CLI::App app{"cubestat - monitor of the cubed state segment (shared memory)", "cubestat"};
   app.footer(manual());
   app.get_formatter()->column_width(26);
-  app.add_option("interval", o.interval_s, "Seconds between lines (default 1)")->check(CLI::PositiveNumber);
-  app.add_option("count", o.count, "Number of lines, then exit (default: until Ctrl-C)")->check(CLI::PositiveNumber);
+  app.add_option("interval", o.interval_s, "Seconds between lines (default 1)")->check(cubed::cli::positive());
+  app.add_option("count", o.count, "Number of lines, then exit (default: until Ctrl-C)")->check(cubed::cli::positive());
   app.add_option("--shm", o.shm, "Segment name (default /cubed.state)");
   auto* once = app.add_flag("--once", o.once, "Print one line (or one JSON object) and exit");
   auto* json = app.add_flag("--json", o.json, "One JSON object per line instead of the table");
@@ -149,24 +150,18 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   auto* watch = app.add_flag("--watch", o.watch, "Full-screen view refreshing at 10 Hz");
   auto* record = app.add_option("--record", o.record, "Record every published sample to FILE (CSV)")->type_name("FILE");
   app.add_option("--duration", o.duration_s, "With --record: stop after S seconds")
-      ->type_name("S")->check(CLI::PositiveNumber)->needs(record);
+      ->type_name("S")->check(cubed::cli::positive())->needs(record);
   app.add_option("--samples", o.samples, "With --record: stop after N samples")
-      ->type_name("N")->check(CLI::PositiveNumber)->needs(record);
+      ->type_name("N")->check(cubed::cli::positive())->needs(record);
   app.add_option("--poll", o.poll_s, "With --record: seconds between reads of the ring (default 0.2)")
-      ->type_name("S")->check(CLI::PositiveNumber)->needs(record);
+      ->type_name("S")->check(cubed::cli::positive())->needs(record);
   auto* window = app.add_option("--window", o.window_s, "Seconds of ring history for the rate statistics (default 1)")
-                     ->type_name("S")->check(CLI::PositiveNumber);
+                     ->type_name("S")->check(cubed::cli::positive());
   watch->excludes(once)->excludes(json)->excludes(hist)->excludes(record);
   record->excludes(once)->excludes(json)->excludes(hist);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    fmt::print("{}", app.help());
-    exit_status = kExitHealthy;
-    return std::nullopt;
-  } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "cubestat: {}; see `cubestat --help`\n", e.what());
-    exit_status = kExitUsage;
+  cubed::cli::add_version_flag(app);
+  if (const auto status = cubed::cli::parse(app, argc, argv)) {
+    exit_status = *status;
     return std::nullopt;
   }
   o.window_given = window->count() > 0;

@@ -6,5 +6,5 @@ target_link_libraries(cubed_service PUBLIC cubed_pipeline cubed_lsm9ds0 cubed_hw
                       cubed_rt cubed_config cubed::shm PkgConfig::SYSTEMD Threads::Threads)
 
 add_executable(cubed main.cpp)
-target_link_libraries(cubed PRIVATE cubed_service CLI11::CLI11 fmt::fmt)
+target_link_libraries(cubed PRIVATE cubed_service cubed_cli fmt::fmt)
 install(TARGETS cubed RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -29,6 +29,7 @@
 #include <cubed/shm/segment_error.hpp>
 #include <cubed/shm/writer.hpp>
 
+#include "cli/command_line.hpp"
 #include "config/config.hpp"
 #include "loop/hardware.hpp"
 #include "loop/loop.hpp"
@@ -112,13 +113,8 @@ int main(int argc, char** argv) {
                "records it); default: exit");
   app.add_option("--cycles", max_cycles, "Publish N samples, then exit 0 (tests, benchmarks); 0 = run until stopped");
   // The libgpiod it loaded, 1.6 or 2: which the build chose shows only here (CUBED_GPIOD_API).
-  app.set_version_flag("--version", fmt::format("cubed 0.1.0 (libgpiod {})", hw::gpiod_library_version()));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int status = app.exit(e);
-    return status == 0 ? 0 : 2;
-  }
+  cubed::cli::add_version_flag(app, fmt::format("libgpiod {}", hw::gpiod_library_version()));
+  if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 
   if (!check_path.empty()) return config::check_config(check_path, std::cout);
 

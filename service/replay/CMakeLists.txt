@@ -6,5 +6,5 @@ target_include_directories(cubed_replay PUBLIC ${PROJECT_SOURCE_DIR}/service)
 target_link_libraries(cubed_replay PUBLIC cubed_pipeline cubed_estimator cubed_logfmt)
 
 add_executable(cube-replay cube_replay_main.cpp)
-target_link_libraries(cube-replay PRIVATE cubed_replay cubed_config CLI11::CLI11 fmt::fmt)
+target_link_libraries(cube-replay PRIVATE cubed_replay cubed_config cubed_cli fmt::fmt)
 install(TARGETS cube-replay RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

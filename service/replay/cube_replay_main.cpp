@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli/command_line.hpp"
 #include "config/config.hpp"
 #include "logfmt/format_error.hpp"
 #include "replay/replay_log.hpp"
@@ -60,16 +61,8 @@ int main(int argc, char** argv) {
                                  "columns); default: the file's estimator.mode")
       ->check(CLI::IsMember({"fused", "seed", "model"}))
       ->type_name("fused|seed|model");
-  app.add_flag_callback("--version", [] {
-    std::cout << "cube-replay (cubed)\n";
-    throw CLI::Success();
-  }, "Print the program name and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : kUsageExitStatus;
-  }
+  cubed::cli::add_version_flag(app);
+  if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 
   config::Config cfg;
   try {

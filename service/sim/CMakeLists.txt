@@ -19,5 +19,5 @@ target_include_directories(cubed_sim PUBLIC ${PROJECT_SOURCE_DIR}/service)
 target_link_libraries(cubed_sim PUBLIC cubed::shm cubed_logfmt Threads::Threads)
 
 add_executable(cube-sim cube_sim_main.cpp)
-target_link_libraries(cube-sim PRIVATE cubed_sim cubed_config cubed_logfmt CLI11::CLI11 fmt::fmt)
+target_link_libraries(cube-sim PRIVATE cubed_sim cubed_config cubed_logfmt cubed_cli fmt::fmt)
 install(TARGETS cube-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "cli/command_line.hpp"
 #include "config/config.hpp"
 #include "logfmt/csv_row.hpp"
 #include "logfmt/drive_columns.hpp"
@@ -121,7 +122,8 @@ int main(int argc, char** argv) {
                                                "default 5 or the file's service.period_ms")
           ->check(CLI::Range(1.0, 100.0));
   app.add_flag("--ideal", ideal, "Ideal sensors: no noise, offsets, gain errors, biases or clock errors (axis signs stay)");
-  CLI11_PARSE(app, argc, argv);
+  cubed::cli::add_version_flag(app);
+  if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 
   sim::PlantParams plant_params;
   sim::SensorModelParams sensor_params;

@@ -1,0 +1,49 @@
+#include "cli/command_line.hpp"
+
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cli/version.hpp"
+
+namespace cubed::cli {
+
+void add_version_flag(CLI::App& app, const std::string& detail) {
+  std::string text = app.get_name() + " " + kProjectVersion;
+  if (!detail.empty()) text += " (" + detail + ")";
+  app.set_version_flag("--version", text, "Print the program's name and version and exit");
+}
+
+const CLI::Validator& positive() {
+  static const CLI::Validator v(
+      [](std::string& text) -> std::string {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(text, value) || !(value > 0)) return "expected a number > 0, got " + text;
+        return {};
+      },
+      "> 0");
+  return v;
+}
+
+std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {
+  try {
+    app.parse(argc, argv);
+    return std::nullopt;
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) {
+      app.exit(e, std::cout, std::cerr);  // --help (of the subcommand given) or --version
+      return kExitOk;
+    }
+    // CLI11 checks required options before unknown ones: name an unknown option first, it is
+    // the likelier mistake ("--bogus", not "--config is required").
+    std::string message = e.what();
+    if (const std::vector<std::string> extras = app.remaining(true); !extras.empty()) {
+      message = "unknown argument";
+      for (const std::string& x : extras) message += " " + x;
+    }
+    std::cerr << app.get_name() << ": " << message << "\nRun `" << app.get_name() << " --help` for more information.\n";
+    return kExitUsage;
+  }
+}
+
+}  // namespace cubed::cli

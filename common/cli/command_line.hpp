@@ -1,0 +1,32 @@
+// The command-line conventions every cubed tool follows, so an operator's scripts can rely on
+// them (tests/cli checks each installed program):
+//   exit 0   success, and --help and --version (printed on stdout);
+//   exit 1   a runtime failure (a device, a file, the segment), explained on stderr;
+//   exit 2   a usage or configuration error, explained on stderr with a pointer to --help.
+// CLI11 on its own exits with its internal codes (105–109) and only where the tool lets it.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace cubed::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+// "--version": prints "PROGRAM VERSION" (the CMake project's version) and, if given, detail in
+// parentheses after it (e.g. the libgpiod the program loaded).
+void add_version_flag(CLI::App& app, const std::string& detail = {});
+
+// A number > 0 ("expected a number > 0, got 0"; CLI::PositiveNumber quotes DBL_MAX instead).
+const CLI::Validator& positive();
+
+// Parses argv. Returns nothing when the program should go on; otherwise the exit status:
+// 0 after --help or --version (on stdout), 2 after a usage error (on stderr, "PROGRAM: ERROR"
+// and "Run `PROGRAM --help` for more information.").
+std::optional<int> parse(CLI::App& app, int argc, const char* const* argv);
+
+}  // namespace cubed::cli

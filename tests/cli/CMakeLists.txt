@@ -1,0 +1,12 @@
+# Every installed tool follows the same exit-status and --version conventions.
+set(cli_tools cubed cube-sim cube-replay cubestat cubecal cubeid cube-balancer cube-balancer-lqr)
+foreach(tool IN LISTS cli_tools)
+  add_test(NAME cli_exit_codes_${tool}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes.sh ${PROJECT_VERSION} $<TARGET_FILE:${tool}>)
+endforeach()
+foreach(sub IN ITEMS "cubecal;record" "cubecal;fit" "cubeid;fit")
+  list(GET sub 0 tool)
+  list(GET sub 1 command)
+  add_test(NAME cli_exit_codes_${tool}_${command}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes.sh ${PROJECT_VERSION} $<TARGET_FILE:${tool}> ${command})
+endforeach()
