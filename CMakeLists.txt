@@ -18,6 +18,7 @@ option(CUBED_BUILD_BENCH "Build the benchmarks" ${BUILD_TESTING})
 set(CUBED_SANITIZER "" CACHE STRING "Sanitizer build: '', 'address' (ASan+UBSan) or 'thread' (TSan)")
 
 include(GNUInstallDirs)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/manpages.cmake)
 # Install rules that name no component belong to the service's package (packaging/cpack.cmake);
 # the client library's rules say `shm`.
 set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)

@@ -8,7 +8,7 @@
 set -eu
 
 # Arch-independent headers (Eigen, CLI11, nlohmann-json) come from install-deps.sh.
-PACKAGES="crossbuild-essential-arm64 qemu-user-static lintian file dpkg-dev \
+PACKAGES="crossbuild-essential-arm64 qemu-user-static lintian file dpkg-dev help2man \
   libgpiod-dev:arm64 libboost-dev:arm64 libtomlplusplus-dev:arm64 libfmt-dev:arm64 \
   libsystemd-dev:arm64 libgtest-dev:arm64 libgmock-dev:arm64"
 

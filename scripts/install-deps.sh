@@ -9,7 +9,7 @@ PACKAGES="cmake ninja-build g++ pkg-config make \
   libgpiod-dev gpiod libeigen3-dev libboost-dev libtomlplusplus-dev \
   libcli11-dev nlohmann-json3-dev libfmt-dev libsystemd-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
-  systemd rt-tests stress-ng strace"
+  systemd rt-tests stress-ng strace help2man bash-completion"
 
 missing=""
 for p in $PACKAGES; do

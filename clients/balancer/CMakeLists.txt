@@ -28,6 +28,10 @@ target_link_libraries(cubed_balancer PUBLIC cubed::shm cubed_config cubed_rt cub
 add_executable(cube-balancer main.cpp)
 target_link_libraries(cube-balancer PRIVATE cubed_balancer cubed_cli fmt::fmt)
 install(TARGETS cube-balancer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+cubed_add_manpage(cube-balancer "jump the cube up from a face and balance it")
 
 add_executable(cube-balancer-lqr lqr_main.cpp)
 target_link_libraries(cube-balancer-lqr PRIVATE cubed_balancer cubed_cli fmt::fmt)
+# The README has operators run it to tune the gains on the cube.
+install(TARGETS cube-balancer-lqr RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+cubed_add_manpage(cube-balancer-lqr "compute the balancer's state-feedback gains")

@@ -23,3 +23,4 @@ target_link_libraries(cubecal_core PUBLIC cubed_pipeline cubed_estimator cubed_l
 add_executable(cubecal main.cpp)
 target_link_libraries(cubecal PRIVATE cubecal_core cubed_cli)
 install(TARGETS cubecal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+cubed_add_manpage(cubecal "calibrate the cube's two LSM9DS0 IMUs")

@@ -8,3 +8,4 @@ target_link_libraries(cubeid_core PUBLIC cubecal_core cubed_logfmt cubed::shm fm
 add_executable(cubeid main.cpp)
 target_link_libraries(cubeid PRIVATE cubeid_core cubed_config cubed_cli)
 install(TARGETS cubeid RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+cubed_add_manpage(cubeid "identify the cube's dynamics from a recording")

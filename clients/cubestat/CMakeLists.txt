@@ -22,3 +22,4 @@ target_link_libraries(cubestat_core PUBLIC cubed::shm cubed_logfmt fmt::fmt nloh
 add_executable(cubestat main.cpp)
 target_link_libraries(cubestat PRIVATE cubestat_core)
 install(TARGETS cubestat RUNTIME)
+cubed_add_manpage(cubestat "monitor the cubed state segment")

@@ -8,3 +8,4 @@ target_link_libraries(cubed_service PUBLIC cubed_pipeline cubed_lsm9ds0 cubed_hw
 add_executable(cubed main.cpp)
 target_link_libraries(cubed PRIVATE cubed_service cubed_cli fmt::fmt)
 install(TARGETS cubed RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+cubed_add_manpage(cubed "real-time state estimation for the balancing cube")

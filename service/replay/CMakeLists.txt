@@ -8,3 +8,4 @@ target_link_libraries(cubed_replay PUBLIC cubed_pipeline cubed_estimator cubed_l
 add_executable(cube-replay cube_replay_main.cpp)
 target_link_libraries(cube-replay PRIVATE cubed_replay cubed_config cubed_cli fmt::fmt)
 install(TARGETS cube-replay RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+cubed_add_manpage(cube-replay "run the cubed estimator offline over a raw IMU log")

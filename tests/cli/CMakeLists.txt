@@ -10,3 +10,11 @@ foreach(sub IN ITEMS "cubecal;record" "cubecal;fit" "cubeid;fit")
   add_test(NAME cli_exit_codes_${tool}_${command}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes.sh ${PROJECT_VERSION} $<TARGET_FILE:${tool}> ${command})
 endforeach()
+
+add_test(NAME cli_bash_completion
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/completion_test.sh ${PROJECT_SOURCE_DIR}/common/completion/cubed.bash
+                 $<TARGET_FILE_DIR:cubed> $<TARGET_FILE_DIR:cube-sim> $<TARGET_FILE_DIR:cubestat>
+                 $<TARGET_FILE_DIR:cubecal> $<TARGET_FILE_DIR:cubeid> $<TARGET_FILE_DIR:cube-balancer>)
+
+get_property(cli_tests DIRECTORY PROPERTY TESTS)
+cubed_tests_spawn(${cli_tests})

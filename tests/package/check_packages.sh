@@ -38,11 +38,14 @@ expect() {  # list path...
   for p in "$@"; do grep -qx "$p" "$list" || fail "$(basename "$list" .list): $p missing; it has:
 $(cat "$list")"; done
 }
-expect "$work/cubed.list" /usr/bin/cubed /usr/bin/cubestat /usr/bin/cube-balancer /usr/bin/cubecal /usr/bin/cubeid \
-  /usr/bin/cube-sim /usr/bin/cube-replay /etc/cubed/cubed.toml /etc/cubed/balancer.toml /usr/share/cubed/sim.toml \
+expect "$work/cubed.list" /usr/bin/cubed /usr/bin/cubestat /usr/bin/cube-balancer /usr/bin/cube-balancer-lqr \
+  /usr/bin/cubecal /usr/bin/cubeid /usr/bin/cube-sim /usr/bin/cube-replay /etc/cubed/cubed.toml /etc/cubed/balancer.toml /usr/share/cubed/sim.toml \
   /usr/lib/systemd/system/cubed.service /usr/lib/systemd/system/cube-balancer.service \
   /usr/lib/sysusers.d/cubed.conf /usr/lib/udev/rules.d/60-cubed.rules \
   /usr/share/doc/cubed/copyright /usr/share/doc/cubed/changelog.Debian.gz /usr/share/doc/cubed/README.md
+for tool in cubed cubestat cube-balancer cube-balancer-lqr cubecal cubeid cube-sim cube-replay; do
+  expect "$work/cubed.list" "/usr/share/man/man1/$tool.1.gz" "/usr/share/bash-completion/completions/$tool"
+done
 expect "$work/dev.list" /usr/include/cubed/shm/reader.hpp /usr/include/cubed/shm/seqlock.hpp \
   /usr/include/cubed/shm/layout.hpp "/usr/lib/$triplet/libcubed_shm.a" \
   "/usr/lib/$triplet/cmake/cubed/cubedConfig.cmake" "/usr/lib/$triplet/cmake/cubed/cubedConfigVersion.cmake" \
