@@ -24,25 +24,26 @@ DESCRIPTION
   the sleep between intervals and writing its output. When the service restarts (a new
   segment under the same name) the interval mode and --watch switch over to it.
 
-COLUMNS (default and --once)
+COLUMNS (default and --once; the table fits 80 columns, --wide adds the ones marked *)
   seq        sample_seq of the latest sample (1, 2, 3, ... one per published sample)
   rate_Hz    samples per second over the line's interval (first line: over --window)
   phi_deg    tilt angle about the pivot, degrees (0 = upright, +-45 = lying on a face)
   dphi_dps   phi_dot, degrees per second
   ddphi_rs2  phi_ddot, rad/s^2
-  theta_deg  tilt towards the sensor z axis, degrees
-  status     status letters (below) and the whole status mask in hex
+* theta_deg  tilt towards the sensor z axis, degrees
+  status     the letters of the set status bits (below), "+" for a set bit without a
+             letter; --wide: every letter position and the whole mask in hex
   state      ok | INVALID (latest sample not valid: faulted or warming up) |
              STARTING (no sample yet) | STALE (no new sample within 2 periods) |
              BUSY (writer died mid-write) | STOPPED (writer shut down)
   wk99_us    wake-up latency (data-ready edge to the loop running), p99 of the last
-  wkmax_us   second, and its maximum, microseconds
+* wkmax_us   second, and its maximum, microseconds
   pr99_us    processing time (wake-up to published), p99 and maximum of the last
-  prmax_us   second, microseconds ('-': no figures yet)
-  dl_miss    samples published after the configured deadline, since start
-  bus_err    failed I2C bursts, since start
+* prmax_us   second, microseconds ('-': no figures yet)
+* dl_miss    samples published after the configured deadline, since start
+* bus_err    failed I2C bursts, since start
   Percentiles are the upper edge of the writer's histogram bin (at most 6.25 % above the
-  true value, the safe side), so a p50 or p99 may read above the exact max.
+  true value, the safe side), clamped to the exact min and max.
   With --window S also: win_Hz (mean rate over the window) and permin_us, permax_us,
   persd_us (min, max and standard deviation of the period between samples over it).
 
@@ -148,6 +149,7 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   auto* json = app.add_flag("--json", o.json, "One JSON object per line instead of the table");
   auto* hist = app.add_flag("--hist", o.hist, "Print the wake-up and processing histograms and exit");
   auto* watch = app.add_flag("--watch", o.watch, "Full-screen view refreshing at 10 Hz");
+  app.add_flag("--wide", o.wide, "The table with every column (theta, status mask, maxima, counters); default: 80 columns");
   auto* record = app.add_option("--record", o.record, "Record every published sample to FILE (CSV)")->type_name("FILE");
   app.add_option("--duration", o.duration_s, "With --record: stop after S seconds")
       ->type_name("S")->check(cubed::cli::positive())->needs(record);

@@ -14,6 +14,7 @@ struct Options {
   bool json = false;
   bool hist = false;
   bool watch = false;
+  bool wide = false;                // every column of the table, not just the 80 that fit
   std::optional<std::string> record;
   std::optional<double> duration_s;
   std::optional<uint64_t> samples;

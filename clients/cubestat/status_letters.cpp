@@ -11,6 +11,15 @@ std::string status_letters(uint32_t status) {
   return s;
 }
 
+std::string status_set_letters(uint32_t status) {
+  std::string s;
+  for (const StatusLetter& l : kStatusLetters) {
+    if (status & l.bit) s.push_back(l.letter);
+  }
+  if (status & ~kLetteredBits) s.push_back('+');
+  return s.empty() ? std::string("-") : s;
+}
+
 std::string status_column(uint32_t status) { return fmt::format("{} 0x{:04x}", status_letters(status), status); }
 
 }  // namespace cubed::cubestat

@@ -44,6 +44,9 @@ static_assert(kLetteredBits == (shm::kBrakeHolding << 1) - 1);
 
 // e.g. "V12..........." for kValid|kSensor1Ok|kSensor2Ok.
 [[nodiscard]] std::string status_letters(uint32_t status);
+// e.g. "V12M" for kValid|kSensor1Ok|kSensor2Ok|kDriveFresh: the letters of the set bits only,
+// "+" after them when a bit without a letter is set, "-" when none is (the 80-column table).
+[[nodiscard]] std::string status_set_letters(uint32_t status);
 // e.g. "V12........... 0x0007": the letters and the whole mask (bits without a letter too).
 [[nodiscard]] std::string status_column(uint32_t status);
 

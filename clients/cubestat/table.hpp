@@ -11,7 +11,11 @@
 
 namespace cubed::cubestat {
 
+// Default: 80 columns (seq, rate, phi, phi_dot, phi_ddot, the set status letters, state, the
+// two p99 latencies). --wide: every column (theta, the full status letters and mask, the
+// maxima, the deadline and bus counters).
 struct TableOptions {
+  bool wide = false;            // --wide
   bool window_columns = false;  // --window given: append the ring's period statistics
 };
 

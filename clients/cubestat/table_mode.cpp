@@ -34,7 +34,7 @@ void print_line(const std::string& s) {
 }  // namespace
 
 int run_table(shm::SegmentReader& reader, const Options& opt) {
-  const TableOptions table{opt.window_given};
+  const TableOptions table{opt.wide, opt.window_given};
   const bool tty = ::isatty(STDOUT_FILENO) == 1;
   const int64_t window_ns = seconds_to_ns(opt.window_s);
   const int64_t interval_ns = seconds_to_ns(opt.interval_s);

@@ -25,9 +25,12 @@ shm::LatencySummary MetricAccumulator::summary() const noexcept {
   s.min_ns = min_ns;
   s.max_ns = max_ns;
   s.mean_ns = int64_t(std::llround(sum_ns / double(count)));
-  s.p50_ns = shm::percentile(bins, 0.50).value_or(0);
-  s.p99_ns = shm::percentile(bins, 0.99).value_or(0);
-  s.p999_ns = shm::percentile(bins, 0.999).value_or(0);
+  // A bin's upper edge bounds the percentile from above, the exact extremes bound it too: a
+  // constant 5000 µs period must not read p50 5242.9 µs beside max 5000.0.
+  auto percentile = [&](double q) { return std::clamp(shm::percentile(bins, q).value_or(0), min_ns, max_ns); };
+  s.p50_ns = percentile(0.50);
+  s.p99_ns = percentile(0.99);
+  s.p999_ns = percentile(0.999);
   s.count = count;
   return s;
 }

@@ -51,6 +51,15 @@ TEST(CubestatCore, RateWindowStaysInsideTheRing) {
   EXPECT_DOUBLE_EQ(s.period_mean_ns, 5e6);
 }
 
+// The 80-column table's status: the set letters only.
+TEST(CubestatCore, StatusSetLettersOnlyTheSetBits) {
+  EXPECT_EQ(status_set_letters(0), "-");
+  EXPECT_EQ(status_set_letters(kHealthy), "V12");
+  EXPECT_EQ(status_set_letters(kHealthy | shm::kDriveFresh), "V12M");
+  EXPECT_EQ(status_set_letters(shm::kBusError | shm::kEdgeMissed), "BE");
+  EXPECT_EQ(status_set_letters(shm::kValid | 0x4000), "V+") << "a bit without a letter is not silent";
+}
+
 TEST(CubestatCore, StatusLettersOnePositionPerBit) {
   EXPECT_EQ(status_letters(0), "..............");
   EXPECT_EQ(status_column(kHealthy), "V12........... 0x0007");

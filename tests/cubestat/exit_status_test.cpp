@@ -61,7 +61,7 @@ TEST(CubestatExit, FaultedStateIsOne) {
   const FixedSegment seg("faulted", kHour, 400, shm::kSensor1Ok | shm::kImplausible);  // not kValid
   const Output o = run({"--shm", seg.name, "--once"});
   EXPECT_EQ(o.exit_status, 1) << o.out << o.err;
-  EXPECT_TRUE(contains(o.out, ".1....I....... 0x0042 INVALID")) << o.out;
+  EXPECT_TRUE(contains(o.out, " 1I      INVALID ")) << o.out;
 }
 
 TEST(CubestatExit, StoppedWriterIsOne) {
@@ -148,7 +148,7 @@ TEST(CubestatExit, IntervalModeFollowsAWriterRestart) {
   auto first = std::make_unique<FixedSegment>("restart");
   const std::string name = first->name;
   Child c({"--shm", name, "0.2", "12"});
-  ASSERT_TRUE(c.wait_for_stdout("      400 ", 10'000));
+  ASSERT_TRUE(c.wait_for_stdout("     400 ", 10'000));
   first.reset();  // the writer stops and unlinks the segment: the mapping reads "stopped"
   ASSERT_TRUE(c.wait_for_stdout("STOPPED", 10'000));
   shm::SegmentWriter second = shm::SegmentWriter::create(name, shm::WriterInfo{kHour, 0});
@@ -157,7 +157,7 @@ TEST(CubestatExit, IntervalModeFollowsAWriterRestart) {
   const Output o = c.finish();
   EXPECT_EQ(o.exit_status, 1) << o.out;
   const std::size_t last = o.out.rfind('\n', o.out.size() - 2);
-  EXPECT_TRUE(contains(o.out.substr(last), "        7 ")) << "the new writer's sample 7: " << o.out;
+  EXPECT_TRUE(contains(o.out.substr(last), "       7 ")) << "the new writer's sample 7: " << o.out;
   EXPECT_TRUE(contains(o.out.substr(last), " ok ")) << o.out;
 }
 

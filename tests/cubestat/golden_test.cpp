@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -42,6 +43,27 @@ TEST(CubestatGolden, OnceTable) {
   expect_golden("once.txt", o.out);
 }
 
+TEST(CubestatGolden, OnceTableWide) {
+  const FixedSegment seg("wide");
+  const Output o = run({"--shm", seg.name, "--once", "--wide"});
+  EXPECT_EQ(o.exit_status, 0) << o.err;
+  expect_golden("once_wide.txt", o.out);
+}
+
+// The default table fits an 80-column terminal: header and rows, healthy or not.
+TEST(CubestatGolden, DefaultTableFitsEightyColumns) {
+  const FixedSegment seg("eighty");
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--shm", seg.name, "--once"},
+                                                std::vector<std::string>{"--shm", seg.name, "0.02", "3"}}) {
+    const Output o = run(args);
+    EXPECT_EQ(o.exit_status, 0) << o.err;
+    std::istringstream lines(o.out);
+    int n = 0;
+    for (std::string line; std::getline(lines, line); ++n) EXPECT_LE(line.size(), 80U) << line;
+    EXPECT_GE(n, 2);
+  }
+}
+
 TEST(CubestatGolden, OnceTableWithWindowColumns) {
   const FixedSegment seg("window");
   const Output o = run({"--shm", seg.name, "--once", "--window", "0.5"});
@@ -68,8 +90,7 @@ TEST(CubestatGolden, HeaderRepeatsEveryTwentyLinesOnATerminal) {
   const std::string header = golden("once.txt").substr(0, golden("once.txt").find('\n'));
   std::size_t headers = 0, rows = 0;
   for (std::size_t p = o.out.find(header); p != std::string::npos; p = o.out.find(header, p + 1)) ++headers;
-  for (std::size_t p = o.out.find(" V12........... 0x0007 ok "); p != std::string::npos;
-       p = o.out.find(" V12........... 0x0007 ok ", p + 1))
+  for (std::size_t p = o.out.find(" V12     ok "); p != std::string::npos; p = o.out.find(" V12     ok ", p + 1))
     ++rows;
   EXPECT_EQ(headers, 3U) << "before lines 1, 21 and 41";
   EXPECT_EQ(rows, 45U);

@@ -111,6 +111,22 @@ TEST(JitterAccounting, PercentilesSinceStart) {
   EXPECT_EQ(j.since_start(shm::kPeriodError).max_ns, 0);
 }
 
+// A constant signal: every percentile is that value, never the upper edge of its bin above it.
+TEST(JitterAccounting, PercentilesNeverExceedTheMaximumOnAConstantSignal) {
+  JitterAccounting j(JitterParams{});
+  for (int i = 0; i < 500; ++i) j.record(cycle(kBase + i * 5 * kMs, 10'000, 20'000, 300'000, 5'000'000));
+  const shm::LatencySummary s = j.since_start(shm::kTotal);
+  ASSERT_EQ(s.max_ns, 5'000'000);
+  EXPECT_EQ(s.min_ns, 5'000'000);
+  for (int64_t p : {s.p50_ns, s.p99_ns, s.p999_ns}) EXPECT_EQ(p, 5'000'000);
+  const shm::LatencySummary period = j.since_start(shm::kPeriod);
+  ASSERT_GT(period.count, 0U);
+  for (int64_t p : {period.p50_ns, period.p99_ns, period.p999_ns}) {
+    EXPECT_LE(p, period.max_ns);
+    EXPECT_GE(p, period.min_ns);
+  }
+}
+
 TEST(JitterAccounting, LastSecondIsTheLastCompleteWindow) {
   JitterAccounting j(JitterParams{});
   int rolls = 0;
