@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
   try {
     if (*record) {
       if (!face_text.empty()) rec.face = face_from_name(face_text);
-      return run_record(rec, std::cout, std::cerr);
+      return run_record(rec, std::cerr, std::cerr);  // progress is not data: stdout stays clean
     }
     for (const std::string& t : pose_texts) fit.poses.push_back(parse_pose_arg(t));
     for (const std::string& t : face_texts) fit.faces.push_back(parse_face_arg(t));

@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <sstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -30,6 +31,7 @@
 #include <cubed/shm/writer.hpp>
 
 #include "cli/command_line.hpp"
+#include "cli/journal_priority.hpp"
 #include "config/config.hpp"
 #include "loop/hardware.hpp"
 #include "loop/loop.hpp"
@@ -84,7 +86,11 @@ sigset_t install_stop_signals() {
   return before;
 }
 
-void log_line(const std::string& line) { std::fprintf(stderr, "cubed: %s\n", line.c_str()); }
+// One line on stderr (the journal under systemd), with its priority there.
+void log_line(const std::string& line, cubed::cli::Priority priority = cubed::cli::Priority::info) {
+  std::fprintf(stderr, "%scubed: %s\n", cubed::cli::journal_prefix(priority).c_str(), line.c_str());
+}
+void log_error(const std::string& line) { log_line(line, cubed::cli::Priority::err); }
 
 }  // namespace
 
@@ -116,14 +122,20 @@ int main(int argc, char** argv) {
   cubed::cli::add_version_flag(app, fmt::format("libgpiod {}", hw::gpiod_library_version()));
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 
-  if (!check_path.empty()) return config::check_config(check_path, std::cout);
+  if (!check_path.empty()) {
+    // "FILE: ok" on stdout; an error (file:line: key: message) on stderr, like every other error.
+    std::ostringstream report;
+    const int status = config::check_config(check_path, report);
+    (status == 0 ? std::cout : std::cerr) << report.str();
+    return status;
+  }
 
   // 1. Configuration.
   config::Config cfg;
   try {
     cfg = config::load_config(config_path);
   } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "cubed: %s\n", e.what());
+    log_error(e.what());
     return config::kConfigErrorExitStatus;
   }
   if (!shm_name.empty()) cfg.shm.name = shm_name;
@@ -159,17 +171,17 @@ int main(int argc, char** argv) {
     rt_options.hold_cpu_dma_latency = cfg.service.cpu_dma_latency;
     rt::RtSetupResult rt_result = rt::setup_realtime(rt_options);
     log_line("real-time set-up: " + rt_result.summary());
-    if (!rt_result.warnings().empty()) log_line("warning: " + rt_result.warnings());
+    if (!rt_result.warnings().empty()) log_line("warning: " + rt_result.warnings(), cli::Priority::warning);
     bool rt_degraded = false;
     if (!rt_result.all_ok()) {
-      log_line(rt_result.failures());
+      log_line(rt_result.failures(), allow_non_rt ? cli::Priority::warning : cli::Priority::err);
       if (!allow_non_rt) {
-        log_line("refusing to run without real time; pass --allow-non-rt (or [service] allow_non_rt = true) "
-                 "to run degraded");
+        log_error("refusing to run without real time; pass --allow-non-rt (or [service] allow_non_rt = true) "
+                  "to run degraded");
         return 1;
       }
       rt_degraded = true;
-      log_line("running degraded (--allow-non-rt): the segment header records rt_degraded");
+      log_line("running degraded (--allow-non-rt): the segment header records rt_degraded", cli::Priority::warning);
     }
 
     // 4. The segment.
@@ -212,10 +224,10 @@ int main(int argc, char** argv) {
                                           loop->published(), (loop_end_ns - signal_ns) / 1000));
     return 0;
   } catch (const shm::SegmentError& e) {
-    log_line(e.what());
+    log_error(e.what());
     return 1;
   } catch (const std::exception& e) {
-    log_line(e.what());
+    log_error(e.what());
     return 1;
   }
 }

@@ -16,5 +16,9 @@ add_test(NAME cli_bash_completion
                  $<TARGET_FILE_DIR:cubed> $<TARGET_FILE_DIR:cube-sim> $<TARGET_FILE_DIR:cubestat>
                  $<TARGET_FILE_DIR:cubecal> $<TARGET_FILE_DIR:cubeid> $<TARGET_FILE_DIR:cube-balancer>)
 
+add_test(NAME cli_cubed_check_config_streams
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_config_streams.sh $<TARGET_FILE:cubed> ${CUBED_CONFIG_DIR}/sim.toml)
+add_test(NAME cli_cubed_journal_priority COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/journal_priority.sh $<TARGET_FILE:cubed>)
+
 get_property(cli_tests DIRECTORY PROPERTY TESTS)
 cubed_tests_spawn(${cli_tests})
