@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
                "[actuator.hardware] brake_safe; every step tried even if one fails, each failure\n"
                "named (file or line, cause), exit 1 then. kind = \"simulator\": nothing to drive, exit 0.");
   app.add_option("--cycles", cycles, "Exit after N cycles (tests); 0 = run until SIGTERM")->capture_default_str();
-  app.add_option("--wait-s", wait_s, "Wait up to S seconds for cubed's state segment to appear")->capture_default_str();
+  app.add_option("--wait,--wait-s", wait_s, "Wait up to S seconds for cubed's state segment to appear")->capture_default_str();
   cubed::cli::add_version_flag(app);
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "cubecal - calibrate the cube's two LSM9DS0 (seed sections 1.4 and 2)\n\n"
       "  1. For each pose (-45 -30 -15 0 15 30 45 deg), hold the cube still at the angle and run\n"
-      "     cubecal record --angle DEG --out pose_DEG.csv   (10,000 samples, 50 s at 5 ms)\n"
+      "     cubecal record --angle-deg DEG --out pose_DEG.csv   (10,000 samples, 50 s at 5 ms)\n"
       "  2. For the accelerometer z axes (and so the print tilt theta), lay the cube still on a large\n"
       "     face with z up and run cubecal record --face z-up --out face_z-up.csv, then turn it over\n"
       "     onto the other large face and run cubecal record --face z-down --out face_z-down.csv.\n"
@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
 
   RecordOptions rec;
   CLI::App* record = app.add_subcommand("record", "Record raw samples at rest from the running service's ring");
-  auto* angle_opt = record->add_option("--angle", rec.angle_deg, "The pose angle in degrees, for the progress line; "
+  auto* angle_opt = record->add_option("--angle-deg,--angle", rec.angle_deg, "The pose angle in degrees, for the progress line; "
                                                                   "give it again to fit as --pose=DEG:FILE")
                         ->check(CLI::Range(-90.0, 90.0));
   std::string face_text;

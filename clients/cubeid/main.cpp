@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   fit_cmd->add_option("--settle-ms", settle_ms, "Leave out rows this long after a torque step (an estimated phi_ddot "
                                                 "lags a step; 0 for truth logs)")
       ->check(CLI::Range(0.0, 2000.0));
-  fit_cmd->add_option("--step-nm", step_nm, "A torque change between rows above this counts as a step (N m)")
+  fit_cmd->add_option("--step,--step-nm", step_nm, "A torque change between rows above this counts as a step (N m)")
       ->check(CLI::Range(0.0, 5.0));
   cubed::cli::add_version_flag(app);
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;

@@ -4,6 +4,8 @@
 //   exit 1   a runtime failure (a device, a file, the segment), explained on stderr;
 //   exit 2   a usage or configuration error, explained on stderr with a pointer to --help.
 // CLI11 on its own exits with its internal codes (105–109) and only where the tool lets it.
+// Flag names carry their unit where it is not SI (--max-phi-deg, --period-ms, --angle-deg);
+// seconds, rad, rad/s and N m go unsuffixed (--wait, --duration, --max-phi-dot, --step).
 #pragma once
 
 #include <optional>

@@ -114,7 +114,7 @@ TEST(Binaries, SafeOffNeedsNoCubedAndNamesWhatItCouldNotWrite) {
                              source_dir() + "/config/balancer.toml"}, log)), 0)
       << slurp(log);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0)
-      << "it must not wait for cubed's segment (--wait-s is 10 s)";
+      << "it must not wait for cubed's segment (--wait is 10 s)";
   EXPECT_NE(slurp(log).find("nothing to drive"), std::string::npos) << slurp(log);
   EXPECT_THROW((void)shm::ChannelReader<shm::MotorReport>::open(shm + ".motor"), shm::SegmentError);
   EXPECT_THROW((void)shm::ChannelReader<shm::MotorReport>::open(shm + ".command"), shm::SegmentError);
