@@ -3,7 +3,10 @@
 // the documented exit status (2: usage or segment errors).
 #include <cmath>
 #include <exception>
+#include <filesystem>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -12,6 +15,7 @@
 
 #include "options.hpp"
 #include "recorder.hpp"
+#include "segment_discovery.hpp"
 #include "snapshot.hpp"
 #include "stop_signal.hpp"
 #include "table_mode.hpp"
@@ -24,8 +28,16 @@ int main(int argc, char** argv) {
   const std::optional<cs::Options> opt = cs::parse_options(argc, argv, status);
   if (!opt) return status;
   cs::install_stop_handlers();
+  std::string name = opt->shm;
   try {
-    cubed::shm::SegmentReader reader = cubed::shm::SegmentReader::open(opt->shm);
+    if (!opt->shm_given) {
+      const std::string config = opt->config.value_or(cs::kDefaultServiceConfig);
+      if (opt->config && !std::filesystem::is_regular_file(config)) {
+        throw std::runtime_error(config + ": no such file (--config: the service configuration naming the segment)");
+      }
+      if (std::filesystem::is_regular_file(config)) name = cs::segment_name_from_config(config).value_or(name);
+    }
+    cubed::shm::SegmentReader reader = cubed::shm::SegmentReader::open(name);
     if (opt->record) {
       return cs::run_record(reader, {*opt->record, opt->duration_s, opt->samples, opt->poll_s});
     }
@@ -41,6 +53,17 @@ int main(int argc, char** argv) {
     const bool abi = what.find("ABI version") != std::string::npos || what.find("size is") != std::string::npos;
     fmt::print(stderr, "cubestat: {}{}\n", what,
                abi ? "; cubestat and cubed come from different builds: install matching versions" : "");
+    if (cs::segment_missing(name)) {
+      // Perhaps the service runs under another name: say which cubed segments exist.
+      const std::vector<cs::FoundSegment> found = cs::find_segments();
+      if (found.empty()) fmt::print(stderr, "cubestat: no cubed segment exists on this machine\n");
+      constexpr std::size_t kShown = 8;
+      for (std::size_t i = 0; i < found.size() && i < kShown; ++i) {
+        fmt::print(stderr, "cubestat: a cubed segment exists: {} (writer {}, pid {}); cubestat --shm {}\n",
+                   found[i].name, found[i].state, found[i].pid, found[i].name);
+      }
+      if (found.size() > kShown) fmt::print(stderr, "cubestat: ... and {} more in /dev/shm\n", found.size() - kShown);
+    }
     return cs::kExitUsage;
   } catch (const std::exception& e) {
     fmt::print(stderr, "cubestat: {}\n", e.what());

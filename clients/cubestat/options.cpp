@@ -23,6 +23,9 @@ DESCRIPTION
   never disturbs the service, and its loop makes no syscall besides the clock (vDSO),
   the sleep between intervals and writing its output. When the service restarts (a new
   segment under the same name) the interval mode and --watch switch over to it.
+  The segment is --shm NAME, else the [shm] name of the service's configuration (--config,
+  default /etc/cubed/cubed.toml when it exists), else /cubed.state. When it does not exist,
+  cubestat lists the cubed segments that do (and whether their writer still lives).
 
 COLUMNS (default and --once; the table fits 80 columns, --wide adds the ones marked *)
   seq        sample_seq of the latest sample (1, 2, 3, ... one per published sample)
@@ -144,7 +147,12 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   app.get_formatter()->column_width(26);
   app.add_option("interval", o.interval_s, "Seconds between lines (default 1)")->check(cubed::cli::positive());
   app.add_option("count", o.count, "Number of lines, then exit (default: until Ctrl-C)")->check(cubed::cli::positive());
-  app.add_option("--shm", o.shm, "Segment name (default /cubed.state)");
+  auto* shm_opt = app.add_option("--shm", o.shm, "Segment name (default: [shm] name of --config, else /cubed.state)");
+  app.add_option("--config", o.config,
+                 "The service's configuration, whose [shm] name is the segment (default /etc/cubed/cubed.toml "
+                 "when it exists)")
+      ->type_name("FILE")
+      ->excludes(shm_opt);
   auto* once = app.add_flag("--once", o.once, "Print one line (or one JSON object) and exit");
   auto* json = app.add_flag("--json", o.json, "One JSON object per line instead of the table");
   auto* hist = app.add_flag("--hist", o.hist, "Print the wake-up and processing histograms and exit");
@@ -167,6 +175,7 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
     return std::nullopt;
   }
   o.window_given = window->count() > 0;
+  o.shm_given = shm_opt->count() > 0;
   const bool positional = app.count("interval") > 0;
   if (positional && (o.once || o.hist || o.watch || o.record)) {
     fmt::print(stderr, "cubestat: [interval [count]] only applies to the table and --json modes; see `cubestat --help`\n");

@@ -8,6 +8,8 @@ namespace cubed::cubestat {
 
 struct Options {
   std::string shm;                  // segment name
+  bool shm_given = false;           // --shm on the command line (else from the configuration)
+  std::optional<std::string> config;  // --config FILE: the service configuration naming it
   double interval_s = 1.0;          // [interval]
   std::optional<uint64_t> count;    // [count]; none = until Ctrl-C
   bool once = false;

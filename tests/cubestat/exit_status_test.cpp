@@ -42,7 +42,15 @@ TEST(CubestatExit, MissingSegmentIsTwoAndNamesIt) {
     EXPECT_TRUE(contains(o.err, "cubestat: ")) << o.err;
     EXPECT_TRUE(contains(o.err, name)) << o.err;
     EXPECT_TRUE(contains(o.err, "is cubed running?")) << o.err;
-    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << "one line: " << o.err;
+    // One line of error; what follows only lists the cubed segments that do exist.
+    const std::string first = o.err.substr(0, o.err.find('\n'));
+    EXPECT_TRUE(contains(first, name) && contains(first, "is cubed running?")) << o.err;
+    std::istringstream rest(o.err.substr(first.size() + 1));
+    for (std::string line; std::getline(rest, line);) {
+      EXPECT_TRUE(contains(line, "cubestat: a cubed segment exists: ") || contains(line, "cubestat: no cubed segment") ||
+                  contains(line, " more in /dev/shm"))
+          << line;
+    }
   }
 }
 

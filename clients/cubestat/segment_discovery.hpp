@@ -1,0 +1,31 @@
+#pragma once
+// Which segment cubestat shows: the one --shm names, else the [shm] name of the service's
+// configuration (--config, default /etc/cubed/cubed.toml when it exists), else the default
+// name. When that segment does not exist, the cubed segments that do are listed, so an operator
+// who started the service with another name finds it.
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cubed::cubestat {
+
+inline constexpr const char* kDefaultServiceConfig = "/etc/cubed/cubed.toml";
+
+// [shm] name of a cubed TOML file. Throws std::runtime_error naming the file (and line, or key)
+// when it cannot be read or parsed, or the key is not a string; nullopt when it has no such key.
+[[nodiscard]] std::optional<std::string> segment_name_from_config(const std::string& path);
+
+struct FoundSegment {
+  std::string name;   // e.g. "/cubed.state"
+  std::string state;  // the writer's state as cubestat names it (running, stopped, ...)
+  int pid = 0;        // the writer's pid from the header
+};
+
+// The POSIX shared-memory objects under shm_dir (Linux: /dev/shm) that open as cubed state
+// segments (magic and ABI checked by the reader), sorted by name.
+[[nodiscard]] std::vector<FoundSegment> find_segments(const std::string& shm_dir = "/dev/shm");
+
+// True when no object of that name exists (as opposed to one that exists but is refused).
+[[nodiscard]] bool segment_missing(const std::string& name, const std::string& shm_dir = "/dev/shm");
+
+}  // namespace cubed::cubestat
