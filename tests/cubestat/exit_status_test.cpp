@@ -9,6 +9,7 @@
 #include <chrono>
 #include <memory>
 #include <cstddef>
+#include <sstream>
 #include <thread>
 
 #include <gtest/gtest.h>
