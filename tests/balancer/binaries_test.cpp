@@ -199,7 +199,8 @@ TEST(Binaries, BesideCubedASecondBalancerIsRefusedAndKillMinus9TripsTheDriversWa
   EXPECT_EQ(wait_exit(first), 128 + SIGKILL);
   ::kill(cubed, SIGTERM);
   EXPECT_EQ(wait_exit(cubed), 0) << slurp(work_dir() + "/cubed.log");
-  shm::detail::remove_channel(shm + ".command");  // kill -9 left it behind, as intended
+  shm::detail::remove_channel(shm + ".command");  // kill -9 left them behind, as intended
+  shm::detail::remove_channel(shm + ".controller");
   ASSERT_NE(tripped, 0) << "the driver's watchdog did not trip within 1 s of kill -9: report seq " << r.seq
                         << " watchdog " << r.watchdog << " flags " << r.flags << " command_seq " << r.command_seq
                         << ", last command seq " << last.seq << "\n" << slurp(work_dir() + "/cubed.log");

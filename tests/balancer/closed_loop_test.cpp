@@ -2,6 +2,7 @@
 // tap; and the motor off within 2 periods of the state source dying (kill -9).
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -132,6 +133,10 @@ class BesideAForkedCube {
       ::kill(child_, SIGKILL);
       ::waitpid(child_, nullptr, 0);
     }
+    // Killed, the writer could not unlink its segment and the driver's channel: do it here, so
+    // runs do not pile up objects in /dev/shm.
+    ::shm_unlink(name_.c_str());
+    ::shm_unlink((name_ + ".motor").c_str());
   }
   pid_t child() const { return child_; }
   const std::string& name() const { return name_; }
