@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -77,7 +78,9 @@ TEST(ShippedFiles, CheckConfigSaysOk) {
 
 // The shipped files are the operator's documentation: a comment directly above every key.
 TEST(ShippedFiles, EveryKeyHasACommentAbove) {
-  for (const char* name : {"/config/cubed.toml", "/config/sim.toml"}) {
+  // bridge.toml (cube-bridge) is small; the service's files have dozens of keys.
+  const std::pair<const char*, int> files[] = {{"/config/cubed.toml", 20}, {"/config/sim.toml", 20}, {"/config/bridge.toml", 7}};
+  for (const auto& [name, min_keys] : files) {
     std::ifstream in(source_dir() + name);
     ASSERT_TRUE(in) << name;
     std::string line, previous;
@@ -92,7 +95,7 @@ TEST(ShippedFiles, EveryKeyHasACommentAbove) {
       }
       previous = line;
     }
-    EXPECT_GT(keys, 20) << name;
+    EXPECT_GT(keys, min_keys) << name;
   }
 }
 

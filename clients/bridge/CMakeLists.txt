@@ -1,0 +1,20 @@
+# cube-bridge: cubed's state in Foxglove over the Foxglove WebSocket protocol (Boost.Beast,
+# header-only, nlohmann-json). cubed_bridge is everything but main, so tests drive the same code.
+add_library(cubed_bridge STATIC
+  protocol.cpp
+  channels.cpp
+  segment_source.cpp
+  session.cpp
+  server.cpp
+  bridge_config.cpp)
+target_include_directories(cubed_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# cubestat_core: the controller's status, the counters' and liveness's names, as cubestat --json has them.
+target_link_libraries(cubed_bridge PUBLIC cubed::shm cubed_config cubestat_core Boost::headers nlohmann_json::nlohmann_json
+                      Threads::Threads)
+
+add_executable(cube-bridge main.cpp)
+target_link_libraries(cube-bridge PRIVATE cubed_bridge CLI11::CLI11)
+target_compile_definitions(cube-bridge PRIVATE CUBE_BRIDGE_VERSION="${PROJECT_VERSION}")
+install(TARGETS cube-bridge RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The Foxglove layout (Layout -> Import from file) beside the README.
+install(FILES ${PROJECT_SOURCE_DIR}/docs/foxglove-layout.json DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -1,0 +1,251 @@
+#include "channels.hpp"
+
+#include <string>
+#include <utility>
+
+#include "controller_view.hpp"
+#include "counters.hpp"
+#include "snapshot.hpp"
+
+namespace cubed::bridge {
+namespace {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+json typed(const char* type, const char* description) { return {{"type", type}, {"description", description}}; }
+json number(const char* d) { return typed("number", d); }
+json integer(const char* d) { return typed("integer", d); }
+json boolean(const char* d) { return typed("boolean", d); }
+json text(const char* d) { return typed("string", d); }
+json object(const char* description, json properties) {
+  json required = json::array();
+  for (const auto& [key, value] : properties.items()) required.push_back(key);
+  return {{"type", "object"}, {"description", description}, {"properties", std::move(properties)},
+          {"required", std::move(required)}};
+}
+
+// State::status bits as booleans: a plot shows them as 0/1 steps.
+struct StatusBit {
+  const char* name;
+  uint32_t bit;
+  const char* description;
+};
+constexpr StatusBit kStatusBits[] = {
+    {"valid", shm::kValid, "all outputs trustworthy: a controller may act on them"},
+    {"sensor1_ok", shm::kSensor1Ok, "sensor 1 delivered a good sample"},
+    {"sensor2_ok", shm::kSensor2Ok, "sensor 2 delivered a good sample"},
+    {"stale", shm::kStale, "a die returned no new data this cycle"},
+    {"overrun", shm::kOverrun, "a die overwrote an unread sample"},
+    {"saturated", shm::kSaturated, "a raw value sat at the end of its range"},
+    {"implausible", shm::kImplausible, "the plausibility check failed"},
+    {"bus_error", shm::kBusError, "the I2C burst failed"},
+    {"reconfigured", shm::kReconfigured, "a register mismatch was rewritten"},
+    {"edge_missed", shm::kEdgeMissed, "no data-ready edge: the sensors were polled"},
+    {"warming_up", shm::kWarmingUp, "the filters have not converged yet"},
+    {"deadline_missed", shm::kDeadlineMissed, "published after the configured deadline"},
+    {"drive_fresh", shm::kDriveFresh, "the motor driver's report was fresh"},
+    {"brake_holding", shm::kBrakeHolding, "the driver reported the wheel brake engaged"},
+};
+
+json state_schema() {
+  json p = {
+      {"sample_seq", integer("1, 2, 3, ... one per published sample")},
+      {"edge_time_ns", integer("the sample's data-ready edge, CLOCK_MONOTONIC ns (the message's timestamp)")},
+      {"publish_time_ns", integer("when cubed published it, CLOCK_MONOTONIC ns")},
+      {"edge_to_publish_s", number("edge to published, s")},
+      {"phi_rad", number("tilt about the pivot, rad (0 = upright)")},
+      {"phi_deg", number("tilt about the pivot, degrees")},
+      {"phi_dot_rad_s", number("tilt rate, rad/s")},
+      {"phi_ddot_rad_s2", number("tilt acceleration, rad/s^2")},
+      {"theta_rad", number("tilt towards the sensor z axis, rad")},
+      {"wheel_speed_rad_s", number("wheel speed relative to the body, rad/s")},
+      {"motor_torque_nm", number("motor torque over the interval ending at this edge, N m")},
+      {"status", integer("State status bits")},
+      {"missed_edges", integer("data-ready edges missed since cubed started")},
+  };
+  for (const StatusBit& b : kStatusBits) p[b.name] = boolean(b.description);
+  return object("one estimator sample of cubed", std::move(p));
+}
+
+json summary_schema(const char* description) {
+  return object(description, {{"count", integer("samples in the window")},
+                              {"min_ns", integer("minimum, ns")},
+                              {"mean_ns", integer("mean, ns")},
+                              {"max_ns", integer("maximum, ns")},
+                              {"p50_ns", integer("median, ns")},
+                              {"p99_ns", integer("99th percentile, ns")},
+                              {"p999_ns", integer("99.9th percentile, ns")}});
+}
+
+constexpr const char* kMetricDescriptions[shm::kMetricCount] = {
+    "edge to previous edge", "|period - nominal period|", "edge to the loop running (wake-up)",
+    "the I2C burst", "wake-up to published", "edge to published"};
+
+json jitter_schema() {
+  json p = {{"window_start_ns", integer("start of the 1 s window, CLOCK_MONOTONIC ns")}};
+  for (uint32_t m = 0; m < shm::kMetricCount; ++m) p[shm::kMetricNames[m]] = summary_schema(kMetricDescriptions[m]);
+  return object("the loop's latency summaries over the last complete second", std::move(p));
+}
+
+json controller_schema() {
+  return object(
+      "the controller beside cubed (cube-balancer): its status, its motor command, the driver's report",
+      {{"present", boolean("a controller publishes its status")},
+       {"mode", text("the controller's mode, e.g. balance")},
+       {"reason", text("why the motor is off, or none")},
+       {"stopped", boolean("the controller shut down")},
+       {"age_ns", integer("age of the status, ns")},
+       {"torque_nm", number("torque commanded this cycle, N m")},
+       {"motor_enabled", boolean("the output has the motor on")},
+       {"brake", boolean("the brake is commanded on")},
+       {"holding", boolean("no new sample: the last command is held")},
+       {"sample_seq", integer("the newest state sample the controller has")},
+       {"late_samples", integer("samples late while cubed lived")},
+       {"held_cycles", integer("cycles that held the last command")},
+       {"writer_lost", integer("times cubed was found stopped or gone")},
+       {"rejected_ridden", integer("invalid samples ridden through")},
+       {"faults", integer("entries into the fault mode")},
+       {"longest_gap_ns", integer("longest gap between two samples' publish times, ns")},
+       {"command", object("the motor command channel",
+                          {{"present", boolean("a controller writes commands")},
+                           {"seq", integer("command number")},
+                           {"torque_nm", number("commanded torque, N m")},
+                           {"enable", boolean("the driver may apply the torque")},
+                           {"brake", boolean("engage the wheel brake")}})},
+       {"motor", object("the motor driver's report",
+                        {{"present", boolean("a driver reports")},
+                         {"seq", integer("report number")},
+                         {"wheel_speed_rad_s", number("wheel speed relative to the body, rad/s")},
+                         {"applied_torque_nm", number("torque the driver applies now, N m")},
+                         {"enabled", boolean("the output stage is on")},
+                         {"brake", boolean("the brake is on")},
+                         {"watchdog", text("ok, or why the driver turned itself off")}})}});
+}
+
+json status_schema() {
+  json counters = json::object();
+  for (const cubestat::CounterName& c : cubestat::kCounterNames) counters[c.name] = integer("count since cubed started");
+  return object("cubed's fault counters since start, its liveness, and the bridge's own counters, 1 Hz",
+                {{"liveness", text("starting, running, stale, busy or stopped")},
+                 {"age_s", number("age of the newest sample, s")},
+                 {"rt_degraded", boolean("cubed runs without real-time priority or locked memory")},
+                 {"simulated", boolean("the sensors are the simulated cube's")},
+                 {"counters", object("cubed's counters since start", std::move(counters))},
+                 {"bridge", object("cube-bridge's own counters",
+                                   {{"clients", integer("connected clients")},
+                                    {"samples_read", integer("ring samples read")},
+                                    {"ring_lost", integer("samples overwritten before the bridge read them")},
+                                    {"messages_dropped", integer("messages dropped from slow clients' queues")},
+                                    {"segment_reopens", integer("a restarted cubed's segment mapped")}})}});
+}
+
+const char* watchdog_text(uint32_t w) {
+  switch (static_cast<shm::DriverWatchdog>(w)) {
+    case shm::DriverWatchdog::ok: return "ok";
+    case shm::DriverWatchdog::absent: return "absent";
+    case shm::DriverWatchdog::stale: return "stale";
+    case shm::DriverWatchdog::busy: return "busy";
+    case shm::DriverWatchdog::never: return "never";
+  }
+  return "unknown";
+}
+
+}  // namespace
+
+json channel_schema(ChannelId id) {
+  switch (id) {
+    case kStateChannel: return state_schema();
+    case kJitterChannel: return jitter_schema();
+    case kControllerChannel: return controller_schema();
+    case kStatusChannel: return status_schema();
+  }
+  return {};
+}
+
+const std::vector<ChannelInfo>& channel_infos() {
+  static const std::vector<ChannelInfo> infos = {
+      {kStateChannel, "/cube/state", "cube.State", state_schema().dump()},
+      {kJitterChannel, "/cube/jitter", "cube.Jitter", jitter_schema().dump()},
+      {kControllerChannel, "/cube/controller", "cube.Controller", controller_schema().dump()},
+      {kStatusChannel, "/cube/status", "cube.Status", status_schema().dump()},
+  };
+  return infos;
+}
+
+ordered_json state_payload(const shm::RingSample& s, uint32_t missed_edges) {
+  constexpr double kDegPerRad = 57.29577951308232;
+  ordered_json j;
+  j["sample_seq"] = s.sample_seq;
+  j["edge_time_ns"] = s.edge_time_ns;
+  j["publish_time_ns"] = s.publish_time_ns;
+  j["edge_to_publish_s"] = static_cast<double>(s.publish_time_ns - s.edge_time_ns) * 1e-9;
+  j["phi_rad"] = s.phi;
+  j["phi_deg"] = s.phi * kDegPerRad;
+  j["phi_dot_rad_s"] = s.phi_dot;
+  j["phi_ddot_rad_s2"] = s.phi_ddot;
+  j["theta_rad"] = s.theta;
+  j["wheel_speed_rad_s"] = s.wheel_speed_rad_s;
+  j["motor_torque_nm"] = s.motor_torque_nm;
+  j["status"] = s.status;
+  j["missed_edges"] = missed_edges;
+  for (const StatusBit& b : kStatusBits) j[b.name] = (s.status & b.bit) != 0;
+  return j;
+}
+
+ordered_json jitter_payload(const shm::Stats& stats) {
+  ordered_json j;
+  j["window_start_ns"] = stats.window_start_ns;
+  for (uint32_t m = 0; m < shm::kMetricCount; ++m) {
+    const shm::LatencySummary& s = stats.last_second[m];
+    j[shm::kMetricNames[m]] = {{"count", s.count}, {"min_ns", s.min_ns}, {"mean_ns", s.mean_ns},
+                               {"max_ns", s.max_ns}, {"p50_ns", s.p50_ns}, {"p99_ns", s.p99_ns},
+                               {"p999_ns", s.p999_ns}};
+  }
+  return j;
+}
+
+ordered_json controller_payload(const ControllerInputs& in) {
+  // The status as cubestat --json shows it; with no controller, a named "none".
+  shm::ControllerStatus s = in.status.value_or(shm::ControllerStatus{});
+  if (!in.status) {
+    shm::set_text(s.mode_text, "none");
+    shm::set_text(s.reason_text, "no controller");
+  }
+  const cubestat::ControllerView view{s, in.status ? in.now_ns - s.time_ns : 0, in.status_stopped};
+  ordered_json j = {{"present", in.status.has_value()}};
+  const ordered_json status = cubestat::controller_json(view);
+  for (const auto& [key, value] : status.items()) j[key] = value;
+  const shm::MotorCommand c = in.command.value_or(shm::MotorCommand{});
+  j["command"] = {{"present", in.command.has_value()}, {"seq", c.seq}, {"torque_nm", c.torque_nm},
+                  {"enable", (c.flags & shm::kMotorEnable) != 0}, {"brake", (c.flags & shm::kBrakeOn) != 0}};
+  const shm::MotorReport r = in.report.value_or(shm::MotorReport{});
+  j["motor"] = {{"present", in.report.has_value()},
+                {"seq", r.seq},
+                {"wheel_speed_rad_s", r.wheel_speed_rad_s},
+                {"applied_torque_nm", r.applied_torque_nm},
+                {"enabled", (r.flags & shm::kReportMotorEnabled) != 0},
+                {"brake", (r.flags & shm::kReportBrakeOn) != 0},
+                {"watchdog", in.report ? watchdog_text(r.watchdog) : "absent"}};
+  return j;
+}
+
+ordered_json status_payload(const shm::Stats& stats, const shm::LivenessReport& live, uint64_t writer_flags,
+                            const BridgeCounters& bridge) {
+  ordered_json counters;
+  for (const cubestat::CounterName& c : cubestat::kCounterNames) counters[c.name] = stats.counters.*c.field;
+  ordered_json j;
+  j["liveness"] = cubestat::liveness_name(live.liveness);
+  j["age_s"] = live.age_ns < 0 ? 0.0 : static_cast<double>(live.age_ns) * 1e-9;
+  j["rt_degraded"] = (writer_flags & shm::kRtDegraded) != 0;
+  j["simulated"] = (writer_flags & shm::kSimulated) != 0;
+  j["counters"] = std::move(counters);
+  j["bridge"] = {{"clients", bridge.clients},
+                 {"samples_read", bridge.samples_read},
+                 {"ring_lost", bridge.ring_lost},
+                 {"messages_dropped", bridge.messages_dropped},
+                 {"segment_reopens", bridge.segment_reopens}};
+  return j;
+}
+
+}  // namespace cubed::bridge

@@ -1,0 +1,56 @@
+#pragma once
+// The channels cube-bridge advertises: their ids, topics, JSON Schemas, and the JSON payload of
+// each, built from what the segment and the controller's channels hold. Names carry their unit
+// (phi_rad, wheel_speed_rad_s, p99_ns) so a plot's legend says what it shows; the names of
+// /cube/state are cubestat --json's.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <cubed/shm/controller_status.hpp>
+#include <cubed/shm/layout.hpp>
+#include <cubed/shm/motor_messages.hpp>
+#include <cubed/shm/reader.hpp>
+
+#include "protocol.hpp"
+
+namespace cubed::bridge {
+
+enum ChannelId : uint32_t {
+  kStateChannel = 1,       // /cube/state: every sample of the ring, ~200 Hz
+  kJitterChannel = 2,      // /cube/jitter: the loop's last-second latency summaries, 1 Hz
+  kControllerChannel = 3,  // /cube/controller: the controller's status, command and motor report
+  kStatusChannel = 4,      // /cube/status: the service's fault counters and the bridge's own, 1 Hz
+};
+
+[[nodiscard]] const std::vector<ChannelInfo>& channel_infos();
+// The schema of one channel, as JSON (tests compare payloads with it).
+[[nodiscard]] nlohmann::json channel_schema(ChannelId id);
+
+// missed_edges: the State's count as read at this poll (ring samples do not carry it).
+[[nodiscard]] nlohmann::ordered_json state_payload(const shm::RingSample& s, uint32_t missed_edges);
+[[nodiscard]] nlohmann::ordered_json jitter_payload(const shm::Stats& stats);
+
+struct ControllerInputs {
+  std::optional<shm::ControllerStatus> status;  // absent: no controller publishes its status
+  bool status_stopped = false;                  // the controller shut down
+  std::optional<shm::MotorCommand> command;
+  std::optional<shm::MotorReport> report;
+  int64_t now_ns = 0;
+};
+[[nodiscard]] nlohmann::ordered_json controller_payload(const ControllerInputs& in);
+
+// What the bridge itself counts, for /cube/status.
+struct BridgeCounters {
+  uint64_t clients = 0;
+  uint64_t samples_read = 0;     // ring samples read since start
+  uint64_t ring_lost = 0;        // samples the ring overwrote before the bridge read them
+  uint64_t messages_dropped = 0; // messages dropped from slow clients' queues, all clients
+  uint64_t segment_reopens = 0;  // a restarted cubed's new segment mapped
+};
+[[nodiscard]] nlohmann::ordered_json status_payload(const shm::Stats& stats, const shm::LivenessReport& live,
+                                                    uint64_t writer_flags, const BridgeCounters& bridge);
+
+}  // namespace cubed::bridge

@@ -1,0 +1,161 @@
+// cube-bridge: cubed's state, live in Foxglove. Start-up order:
+//   1. configuration, validated whole (exit 2 on a usage or configuration error);
+//   2. the listening socket (exit 1 if the address cannot be bound);
+//   3. the state segment and the controller's channels, read-only, looked for once a second
+//      until they appear (the bridge may start before cubed);
+//   4. serve until SIGTERM/SIGINT (exit 0).
+#include <sched.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <CLI/CLI.hpp>
+
+#include "bridge_config.hpp"
+#include "config/config_error.hpp"
+#include "segment_source.hpp"
+#include "server.hpp"
+
+namespace {
+
+void say(const std::string& line) {
+  std::fprintf(stderr, "cube-bridge: %s\n", line.c_str());
+  std::fflush(stderr);
+}
+
+// The bridge must never compete with the loop: whatever started it, it runs at SCHED_OTHER.
+void ensure_sched_other() {
+  if (sched_getscheduler(0) == SCHED_OTHER) return;
+  const sched_param p{};
+  if (sched_setscheduler(0, SCHED_OTHER, &p) == 0) say("started with a real-time policy: now SCHED_OTHER");
+}
+
+// What to type into Foxglove: the bound address, or this host's name for a wildcard address.
+std::string foxglove_url(const boost::asio::ip::tcp::endpoint& ep) {
+  std::string host = ep.address().to_string();
+  if (ep.address().is_unspecified()) {
+    char name[256] = {};
+    host = gethostname(name, sizeof name - 1) == 0 && name[0] != '\0' ? name : "cube";
+  } else if (ep.address().is_v6()) {
+    host = "[" + host + "]";
+  }
+  return "ws://" + host + ":" + std::to_string(ep.port());
+}
+
+constexpr const char* kDescription =
+    "cube-bridge: cubed's state, live in Foxglove (Foxglove WebSocket protocol).\n\n"
+    "Maps cubed's state segment read-only, reads every sample through its ring (none skipped,\n"
+    "none repeated), and serves them to Foxglove over the WebSocket subprotocol\n"
+    "foxglove.websocket.v1, JSON messages with JSON Schemas, on these channels:\n"
+    "  /cube/state       every sample (~200 Hz): sample_seq, phi_rad, phi_dot_rad_s,\n"
+    "                    phi_ddot_rad_s2, theta_rad, wheel_speed_rad_s, motor_torque_nm, the\n"
+    "                    status bits as booleans; timestamp = the sample's data-ready edge\n"
+    "  /cube/jitter      the loop's last-second latency summaries (period, wakeup, bus,\n"
+    "                    processing, total: p50/p99/p999/max ns), once a second\n"
+    "  /cube/controller  the controller's mode, reason and torque, its motor command and the\n"
+    "                    driver's report, whenever the controller writes its status\n"
+    "  /cube/status      cubed's fault counters and liveness, and the bridge's own counters\n"
+    "                    (clients, ring_lost, messages_dropped), once a second\n"
+    "Timestamps are CLOCK_MONOTONIC: Foxglove shows them as a date in 1970 plus the uptime.\n\n"
+    "Open it in Foxglove: Open connection -> Foxglove WebSocket -> ws://cube:8765 (the cube's\n"
+    "host name; on the machine itself ws://127.0.0.1:8765). Then Layout -> Import from file:\n"
+    "docs/foxglove-layout.json (installed in /usr/share/doc/cubed) plots phi, phi_dot, phi_ddot,\n"
+    "wheel speed and torque beside a table of the state.\n\n"
+    "It listens on 127.0.0.1:8765 unless [server] listen or --listen says otherwise; give\n"
+    "0.0.0.0:8765 explicitly to reach a cube on the lab network (the protocol has no\n"
+    "authentication: anyone who can connect sees the state, nobody can change anything).\n\n"
+    "It never disturbs the service: it runs at SCHED_OTHER, maps everything read-only (cubed\n"
+    "never waits for a reader), and polls every [server] poll_ms. Each client has its own queue\n"
+    "of [server] queue_messages messages: a slow or stalled client loses its oldest messages\n"
+    "(counted in /cube/status bridge.messages_dropped and logged when it disconnects) and never\n"
+    "holds up the reader or the other clients; at most [server] max_clients at once. Memory is\n"
+    "bounded by max_clients x queue_messages messages of ~700 bytes.\n\n"
+    "If cubed is not running yet, it waits, looking for the segment once a second; when cubed\n"
+    "restarts, it maps the new segment and goes on (clients stay connected).\n\n"
+    "Exit status: 0 after SIGTERM/SIGINT (--check-config: the file is valid); 1 the address\n"
+    "cannot be bound, or another failure; 2 usage or configuration error.";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace cubed;
+  CLI::App app{kDescription, "cube-bridge"};
+  std::string config_path = bridge::kDefaultConfigPath;
+  std::string check_path;
+  std::string listen;
+  std::string shm_name;
+  app.set_version_flag("--version", std::string("cube-bridge ") + CUBE_BRIDGE_VERSION);
+  app.add_option("-c,--config", config_path, "Configuration file (TOML, see config/bridge.toml)")->capture_default_str();
+  app.add_option("--check-config", check_path, "Validate FILE, print 'FILE: ok' or the error, exit 0 or 2");
+  app.add_option("--listen", listen,
+                 "ADDRESS:PORT to listen on, overriding [server] listen (e.g. 0.0.0.0:8765; port 0 = any\n"
+                 "free port, which the start-up line names)");
+  app.add_option("--shm", shm_name,
+                 "State segment name, overriding [channels] state (the derived channel names follow)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    (void)app.exit(e);
+    return config::kConfigErrorExitStatus;
+  }
+
+  if (!check_path.empty()) {
+    try {
+      (void)bridge::load_bridge_config(check_path);
+      std::printf("%s: ok\n", check_path.c_str());
+      return 0;
+    } catch (const config::ConfigError& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return config::kConfigErrorExitStatus;
+    }
+  }
+
+  bridge::BridgeConfig cfg;
+  try {
+    cfg = bridge::load_bridge_config(config_path);
+  } catch (const config::ConfigError& e) {
+    say(e.what());
+    return config::kConfigErrorExitStatus;
+  }
+  if (!listen.empty()) cfg.listen = listen;
+  if (!shm_name.empty()) cfg.state = shm_name;
+  const auto where = bridge::parse_listen(cfg.listen);
+  if (!where) {
+    say("--listen " + cfg.listen + ": expected ADDRESS:PORT, e.g. 127.0.0.1:8765, 0.0.0.0:8765 or [::1]:8765");
+    return config::kConfigErrorExitStatus;
+  }
+
+  ensure_sched_other();
+  try {
+    boost::asio::io_context io(1);
+    bridge::SegmentSource source({cfg.state, cfg.command_channel(), cfg.motor_channel(), cfg.controller_channel()}, say);
+    bridge::ServerOptions options;
+    options.max_clients = cfg.max_clients;
+    options.queue_messages = cfg.queue_messages;
+    options.poll = std::chrono::milliseconds(cfg.poll_ms);
+    const boost::asio::ip::tcp::endpoint ep(boost::asio::ip::make_address(where->address), where->port);
+    bridge::Server server(io, ep, options, source, say);
+    boost::asio::signal_set signals(io, SIGTERM, SIGINT);
+    signals.async_wait([&io](const boost::system::error_code&, int) { io.stop(); });
+    std::signal(SIGPIPE, SIG_IGN);
+    server.start();
+    say("serving " + server.url() + " (state " + cfg.state + "); in Foxglove: Open connection -> Foxglove WebSocket -> " +
+        foxglove_url(server.local_endpoint()));
+    io.run();
+    say("stopped");
+    return 0;
+  } catch (const std::exception& e) {
+    say(e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,59 @@
+#pragma once
+// The Foxglove WebSocket protocol, subprotocol "foxglove.websocket.v1", as far as cube-bridge
+// speaks it: the server's JSON text messages (serverInfo, advertise, status), the binary
+// message-data frame, and the two client requests a viewer sends (subscribe, unsubscribe).
+// No I/O here: each function builds or parses one message.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+namespace cubed::bridge {
+
+inline constexpr std::string_view kSubprotocol = "foxglove.websocket.v1";
+
+// One advertised channel (encoding "json", schema a JSON Schema document).
+struct ChannelInfo {
+  uint32_t id;
+  std::string topic;
+  std::string schema_name;
+  std::string schema;  // the JSON Schema, as text
+};
+
+[[nodiscard]] std::string server_info_json(std::string_view name, std::string_view session_id);
+[[nodiscard]] std::string advertise_json(const std::vector<ChannelInfo>& channels);
+// level: 0 info, 1 warning, 2 error.
+[[nodiscard]] std::string status_json(int level, std::string_view message);
+
+// Message data: opcode 0x01, uint32 subscription id, uint64 receive timestamp (ns), both
+// little-endian, then the payload. The header is kept apart so one payload serves every client.
+inline constexpr uint8_t kMessageDataOpcode = 0x01;
+inline constexpr std::size_t kMessageDataHeaderSize = 1 + 4 + 8;
+using MessageDataHeader = std::array<uint8_t, kMessageDataHeaderSize>;
+[[nodiscard]] MessageDataHeader message_data_header(uint32_t subscription_id, uint64_t timestamp_ns) noexcept;
+
+struct Subscription {
+  uint32_t id;  // chosen by the client
+  uint32_t channel_id;
+};
+struct SubscribeRequest {
+  std::vector<Subscription> subscriptions;
+};
+struct UnsubscribeRequest {
+  std::vector<uint32_t> subscription_ids;
+};
+// An op this server does not implement (parameters, services, ...): answered with a status.
+struct OtherRequest {
+  std::string op;
+};
+// Not JSON, or not the shape the protocol gives the op: `error` says what.
+struct MalformedRequest {
+  std::string error;
+};
+using ClientRequest = std::variant<SubscribeRequest, UnsubscribeRequest, OtherRequest, MalformedRequest>;
+
+[[nodiscard]] ClientRequest parse_client_request(std::string_view text);
+
+}  // namespace cubed::bridge

@@ -1,0 +1,109 @@
+#include "segment_source.hpp"
+
+#include <utility>
+
+#include <cubed/shm/segment_error.hpp>
+
+namespace cubed::bridge {
+namespace {
+
+std::shared_ptr<const std::string> dump(const nlohmann::ordered_json& j) {
+  return std::make_shared<const std::string>(j.dump());
+}
+
+}  // namespace
+
+SegmentSource::SegmentSource(SourceNames names, std::function<void(const std::string&)> on_event)
+    : names_(std::move(names)),
+      on_event_(std::move(on_event)),
+      controller_(names_.controller),
+      command_(names_.command),
+      report_(names_.motor) {}
+
+void SegmentSource::open_or_reopen(int64_t now_ns) {
+  if (now_ns < next_look_ns_) return;
+  next_look_ns_ = now_ns + shm::kNsPerSecond;
+  try {
+    if (!reader_) {
+      reader_.emplace(shm::SegmentReader::open(names_.state));
+      cursor_.emplace(reader_->ring_cursor());  // from the next sample on
+      said_waiting_ = false;
+      on_event_("state segment " + names_.state + " mapped read-only (writer pid " +
+                std::to_string(reader_->header().writer_pid) + ")");
+    } else if (reader_->generation_changed()) {
+      // A restarted cubed: the cursor notices the new generation and starts at its sample 1.
+      reader_->reopen();
+      ++counters_.segment_reopens;
+      on_event_("state segment " + names_.state + " replaced by a restarted cubed: mapped the new one");
+    }
+  } catch (const shm::SegmentError& e) {
+    if (!said_waiting_) on_event_(std::string(e.what()) + "; looking again every second");
+    said_waiting_ = true;
+  }
+}
+
+void SegmentSource::read_ring(std::vector<Message>& out) {
+  shm::State state{};
+  if (reader_->read_state(state) == shm::ReadResult::ok) missed_edges_ = state.missed_edges;
+  shm::RingSample s{};
+  for (;;) {
+    const shm::RingNext n = cursor_->next(s);
+    if (n.status == shm::RingStatus::none_yet) break;
+    if (n.status == shm::RingStatus::lost) {
+      counters_.ring_lost += n.lost;
+      continue;
+    }
+    ++counters_.samples_read;
+    out.push_back({kStateChannel, static_cast<uint64_t>(s.edge_time_ns), dump(state_payload(s, missed_edges_))});
+  }
+}
+
+void SegmentSource::read_controller(int64_t now_ns, std::vector<Message>& out) {
+  ControllerInputs in;
+  in.now_ns = now_ns;
+  in.status = controller_.read(now_ns, &in.status_stopped);
+  in.command = command_.read(now_ns);
+  in.report = report_.read(now_ns);
+  // A new status every controller cycle; without a controller, once a second that there is none.
+  if (in.status) {
+    if (in.status->seq == last_controller_seq_) return;
+    last_controller_seq_ = in.status->seq;
+  } else {
+    if (now_ns < next_idle_controller_ns_) return;
+    next_idle_controller_ns_ = now_ns + shm::kNsPerSecond;
+  }
+  const int64_t t = in.status ? in.status->time_ns : now_ns;
+  out.push_back({kControllerChannel, static_cast<uint64_t>(t), dump(controller_payload(in))});
+}
+
+void SegmentSource::poll(int64_t now_ns, const BridgeCounters& server, std::vector<Message>& out) {
+  // A writer that stopped or went quiet may have been restarted under the same name.
+  if (!reader_) {
+    open_or_reopen(now_ns);
+  } else if (const shm::Liveness l = reader_->liveness(now_ns).liveness;
+             l != shm::Liveness::running && l != shm::Liveness::starting) {
+    open_or_reopen(now_ns);
+  }
+  read_controller(now_ns, out);
+  if (!reader_) return;
+  read_ring(out);
+
+  shm::Stats stats{};
+  if (reader_->read_stats(stats) != shm::ReadResult::ok) return;
+  if (stats.window_start_ns != last_window_ns_ && stats.last_second[shm::kPeriod].count > 0) {
+    last_window_ns_ = stats.window_start_ns;
+    // Stamped at the window's end: the second these figures describe has just closed.
+    out.push_back({kJitterChannel, stats.window_start_ns + static_cast<uint64_t>(shm::kNsPerSecond),
+                   dump(jitter_payload(stats))});
+  }
+  if (now_ns >= next_status_ns_) {
+    next_status_ns_ = now_ns + shm::kNsPerSecond;
+    BridgeCounters c = counters_;
+    c.clients = server.clients;
+    c.messages_dropped = server.messages_dropped;
+    out.push_back({kStatusChannel, static_cast<uint64_t>(now_ns),
+                   dump(status_payload(stats, reader_->liveness(now_ns), reader_->header().flags, c))});
+  }
+}
+
+}  // namespace cubed::bridge

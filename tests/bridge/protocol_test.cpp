@@ -1,0 +1,184 @@
+// cube-bridge's pieces without a network: the message-data frame's bytes, the client requests
+// it understands, the channels' payloads against their own schemas, and the configuration.
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <variant>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "bridge_config.hpp"
+#include "channels.hpp"
+#include "config/config_error.hpp"
+#include "protocol.hpp"
+
+namespace cubed::bridge {
+namespace {
+
+using nlohmann::json;
+
+TEST(Protocol, MessageDataHeaderIsOpcodeThenLittleEndianIdAndTimestamp) {
+  const MessageDataHeader h = message_data_header(0x01020304U, 0x1122334455667788ULL);
+  const MessageDataHeader expected = {0x01, 0x04, 0x03, 0x02, 0x01, 0x88, 0x77, 0x66, 0x55, 0x44, 0x33, 0x22, 0x11};
+  EXPECT_EQ(h, expected);
+}
+
+TEST(Protocol, ServerInfoAndAdvertiseAreTheSpecsShape) {
+  const json info = json::parse(server_info_json("cube-bridge", "s1"));
+  EXPECT_EQ(info["op"], "serverInfo");
+  EXPECT_EQ(info["name"], "cube-bridge");
+  EXPECT_TRUE(info["capabilities"].is_array());
+  const json adv = json::parse(advertise_json(channel_infos()));
+  EXPECT_EQ(adv["op"], "advertise");
+  ASSERT_EQ(adv["channels"].size(), 4U);
+  for (const json& c : adv["channels"]) {
+    EXPECT_EQ(c["encoding"], "json");
+    EXPECT_EQ(c["schemaEncoding"], "jsonschema");
+    EXPECT_EQ(json::parse(c["schema"].get<std::string>())["type"], "object") << c["topic"];
+  }
+}
+
+TEST(Protocol, ParsesSubscribeAndUnsubscribe) {
+  const ClientRequest s = parse_client_request(R"({"op":"subscribe","subscriptions":[{"id":7,"channelId":1}]})");
+  ASSERT_TRUE(std::holds_alternative<SubscribeRequest>(s));
+  EXPECT_EQ(std::get<SubscribeRequest>(s).subscriptions.at(0).id, 7U);
+  EXPECT_EQ(std::get<SubscribeRequest>(s).subscriptions.at(0).channel_id, 1U);
+  const ClientRequest u = parse_client_request(R"({"op":"unsubscribe","subscriptionIds":[7,8]})");
+  ASSERT_TRUE(std::holds_alternative<UnsubscribeRequest>(u));
+  EXPECT_EQ(std::get<UnsubscribeRequest>(u).subscription_ids.size(), 2U);
+  EXPECT_TRUE(std::holds_alternative<OtherRequest>(parse_client_request(R"({"op":"getParameters"})")));
+  for (const char* bad : {"not json", "[]", R"({"op":1})", R"({"op":"subscribe"})",
+                          R"({"op":"subscribe","subscriptions":[{"id":-1,"channelId":1}]})",
+                          R"({"op":"unsubscribe","subscriptionIds":["x"]})"})
+    EXPECT_TRUE(std::holds_alternative<MalformedRequest>(parse_client_request(bad))) << bad;
+}
+
+// Every key of a payload is in its schema with the schema's type, and every required key is there.
+void expect_matches(const json& payload, const json& schema, const std::string& path) {
+  ASSERT_EQ(schema["type"], "object") << path;
+  for (const auto& [key, value] : payload.items()) {
+    ASSERT_TRUE(schema["properties"].contains(key)) << path << "." << key << " is not in the schema";
+    const json& s = schema["properties"][key];
+    const std::string type = s["type"];
+    if (type == "object") {
+      expect_matches(value, s, path + "." + key);
+    } else {
+      const bool ok = type == "number"    ? value.is_number()
+                      : type == "integer" ? value.is_number_integer()
+                      : type == "boolean" ? value.is_boolean()
+                                          : value.is_string();
+      EXPECT_TRUE(ok) << path << "." << key << " is not a " << type;
+    }
+  }
+  for (const json& key : schema["required"]) EXPECT_TRUE(payload.contains(key)) << path << " lacks " << key;
+}
+
+TEST(Channels, PayloadsMatchTheirSchemas) {
+  shm::RingSample s{};
+  s.sample_seq = 42;
+  s.edge_time_ns = 1'000'000;
+  s.publish_time_ns = 1'100'000;
+  s.phi = 0.1;
+  s.status = shm::kValid | shm::kDriveFresh;
+  const json state = json::parse(state_payload(s, 3).dump());
+  expect_matches(state, channel_schema(kStateChannel), "state");
+  EXPECT_EQ(state["sample_seq"], 42);
+  EXPECT_EQ(state["valid"], true);
+  EXPECT_EQ(state["sensor1_ok"], false);
+  EXPECT_DOUBLE_EQ(state["edge_to_publish_s"].get<double>(), 100e-6);
+  EXPECT_NEAR(state["phi_deg"].get<double>(), 5.7296, 1e-4);
+
+  shm::Stats stats{};
+  stats.last_second[shm::kWakeup].p99_ns = 12'000;
+  const json jitter = json::parse(jitter_payload(stats).dump());
+  expect_matches(jitter, channel_schema(kJitterChannel), "jitter");
+  EXPECT_EQ(jitter["wakeup"]["p99_ns"], 12'000);
+
+  ControllerInputs none;
+  expect_matches(json::parse(controller_payload(none).dump()), channel_schema(kControllerChannel), "controller");
+  ControllerInputs some;
+  some.status = shm::ControllerStatus{};
+  shm::set_text(some.status->mode_text, "balance");
+  some.command = shm::MotorCommand{};
+  some.report = shm::MotorReport{};
+  const json c = json::parse(controller_payload(some).dump());
+  expect_matches(c, channel_schema(kControllerChannel), "controller");
+  EXPECT_EQ(c["mode"], "balance");
+
+  const shm::LivenessReport live{shm::Liveness::running, 1000, 42};
+  BridgeCounters b;
+  b.messages_dropped = 5;
+  const json st = json::parse(status_payload(stats, live, shm::kSimulated, b).dump());
+  expect_matches(st, channel_schema(kStatusChannel), "status");
+  EXPECT_EQ(st["simulated"], true);
+  EXPECT_EQ(st["bridge"]["messages_dropped"], 5);
+}
+
+TEST(Config, ListenAddresses) {
+  EXPECT_EQ(parse_listen("127.0.0.1:8765")->port, 8765);
+  EXPECT_EQ(parse_listen("0.0.0.0:0")->address, "0.0.0.0");
+  EXPECT_EQ(parse_listen("[::1]:8765")->address, "::1");
+  for (const char* bad : {"", "8765", "127.0.0.1", "127.0.0.1:", "127.0.0.1:65536", "cube:8765", "::1:8765", ":8765",
+                          "127.0.0.1:87x"})
+    EXPECT_FALSE(parse_listen(bad).has_value()) << bad;
+}
+
+TEST(Config, ShippedFileLoadsWithTheDefaults) {
+  const BridgeConfig c = load_bridge_config(std::string(CUBED_SOURCE_DIR) + "/config/bridge.toml");
+  const BridgeConfig d;
+  EXPECT_EQ(c.listen, "127.0.0.1:8765");
+  EXPECT_EQ(c.max_clients, d.max_clients);
+  EXPECT_EQ(c.queue_messages, d.queue_messages);
+  EXPECT_EQ(c.poll_ms, d.poll_ms);
+  EXPECT_EQ(c.state, "/cubed.state");
+  EXPECT_EQ(c.controller_channel(), "/cubed.state.controller");
+}
+
+TEST(Config, ErrorsNameTheKey) {
+  try {
+    (void)parse_bridge_config("[server]\nlisten = \"cube:8765\"\n", "t.toml");
+    FAIL() << "accepted a host name";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.toml:2:1: server.listen"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)parse_bridge_config("[server]\nmax_clients = 0\n", "t.toml"), config::ConfigError);
+  EXPECT_THROW((void)parse_bridge_config("[server]\nlistne = \"127.0.0.1:1\"\n", "t.toml"), config::ConfigError);
+}
+
+// The shipped Foxglove layout plots only fields that the channels have.
+TEST(Layout, EveryPlottedPathIsAChannelField) {
+  std::ifstream in(std::string(CUBED_SOURCE_DIR) + "/docs/foxglove-layout.json");
+  ASSERT_TRUE(in);
+  const json layout = json::parse(in);
+  std::map<std::string, json> schemas;
+  for (const ChannelInfo& c : channel_infos()) schemas[c.topic] = json::parse(c.schema);
+  int paths = 0;
+  for (const auto& [panel, config] : layout["configById"].items()) {
+    if (config.contains("topicPath")) {
+      EXPECT_TRUE(schemas.count(config["topicPath"])) << panel;
+    }
+    if (!config.contains("paths")) continue;
+    for (const json& p : config["paths"]) {
+      const std::string value = p["value"];
+      const std::size_t dot = value.find('.');
+      ASSERT_TRUE(schemas.count(value.substr(0, dot))) << panel << ": " << value;
+      const json* node = &schemas[value.substr(0, dot)];
+      for (std::size_t at = dot; at != std::string::npos;) {
+        const std::size_t next = value.find('.', at + 1);
+        const std::string key = value.substr(at + 1, next == std::string::npos ? std::string::npos : next - at - 1);
+        ASSERT_TRUE((*node)["properties"].contains(key)) << panel << ": " << value;
+        node = &(*node)["properties"][key];
+        at = next;
+      }
+      EXPECT_NE((*node)["type"], "object") << value;
+      ++paths;
+    }
+  }
+  EXPECT_GE(paths, 5);
+}
+
+}  // namespace
+}  // namespace cubed::bridge
