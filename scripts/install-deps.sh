@@ -9,7 +9,10 @@ PACKAGES="cmake ninja-build g++ pkg-config make \
   libgpiod-dev gpiod libeigen3-dev libboost-dev libtomlplusplus-dev \
   libcli11-dev nlohmann-json3-dev libfmt-dev libsystemd-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
-  systemd rt-tests stress-ng strace"
+  systemd rt-tests stress-ng strace nodejs"
+# npm: its own Debian package, unless the nodejs installed already brings it (other builds of
+# Node ship npm inside theirs, and the Debian npm would conflict with them).
+command -v npm >/dev/null 2>&1 || PACKAGES="$PACKAGES npm"
 
 missing=""
 for p in $PACKAGES; do

@@ -1,4 +1,6 @@
-# cube-bridge: its pieces (protocol_test) and its command line (cli_test).
+# cube-bridge: its pieces (protocol_test), and the whole against cubed on the simulated cube
+# through Foxglove's own client library (end_to_end_test, Node + @foxglove/ws-protocol from npm,
+# installed into this build tree by the fixture bridge_npm_install; skipped without them).
 cubed_add_gtest(NAME bridge_protocol_test SOURCES protocol_test.cpp LIBS cubed_bridge)
 target_compile_definitions(bridge_protocol_test PRIVATE CUBED_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -7,3 +9,24 @@ add_test(NAME bridge_cli_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<
 set_tests_properties(bridge_cli_test PROPERTIES TIMEOUT 30)
 cubed_tests_spawn(bridge_cli_test)
 
+if(TARGET cubed)
+  find_program(CUBED_NODE_EXECUTABLE node)
+  if(NOT CUBED_NODE_EXECUTABLE)
+    set(CUBED_NODE_EXECUTABLE /usr/bin/node)
+  endif()
+  add_test(NAME bridge_npm_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/npm_install.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(bridge_npm_install PROPERTIES TIMEOUT 300 FIXTURES_SETUP bridge_node)
+  cubed_add_gtest(NAME bridge_end_to_end_test SOURCES end_to_end_test.cpp
+                  LIBS cubestat_test_support nlohmann_json::nlohmann_json TIMEOUT 180)
+  target_include_directories(bridge_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/cubestat)
+  target_compile_definitions(bridge_end_to_end_test PRIVATE
+    CUBED_SERVICE_BINARY="$<TARGET_FILE:cubed>" CUBE_BRIDGE_BINARY="$<TARGET_FILE:cube-bridge>"
+    CUBED_SIM_CONFIG="${CUBED_CONFIG_DIR}/sim.toml" CUBED_BRIDGE_CONFIG="${CUBED_CONFIG_DIR}/bridge.toml"
+    CUBED_NODE="${CUBED_NODE_EXECUTABLE}" CUBED_FOXGLOVE_CLIENT="${CMAKE_CURRENT_SOURCE_DIR}/foxglove_client.js")
+  add_dependencies(bridge_end_to_end_test cubed cube-bridge)
+  # Skipped (GTEST_SKIP) without Node or the packages: ctest shows it as not run.
+  # RUN_SERIAL: its rates are measured, and cubed runs beside it.
+  set_tests_properties(bridge_end_to_end_test PROPERTIES FIXTURES_REQUIRED bridge_node RUN_SERIAL TRUE
+                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  cubed_tests_spawn(bridge_end_to_end_test)
+endif()

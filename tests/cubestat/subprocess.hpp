@@ -28,6 +28,8 @@ class Child {
   // Reads stdout until it contains `text` (searching from byte `from`); true if found.
   bool wait_for_stdout(const std::string& text, int timeout_ms, std::size_t from = 0);
   [[nodiscard]] const std::string& stdout_so_far() const noexcept { return result_.out; }
+  [[nodiscard]] const std::string& stderr_so_far() const noexcept { return result_.err; }
+  [[nodiscard]] pid_t pid() const noexcept { return pid_; }
   void signal(int sig) const;
   // Reads both pipes to the end and reaps the child (kills it after timeout_ms).
   Output finish(int timeout_ms = 60'000);
