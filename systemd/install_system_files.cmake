@@ -6,7 +6,7 @@
 #     is already there is an operator's (its calibration) and is never overwritten: the shipped
 #     one goes beside it as <name>.new;
 #   - the systemd units, filled in with this install's paths, in <prefix>/lib/systemd/system;
-#   - the sysusers file (the user cubed) and the udev rules, in <prefix>/lib/{sysusers,udev}.
+#   - the sysusers files (the users cubed and cube-bridge) and the udev rules, in <prefix>/lib/{sysusers,udev}.
 # DESTDIR (staging) applies to everything, as for every install() rule.
 # Set by the caller: CUBED_SOURCE_DIR, CUBED_BINARY_DIR.
 
@@ -20,7 +20,7 @@ set(CUBED_BINDIR "${prefix}/bin")
 set(CUBED_CONFDIR "${confdir}")
 set(CUBED_DOCDIR "${prefix}/share/doc/cubed")
 
-foreach(config cubed.toml balancer.toml)
+foreach(config cubed.toml balancer.toml bridge.toml)
   set(target "$ENV{DESTDIR}${confdir}/${config}")
   if(EXISTS "${target}")
     file(INSTALL DESTINATION "${confdir}" TYPE FILE FILES "${CUBED_SOURCE_DIR}/config/${config}"
@@ -31,11 +31,13 @@ foreach(config cubed.toml balancer.toml)
   endif()
 endforeach()
 
-foreach(unit cubed cube-balancer)
+foreach(unit cubed cube-balancer cube-bridge)
   set(filled "${CUBED_BINARY_DIR}/systemd/install/${unit}.service")
   configure_file("${CUBED_SOURCE_DIR}/systemd/${unit}.service.in" "${filled}" @ONLY)
   file(INSTALL DESTINATION "${prefix}/lib/systemd/system" TYPE FILE FILES "${filled}")
 endforeach()
 file(INSTALL DESTINATION "${prefix}/lib/sysusers.d" TYPE FILE
      FILES "${CUBED_SOURCE_DIR}/systemd/cubed.sysusers.conf" RENAME cubed.conf)
+file(INSTALL DESTINATION "${prefix}/lib/sysusers.d" TYPE FILE
+     FILES "${CUBED_SOURCE_DIR}/systemd/cube-bridge.sysusers.conf" RENAME cube-bridge.conf)
 file(INSTALL DESTINATION "${prefix}/lib/udev/rules.d" TYPE FILE FILES "${CUBED_SOURCE_DIR}/systemd/60-cubed.rules")

@@ -40,6 +40,8 @@ $(cat "$list")"; done
 }
 expect "$work/cubed.list" /usr/bin/cubed /usr/bin/cubestat /usr/bin/cube-balancer /usr/bin/cubecal /usr/bin/cubeid \
   /usr/bin/cube-sim /usr/bin/cube-replay /etc/cubed/cubed.toml /etc/cubed/balancer.toml /usr/share/cubed/sim.toml \
+  /usr/bin/cube-bridge /etc/cubed/bridge.toml /usr/lib/systemd/system/cube-bridge.service \
+  /usr/lib/sysusers.d/cube-bridge.conf /usr/share/doc/cubed/foxglove-layout.json \
   /usr/lib/systemd/system/cubed.service /usr/lib/systemd/system/cube-balancer.service \
   /usr/lib/sysusers.d/cubed.conf /usr/lib/udev/rules.d/60-cubed.rules \
   /usr/share/doc/cubed/copyright /usr/share/doc/cubed/changelog.Debian.gz /usr/share/doc/cubed/README.md
@@ -64,7 +66,7 @@ for d in libc6 libgpiod libsystemd0 libfmt systemd; do
 done
 dpkg-deb -f "$dev" Depends | grep -q libboost-dev || fail "cubed-dev: Depends has no libboost-dev"
 dpkg-deb --ctrl-tarfile "$deb" | tar -x -O ./conffiles >"$work/conffiles" || fail "cubed: no conffiles"
-for c in /etc/cubed/cubed.toml /etc/cubed/balancer.toml; do
+for c in /etc/cubed/cubed.toml /etc/cubed/balancer.toml /etc/cubed/bridge.toml; do
   grep -qx "$c" "$work/conffiles" || fail "cubed: $c is not a conffile: $(cat "$work/conffiles")"
 done
 dpkg-deb --ctrl-tarfile "$deb" | tar -t | grep -qx './postinst' || fail "cubed: no postinst"
@@ -88,7 +90,7 @@ for u in /lib/systemd/system/*.target /lib/systemd/system/*.slice; do
 done
 grep -qx 'ExecStart=/usr/bin/cubed --config /etc/cubed/cubed.toml' "$root/usr/lib/systemd/system/cubed.service" ||
   fail "cubed.service: $(grep ^Exec "$root/usr/lib/systemd/system/cubed.service")"
-msgs=$(systemd-analyze verify --root="$root" cubed.service cube-balancer.service 2>&1) || fail "systemd-analyze verify: $msgs"
+msgs=$(systemd-analyze verify --root="$root" cubed.service cube-balancer.service cube-bridge.service 2>&1) || fail "systemd-analyze verify: $msgs"
 [ -z "$msgs" ] || fail "systemd-analyze verify: $msgs"
 say "systemd-analyze verify --root (dpkg -x): ok"
 file "$root/usr/bin/cubed" | grep -q "$( [ "$arch" = arm64 ] && echo 'ARM aarch64' || echo 'x86-64')" ||

@@ -35,6 +35,8 @@ exec_paths() {  # unit: the program of every Exec*= line
 root=$work/usr
 install_into "$root" /usr
 for f in usr/bin/cubed usr/bin/cubestat usr/bin/cube-balancer etc/cubed/cubed.toml etc/cubed/balancer.toml \
+         usr/bin/cube-bridge etc/cubed/bridge.toml usr/lib/systemd/system/cube-bridge.service \
+         usr/lib/sysusers.d/cube-bridge.conf \
          usr/lib/systemd/system/cubed.service usr/lib/systemd/system/cube-balancer.service \
          usr/lib/sysusers.d/cubed.conf usr/lib/udev/rules.d/60-cubed.rules usr/share/doc/cubed/README.md; do
   [ -e "$root/$f" ] || fail "--prefix /usr: /$f not installed"
@@ -43,7 +45,7 @@ done
 unit=$root/usr/lib/systemd/system/cubed.service
 grep -qx 'ExecStart=/usr/bin/cubed --config /etc/cubed/cubed.toml' "$unit" || fail "cubed.service: $(grep ^Exec "$unit")"
 grep -q '/usr/local' "$unit" && fail "cubed.service names /usr/local: $(grep /usr/local "$unit")"
-for u in "$unit" "$root/usr/lib/systemd/system/cube-balancer.service"; do
+for u in "$unit" "$root/usr/lib/systemd/system/cube-balancer.service" "$root/usr/lib/systemd/system/cube-bridge.service"; do
   for p in $(exec_paths "$u"); do
     [ -x "$root$p" ] || fail "$(basename "$u"): $p is not an executable in the installed tree"
   done
@@ -57,10 +59,13 @@ done
 "$root/usr/bin/cube-balancer" --safe-off --config "$root/etc/cubed/balancer.toml" \
   || fail "the installed cube-balancer --safe-off failed on the installed balancer.toml"
 with_base_units "$root"
-msgs=$(systemd-analyze verify --root="$root" cubed.service cube-balancer.service 2>&1) || fail "verify: $msgs"
+msgs=$(systemd-analyze verify --root="$root" cubed.service cube-balancer.service cube-bridge.service 2>&1) || fail "verify: $msgs"
 [ -z "$msgs" ] || fail "verify: $msgs"
 echo "--prefix /usr: systemd-analyze verify --root: ok"
 "$root/usr/bin/cubed" --check-config "$root/etc/cubed/cubed.toml" || fail "the installed cubed refuses the installed config"
+grep -qx 'ExecStart=/usr/bin/cube-bridge --config /etc/cubed/bridge.toml' "$root/usr/lib/systemd/system/cube-bridge.service" ||
+  fail "cube-bridge.service: $(grep ^Exec "$root/usr/lib/systemd/system/cube-bridge.service")"
+"$root/usr/bin/cube-bridge" --check-config "$root/etc/cubed/bridge.toml" || fail "the installed cube-bridge refuses the installed bridge.toml"
 default=$("$root/usr/bin/cubed" --help | sed -n 's/.*--config TEXT=\([^ ]*\).*/\1/p')
 [ "$default" = /etc/cubed/cubed.toml ] || fail "cubed's default config is '$default', the unit's /etc/cubed/cubed.toml"
 
