@@ -82,8 +82,9 @@ RECORDING (--record FILE)
   format (t_ns = data-ready edge time, CLOCK_MONOTONIC ns; s1_ax..s2_gz = raw register
   values) with the estimate as extra columns phi,phi_dot,phi_ddot,theta (rad, rad/s,
   rad/s^2, rad), status, seq, then the motor driver's report as the estimator took it:
-  wheel_speed (rad/s), motor_torque_nm, brake, drive_fresh (0/1). The file is what
-  cube-replay replays and what `cubeid fit --in FILE` identifies the dynamics from.
+  wheel_speed (rad/s), motor_torque_nm, brake, drive_fresh (0/1), and last t_s, the
+  edge time again in seconds (PlotJuggler: File -> Load data, time column t_s). The file
+  is what cube-replay replays and what `cubeid fit --in FILE` identifies the dynamics from.
   It reads the segment's ring of )";
   m += fmt::format("{} samples ({:.2f} s at 200 Hz)", shm::kRingCapacity, shm::kRingCapacity / 200.0);
   m += R"(

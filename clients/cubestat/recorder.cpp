@@ -32,6 +32,7 @@ class RecordFile {
     std::vector<std::string_view> columns(logfmt::kRawColumns.begin(), logfmt::kRawColumns.end());
     columns.insert(columns.end(), kRecordExtraColumns.begin(), kRecordExtraColumns.end());
     columns.insert(columns.end(), logfmt::kDriveColumns.begin(), logfmt::kDriveColumns.end());
+    columns.emplace_back(kRecordSecondsColumn);
     logfmt::write_header(out_, columns);
   }
 
@@ -52,6 +53,8 @@ class RecordFile {
                    s.sample_seq);
     line += logfmt::format_drive({s.wheel_speed_rad_s, s.motor_torque_nm, (s.status & shm::kBrakeHolding) != 0,
                                   (s.status & shm::kDriveFresh) != 0});
+    const int64_t whole = s.edge_time_ns / shm::kNsPerSecond, frac = s.edge_time_ns % shm::kNsPerSecond;
+    fmt::format_to(std::back_inserter(line), ",{}{}.{:09d}", s.edge_time_ns < 0 ? "-" : "", std::abs(whole), std::abs(frac));
     line.push_back('\n');
     out_.write(line.data(), static_cast<std::streamsize>(line.size()));
   }

@@ -25,6 +25,9 @@ struct RecordOptions {
 
 inline constexpr std::array<const char*, 6> kRecordExtraColumns = {"phi", "phi_dot", "phi_ddot", "theta", "status",
                                                                    "seq"};
+// The last column: t_ns again, in seconds (exact, 9 decimals), for tools that take the time axis
+// in seconds (PlotJuggler: pick t_s as the time column; it would read t_ns as seconds too).
+inline constexpr const char* kRecordSecondsColumn = "t_s";
 
 // Records until Ctrl-C / SIGTERM, the duration, the sample count, or the writer stopping.
 // Returns the exit status: 0 nothing lost, 1 samples lost, 2 the file could not be written.

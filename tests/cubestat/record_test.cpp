@@ -37,7 +37,7 @@ Recorded read_record(const std::string& path) {
   std::getline(again, header);
   EXPECT_EQ(header,
             "t_ns,s1_ax,s1_ay,s1_az,s1_gx,s1_gy,s1_gz,s2_ax,s2_ay,s2_az,s2_gx,s2_gy,s2_gz,"
-            "phi,phi_dot,phi_ddot,theta,status,seq,wheel_speed,motor_torque_nm,brake,drive_fresh");
+            "phi,phi_dot,phi_ddot,theta,status,seq,wheel_speed,motor_torque_nm,brake,drive_fresh,t_s");
   logfmt::RawRow row;
   std::string line;
   while (reader.next(row)) {
@@ -47,8 +47,10 @@ Recorded read_record(const std::string& path) {
     for (std::size_t c = line.find(','); c != std::string::npos; c = line.find(',', start = c + 1) )
       f.push_back(line.substr(start, c - start));
     f.push_back(line.substr(start));
-    EXPECT_EQ(f.size(), 23U) << line;
-    if (f.size() != 23U) break;
+    EXPECT_EQ(f.size(), 24U) << line;
+    if (f.size() != 24U) break;
+    // t_s is t_ns in seconds, exactly (PlotJuggler's time column).
+    EXPECT_EQ(f[23].substr(0, f[23].size() - 10) + f[23].substr(f[23].size() - 9), f[0]) << line;
     r.raw.push_back(row);
     r.phi.push_back(std::stod(f[13]));
     r.seq.push_back(std::stoull(f[18]));
