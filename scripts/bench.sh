@@ -9,6 +9,9 @@
 #   stress  stress-ng --cpu 1 --io 1 --vm 1 --vm-bytes 256M pinned to CPU 0 through both
 #   readers 4 readers on the segment (cubestat --watch if built, else spinning readers), no
 #           cyclictest: compare its wake-up row with the idle run's
+#   quiet / bridge  no cyclictest; cubed alone, then with cube-bridge serving two Foxglove
+#           clients (scripts/bridge-load.sh; needs node and the npm packages that the bridge's
+#           tests install into BUILD_DIR/node_modules): the wake-up p99 of both is printed
 # Figures: printed, and in BUILD_DIR/bench/latency.json (one object per run). ~2 x DURATION
 # per run with cyclictest: about 3 minutes at the default.
 set -eu
@@ -76,6 +79,19 @@ if [ -x "$cubestat" ]; then
 else
   echo "== latency: 4 spinning readers on the segment (cubestat not built; no cyclictest; compare with idle) =="
   run --label readers --cyclictest "" --readers 4
+fi
+
+echo
+bridge="$build/clients/bridge/cube-bridge"
+if [ -x "$bridge" ] && command -v node >/dev/null && [ -d "$build/node_modules/@foxglove/ws-protocol" ]; then
+  echo "== latency: cubed alone, then with cube-bridge serving two Foxglove clients (no cyclictest) =="
+  run --label quiet --cyclictest ""
+  run --label bridge --cyclictest "" --readers 1 --reader-cmd "$top/scripts/bridge-load.sh $build {shm}"
+  # The two wake-up p99s from latency.json (the segment's bins are at most 6.25 % wide).
+  node -e 'const j = require(process.argv[1]); const q = j.quiet.cubed.wakeup.p99_ns, b = j.bridge.cubed.wakeup.p99_ns;
+    console.log(`wake-up p99: alone ${q / 1000} us, with cube-bridge and two clients ${b / 1000} us (x${(b / q).toFixed(3)})`);' "$json"
+else
+  echo "== latency with cube-bridge: skipped (needs $bridge, node, and $build/node_modules from its tests) =="
 fi
 
 echo
