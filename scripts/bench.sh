@@ -86,7 +86,10 @@ bridge="$build/clients/bridge/cube-bridge"
 if [ -x "$bridge" ] && command -v node >/dev/null && [ -d "$build/node_modules/@foxglove/ws-protocol" ]; then
   echo "== latency: cubed alone, then with cube-bridge serving two Foxglove clients (no cyclictest) =="
   run --label quiet --cyclictest ""
+  # The bridge and its clients on CPU 0, away from the loop's CPU 1, as the stress load is.
+  export CPU=0
   run --label bridge --cyclictest "" --readers 1 --reader-cmd "$top/scripts/bridge-load.sh $build {shm}"
+  unset CPU
   # The two wake-up p99s from latency.json (the segment's bins are at most 6.25 % wide).
   node -e 'const j = require(process.argv[1]); const q = j.quiet.cubed.wakeup.p99_ns, b = j.bridge.cubed.wakeup.p99_ns;
     console.log(`wake-up p99: alone ${q / 1000} us, with cube-bridge and two clients ${b / 1000} us (x${(b / q).toFixed(3)})`);' "$json"
