@@ -52,6 +52,9 @@ Session::Session(boost::asio::ip::tcp::socket socket, SessionOptions options, st
       on_log_(std::move(on_log)) {
   beast::error_code ec;
   beast::get_lowest_layer(ws_).socket().set_option(boost::asio::socket_base::send_buffer_size(kSendBufferBytes), ec);
+  // Each message is a small frame that should leave at once: no Nagle (with the peer's delayed
+  // ACK it held frames back ~40 ms).
+  beast::get_lowest_layer(ws_).socket().set_option(boost::asio::ip::tcp::no_delay(true), ec);
   const auto ep = beast::get_lowest_layer(ws_).socket().remote_endpoint(ec);
   peer_ = ec ? std::string("?") : ep.address().to_string() + ":" + std::to_string(ep.port());
 }
