@@ -7,6 +7,6 @@ target_link_libraries(cubed_cli PUBLIC CLI11::CLI11)
 
 # bash completion: one script for every tool, installed under each tool's name (bash-completion
 # loads completions/COMMAND on first use).
-foreach(tool IN ITEMS cubed cube-sim cube-replay cubestat cubecal cubeid cube-balancer cube-balancer-lqr)
+foreach(tool IN ITEMS cubed cube-sim cube-replay cubestat cubecal cubeid cube-balancer cube-balancer-lqr cube-bridge)
   install(FILES completion/cubed.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME ${tool})
 endforeach()

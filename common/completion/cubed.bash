@@ -41,4 +41,4 @@ _cubed_complete() {
   fi
 }
 
-complete -F _cubed_complete cubed cube-sim cube-replay cubestat cubecal cubeid cube-balancer cube-balancer-lqr
+complete -F _cubed_complete cubed cube-sim cube-replay cubestat cubecal cubeid cube-balancer cube-balancer-lqr cube-bridge

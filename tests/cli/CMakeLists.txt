@@ -1,5 +1,5 @@
 # Every installed tool follows the same exit-status and --version conventions.
-set(cli_tools cubed cube-sim cube-replay cubestat cubecal cubeid cube-balancer cube-balancer-lqr)
+set(cli_tools cubed cube-sim cube-replay cubestat cubecal cubeid cube-balancer cube-balancer-lqr cube-bridge)
 foreach(tool IN LISTS cli_tools)
   add_test(NAME cli_exit_codes_${tool}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes.sh ${PROJECT_VERSION} $<TARGET_FILE:${tool}>)
