@@ -6,6 +6,8 @@ add_library(cubed_shm
   src/segment_error.cpp
   src/validation.cpp
   src/validation.hpp
+  src/shm_object.cpp
+  src/shm_object.hpp
   src/writer.cpp
   src/reader.cpp
   src/ring_cursor.cpp

@@ -95,7 +95,7 @@ void BalancerLoop::recover_inputs(int64_t now_ns) noexcept {
 bool BalancerLoop::cycle() noexcept {
   // One writer: a plain load and store, no locked read-modify-write on the cycle's path.
   cycles_.store(cycles_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-  const int64_t period_ns = state_.header().period_ns;
+  const int64_t period_ns = state_.period_ns();
   // Due: 2 periods after the last sample (or our start, before any), then one period more per
   // late period while its writer lives.
   const int64_t reference_ns = last_seq_ != 0 ? last_.publish_time_ns : started_ns_;

@@ -37,6 +37,9 @@ namespace {
 
 cubed::balancer::Requests g_requests;
 
+// The longest sample period the balancer acts on: cubed's own limit (service.period_ms).
+constexpr int64_t kMaxStatePeriodNs = 100'000'000;
+
 extern "C" void on_signal(int sig) {
   if (sig == SIGUSR1) g_requests.start.store(true, std::memory_order_relaxed);
   else if (sig == SIGUSR2) g_requests.stop.store(true, std::memory_order_relaxed);
@@ -190,7 +193,12 @@ int main(int argc, char** argv) {
   install_signal_handlers();
   try {
     shm::SegmentReader state = open_state(cfg.channels.state, wait_s);
-    const int64_t period_ns = state.header().period_ns;
+    const int64_t period_ns = state.period_ns();  // range-checked by open()
+    if (period_ns > kMaxStatePeriodNs)
+      throw shm::SegmentError(cfg.channels.state,
+                              fmt::format("period_ns is {}, expected at most {} (cubed's service.period_ms <= 100): "
+                                          "the balancer's deadlines are 2 periods",
+                                          period_ns, kMaxStatePeriodNs));
     std::unique_ptr<balancer::Actuator> actuator = balancer::make_actuator(cfg, period_ns);
     balancer::MotorOffGuard guard(*actuator);
     say(fmt::format("state {} (writer pid {}, period {} ms), actuator {}{}", cfg.channels.state,

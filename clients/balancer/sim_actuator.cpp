@@ -6,6 +6,10 @@
 #include <cubed/shm/clock.hpp>
 
 namespace cubed::balancer {
+namespace {
+// The control loop's read of the wheel speed must not wait on a preempted or dead writer.
+constexpr int64_t kMotorReadBudgetNs = 20'000;
+}  // namespace
 
 SimActuator::SimActuator(std::string command_channel, std::string motor_channel, int64_t period_ns)
     : command_(shm::ChannelWriter<shm::MotorCommand>::create(std::move(command_channel), period_ns)),
@@ -29,7 +33,7 @@ bool SimActuator::apply(const MotorOutput& out, Mode mode, FaultReason reason, i
 
 WheelReading SimActuator::wheel_speed(int64_t) noexcept {
   shm::MotorReport r{};
-  if (!motor_ || motor_->writer_state() == shm::WriterState::stopped || motor_->read(r, 64) != shm::ReadResult::ok ||
+  if (!motor_ || motor_->writer_state() == shm::WriterState::stopped || motor_->read(r, kMotorReadBudgetNs) != shm::ReadResult::ok ||
       r.seq == 0)
     return {};
   return {true, r.wheel_speed_rad_s, r.time_ns};
@@ -43,7 +47,8 @@ bool SimActuator::reopen_motor_channel() noexcept {
   try {
     if (!motor_ || motor_->writer_state() == shm::WriterState::stopped || motor_->generation_changed()) {
       motor_.reset();
-      motor_.emplace(shm::ChannelReader<shm::MotorReport>::open(motor_name_));
+      // On the simulated cube the report's writer is cubed's simulated driver.
+      motor_.emplace(shm::ChannelReader<shm::MotorReport>::open(motor_name_, shm::kServiceUser));
     }
   } catch (const std::exception&) {
     motor_.reset();

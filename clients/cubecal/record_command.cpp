@@ -108,7 +108,7 @@ int run_record(const RecordOptions& options, std::ostream& progress, std::ostrea
   }
   // The ring has no STATUS ZYXDA flags: the log carries the registers only.
   logfmt::RawLogWriter writer(file, false);
-  const int64_t period_ns = reader->header().period_ns > 0 ? reader->header().period_ns : 5'000'000;
+  const int64_t period_ns = reader->period_ns();
   const std::string what = options.face ? fmt::format("face {}", face_name(*options.face))
                                         : fmt::format("pose {:+.1f} deg", options.angle_deg);
   Progress bar(progress, options.samples, period_ns, what);

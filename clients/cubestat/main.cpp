@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   if (!opt) return status;
   cs::install_stop_handlers();
   try {
-    cubed::shm::SegmentReader reader = cubed::shm::SegmentReader::open(opt->shm);
+    cubed::shm::SegmentReader reader = cubed::shm::SegmentReader::open(opt->shm, opt->writer);
     if (opt->record) {
       return cs::run_record(reader, {*opt->record, opt->duration_s, opt->samples, opt->poll_s});
     }

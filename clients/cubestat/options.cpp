@@ -137,12 +137,17 @@ EXAMPLES
 std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   Options o;
   o.shm = shm::kDefaultSegmentName;
+  o.writer = shm::kServiceUser;
   CLI::App app{"cubestat - monitor of the cubed state segment (shared memory)", "cubestat"};
   app.footer(manual());
   app.get_formatter()->column_width(26);
   app.add_option("interval", o.interval_s, "Seconds between lines (default 1)")->check(CLI::PositiveNumber);
   app.add_option("count", o.count, "Number of lines, then exit (default: until Ctrl-C)")->check(CLI::PositiveNumber);
   app.add_option("--shm", o.shm, "Segment name (default /cubed.state)");
+  app.add_option("--writer", o.writer,
+                 "The user (name or uid) cubed runs as: a segment owned by anyone else but root or you is refused "
+                 "(default cubed)")
+      ->type_name("USER");
   auto* once = app.add_flag("--once", o.once, "Print one line (or one JSON object) and exit");
   auto* json = app.add_flag("--json", o.json, "One JSON object per line instead of the table");
   auto* hist = app.add_flag("--hist", o.hist, "Print the wake-up and processing histograms and exit");

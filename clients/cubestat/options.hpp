@@ -8,6 +8,7 @@ namespace cubed::cubestat {
 
 struct Options {
   std::string shm;                  // segment name
+  std::string writer;               // the writer's user (name or uid) the segment must be owned by
   double interval_s = 1.0;          // [interval]
   std::optional<uint64_t> count;    // [count]; none = until Ctrl-C
   bool once = false;

@@ -1,38 +1,23 @@
-// The type-independent halves of Channel<T> (channel.hpp): creation with the single-writer
-// flock, and the read-only open with every header check. Same take-over rules as the state
-// segment's writer (writer.cpp): a live holder is refused, a dead one's leftover replaced.
+// The type-independent halves of Channel<T> (channel.hpp): creation under the single-writer
+// lock, and the checked read-only open with every header check. Same rules as the state
+// segment's writer and reader (shm_object.hpp): a live holder is refused, a dead one's leftover
+// replaced, a squatter refused.
 #include <cubed/shm/channel.hpp>
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <sys/random.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
-#include <ctime>
+#include <algorithm>
+#include <optional>
 #include <string>
-
-#include <boost/interprocess/exceptions.hpp>
 
 #include <cubed/shm/clock.hpp>
 #include <cubed/shm/segment_error.hpp>
 
+#include "shm_object.hpp"
 #include "validation.hpp"
-
-namespace bip = boost::interprocess;
 
 namespace cubed::shm::detail {
 namespace {
-
-int fd_of(const bip::shared_memory_object& shm) { return shm.get_mapping_handle().handle; }
-
-std::string hex(uint64_t v) {
-  char buf[19];
-  std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
 
 // The payload kind as its eight characters, for messages ("MOTORCMD").
 std::string kind_text(uint64_t kind) {
@@ -44,64 +29,24 @@ std::string kind_text(uint64_t kind) {
   return s;
 }
 
-int64_t holder_pid(const bip::shared_memory_object& shm) {
-  bip::offset_t size = 0;
-  if (!shm.get_size(size) || size < static_cast<bip::offset_t>(sizeof(ChannelHeader))) return 0;
-  const bip::mapped_region r(shm, bip::read_only, 0, sizeof(ChannelHeader));
-  return static_cast<const ChannelHeader*>(r.get_address())->writer_pid;
-}
-
-void remove_leftover(const std::string& name) {
-  bip::shared_memory_object old;
-  try {
-    old = bip::shared_memory_object(bip::open_only, name.c_str(), bip::read_only);
-  } catch (const bip::interprocess_exception&) {
-    return;
-  }
-  if (::flock(fd_of(old), LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    if (err == EWOULDBLOCK)
-      throw SegmentError(name, "already held by a live writer (pid " + std::to_string(holder_pid(old)) +
-                                   "); expected only one writer of this channel");
-    throw SegmentError(name, std::string("flock failed: ") + std::strerror(err));
-  }
-  bip::shared_memory_object::remove(name.c_str());
-}
-
-uint64_t new_generation() {
-  uint64_t g = 0;
-  if (::getrandom(&g, sizeof g, GRND_NONBLOCK) != static_cast<ssize_t>(sizeof g)) g = 0;
-  timespec ts{};
-  ::clock_gettime(CLOCK_REALTIME, &ts);
-  g ^= static_cast<uint64_t>(ts.tv_sec) * 1'000'000'000ULL + static_cast<uint64_t>(ts.tv_nsec);
-  g ^= static_cast<uint64_t>(::getpid()) << 40;
-  return g == 0 ? 1 : g;
-}
-
 void expect(const std::string& name, const char* field, uint64_t found, uint64_t expected) {
   if (found != expected)
     throw SegmentError(name, std::string(field) + " is " + std::to_string(found) + ", expected " +
                                  std::to_string(expected) + " (writer and reader built from different versions?)");
 }
 
-// Maps and validates; the returned region is read-only.
-bip::mapped_region map_checked(const std::string& name, const ChannelLayout& layout) {
+// Opens, checks and maps read-only, then validates the header.
+Mapping map_checked(const std::string& name, const ChannelLayout& layout, const std::string& writer_user) {
   check_segment_name(name);
-  bip::shared_memory_object shm;
-  try {
-    shm = bip::shared_memory_object(bip::open_only, name.c_str(), bip::read_only);
-  } catch (const bip::interprocess_exception& e) {
-    if (e.get_error_code() == bip::not_found_error)
-      throw SegmentError(name, "does not exist (is its writer running?)");
-    throw SegmentError(name, std::string("cannot open it read-only: ") + e.what() +
-                                 " (expected mode 0640 and this user in the writer's group)");
-  }
-  bip::offset_t size = 0;
-  if (!shm.get_size(size) || size < static_cast<bip::offset_t>(sizeof(ChannelHeader)))
+  const std::optional<OpenedObject> object = open_trusted(name, writer_user);
+  if (!object) throw SegmentError(name, "does not exist (is its writer running?)");
+  const uint64_t size = object->size;
+  if (size < sizeof(ChannelHeader))
     throw SegmentError(name, "size is " + std::to_string(size) + " bytes, expected " +
                                  std::to_string(layout.total_size) + " (not a cubed channel?)");
-  bip::mapped_region region(shm, bip::read_only);
-  const auto& h = *static_cast<const ChannelHeader*>(region.get_address());
+  // Never more than the channel: the size check below refuses any other size before a read.
+  Mapping region = map_read_only(name, *object, std::min<uint64_t>(size, layout.total_size));
+  const auto& h = *static_cast<const ChannelHeader*>(region.address());
   const uint64_t magic = h.magic.load(std::memory_order_acquire);  // then the rest is complete
   if (magic == 0)
     throw SegmentError(name, "is not initialised yet (magic 0): its writer is starting or died creating it; retry");
@@ -119,36 +64,20 @@ bip::mapped_region map_checked(const std::string& name, const ChannelLayout& lay
   expect(name, "slot size", h.slot_size, layout.slot_size);
   expect(name, "slot offset", h.slot_offset, layout.slot_offset);
   expect(name, "total size in header", h.total_size, layout.total_size);
-  expect(name, "segment size", static_cast<uint64_t>(size), layout.total_size);
+  expect(name, "segment size", size, layout.total_size);
+  check_writer_fields(name, h.writer_pid, h.generation, h.period_ns, h.writer_state.load(std::memory_order_acquire));
   return region;
 }
 
 }  // namespace
 
-ChannelMapping create_channel(const std::string& name, const ChannelLayout& layout) {
+ChannelMapping create_channel(const std::string& name, const ChannelLayout& layout, int64_t period_ns,
+                              const std::string& lock_dir) {
   check_segment_name(name);
-  remove_leftover(name);
+  check_period(name, "period_ns", period_ns);
   ChannelMapping m;
-  try {
-    bip::permissions perm;
-    perm.set_permissions(0640);
-    m.shm = bip::shared_memory_object(bip::create_only, name.c_str(), bip::read_write, perm);
-  } catch (const bip::interprocess_exception& e) {
-    throw SegmentError(name, std::string("cannot create it: ") + e.what() +
-                                 " (another writer started at the same moment, or no permission on /dev/shm)");
-  }
-  if (::flock(fd_of(m.shm), LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    bip::shared_memory_object::remove(name.c_str());
-    throw SegmentError(name, std::string("cannot lock the new channel: ") + std::strerror(err));
-  }
-  try {
-    m.shm.truncate(static_cast<bip::offset_t>(layout.total_size));
-    m.region = bip::mapped_region(m.shm, bip::read_write, 0, layout.total_size);
-  } catch (const bip::interprocess_exception& e) {
-    bip::shared_memory_object::remove(name.c_str());
-    throw SegmentError(name, "cannot size or map " + std::to_string(layout.total_size) + " bytes: " + e.what());
-  }
+  m.lock = lock_writer(name, lock_dir, "expected only one writer of this channel");
+  m.mapping = create_object(name, layout.total_size);
   return m;
 }
 
@@ -169,19 +98,20 @@ void stamp_channel_header(ChannelHeader& h, const ChannelLayout& layout, int64_t
   h.magic.store(kChannelMagic, std::memory_order_release);  // last: readers see every field above
 }
 
-bip::mapped_region open_channel(const std::string& name, const ChannelLayout& layout) {
-  return map_checked(name, layout);
+Mapping open_channel(const std::string& name, const ChannelLayout& layout, const std::string& writer_user) {
+  return map_checked(name, layout, writer_user);
 }
 
-uint64_t channel_generation(const std::string& name, const ChannelLayout& layout) noexcept {
+uint64_t channel_generation(const std::string& name, const ChannelLayout& layout,
+                            const std::string& writer_user) noexcept {
   try {
-    const bip::mapped_region r = map_checked(name, layout);
-    return static_cast<const ChannelHeader*>(r.get_address())->generation;
+    const Mapping r = map_checked(name, layout, writer_user);
+    return static_cast<const ChannelHeader*>(r.address())->generation;
   } catch (...) {
     return 0;
   }
 }
 
-void remove_channel(const std::string& name) noexcept { bip::shared_memory_object::remove(name.c_str()); }
+void remove_channel(const std::string& name) noexcept { remove_object(name); }
 
 }  // namespace cubed::shm::detail

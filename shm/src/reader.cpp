@@ -1,86 +1,57 @@
 #include <cubed/shm/reader.hpp>
 
-#include <grp.h>
-#include <sys/stat.h>
 #include <time.h>
 
-#include <cerrno>
-
 #include <algorithm>
-#include <cstdio>
+#include <optional>
 #include <string>
 #include <utility>
-
-#include <boost/interprocess/exceptions.hpp>
-#include <boost/interprocess/shared_memory_object.hpp>
 
 #include <cubed/shm/clock.hpp>
 #include <cubed/shm/segment_error.hpp>
 
+#include "shm_object.hpp"
 #include "validation.hpp"
-
-namespace bip = boost::interprocess;
 
 namespace cubed::shm {
 namespace {
 
-std::string hex(uint64_t v) {
-  char buf[19];
-  std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
-// EACCES: who may read it, and what makes this user one of them. POSIX shm lives in /dev/shm.
-std::string permission_hint(const std::string& name) {
-  struct stat st {};
-  if (::stat(("/dev/shm" + name).c_str(), &st) != 0)
-    return "Permission denied (expected mode 0640 and this user in the service's group)";
-  const group* g = ::getgrgid(st.st_gid);
-  const std::string group_name = g != nullptr ? g->gr_name : std::to_string(st.st_gid);
-  char mode[8];
-  std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
-  return std::string("Permission denied: it is mode ") + mode + ", group " + group_name +
-         ", and this user is not in that group; add it (`sudo usermod -aG " + group_name +
-         " $USER`, then log in again)";
-}
-
-// Maps `name` read-only and validates it; the checks run on a read-only mapping, so a
-// garbage segment can be refused but never damaged.
-bip::mapped_region map_validated(const std::string& name) {
+// Opens, checks and maps `name` read-only, then validates the header; the checks run on a
+// read-only mapping, so a garbage segment can be refused but never damaged.
+Mapping map_validated(const std::string& name, const std::string& writer_user) {
   detail::check_segment_name(name);
-  bip::shared_memory_object shm;
-  try {
-    shm = bip::shared_memory_object(bip::open_only, name.c_str(), bip::read_only);
-  } catch (const bip::interprocess_exception& e) {
-    if (e.get_error_code() == bip::not_found_error)
-      throw SegmentError(name, "does not exist (is cubed running? `systemctl status cubed`)");
-    if (e.get_native_error() == EACCES) throw SegmentError(name, permission_hint(name));
-    throw SegmentError(name, std::string("cannot open it read-only: ") + e.what() +
-                                 " (expected mode 0640 and this user in the service's group)");
-  }
-  bip::offset_t size = 0;
-  if (!shm.get_size(size) || size < static_cast<bip::offset_t>(sizeof(Header)))
-    throw SegmentError(name, "size is " + std::to_string(size) + " bytes, expected " +
+  const std::optional<detail::OpenedObject> object = detail::open_trusted(name, writer_user);
+  if (!object) throw SegmentError(name, "does not exist (is cubed running? `systemctl status cubed`)");
+  if (object->size < sizeof(Header))
+    throw SegmentError(name, "size is " + std::to_string(object->size) + " bytes, expected " +
                                  std::to_string(sizeof(Segment)) + " (not a cubed state segment?)");
-  bip::mapped_region region(shm, bip::read_only);  // the whole segment, whatever its size
-  const auto& h = *static_cast<const Header*>(region.get_address());
+  // Never more than a segment: the size check below refuses any other size before a read.
+  Mapping mapping = detail::map_read_only(name, *object, std::min<uint64_t>(object->size, sizeof(Segment)));
+  const auto& h = *static_cast<const Header*>(mapping.address());
   const uint64_t magic = h.magic.load(std::memory_order_acquire);  // then the rest is complete
   if (magic == 0)
-    throw SegmentError(name, "is not initialised yet (magic 0, expected " + hex(kMagic) +
+    throw SegmentError(name, "is not initialised yet (magic 0, expected " + detail::hex(kMagic) +
                                  "): the writer is starting or died while creating it; retry");
   if (magic != kMagic)
-    throw SegmentError(name, "magic is " + hex(magic) + ", expected " + hex(kMagic) +
+    throw SegmentError(name, "magic is " + detail::hex(magic) + ", expected " + detail::hex(kMagic) +
                                  " (not a cubed state segment)");
-  detail::check_header(name, h, static_cast<uint64_t>(size));
-  return region;
+  detail::check_header(name, h, object->size);
+  return mapping;
 }
 
 }  // namespace
 
-SegmentReader::SegmentReader(std::string name, bip::mapped_region region) noexcept
-    : name_(std::move(name)), region_(std::move(region)),
-      seg_(static_cast<const Segment*>(region_.get_address())),
-      writer_(identify_process(static_cast<pid_t>(seg_->header.writer_pid))) {}
+SegmentReader::SegmentReader(std::string name, std::string writer_user, Mapping mapping) noexcept
+    : name_(std::move(name)), writer_user_(std::move(writer_user)) {
+  adopt(std::move(mapping));
+}
+
+void SegmentReader::adopt(Mapping mapping) noexcept {
+  mapping_ = std::move(mapping);
+  seg_ = static_cast<const Segment*>(mapping_.address());
+  period_ns_ = seg_->header.period_ns;  // validated by map_validated
+  writer_ = identify_process(static_cast<pid_t>(seg_->header.writer_pid));
+}
 
 const char* to_string(WriterCheck c) noexcept {
   switch (c) {
@@ -96,9 +67,9 @@ WriterCheck SegmentReader::check_writer() const noexcept {
   return check_process(writer_) == ProcessCheck::gone ? WriterCheck::gone : WriterCheck::alive;
 }
 
-SegmentReader SegmentReader::open(std::string name) {
-  bip::mapped_region region = map_validated(name);
-  return SegmentReader(std::move(name), std::move(region));
+SegmentReader SegmentReader::open(std::string name, std::string writer_user) {
+  Mapping mapping = map_validated(name, writer_user);
+  return SegmentReader(std::move(name), std::move(writer_user), std::move(mapping));
 }
 
 LivenessReport SegmentReader::liveness(int64_t now_ns) const noexcept {
@@ -113,24 +84,20 @@ LivenessReport SegmentReader::liveness(int64_t now_ns) const noexcept {
   if (ws == WriterState::stopped) rep.liveness = Liveness::stopped;
   else if (r == ReadResult::busy) rep.liveness = Liveness::busy;
   else if (s.sample_seq == 0) rep.liveness = Liveness::starting;
-  else if (rep.age_ns > 2 * seg_->header.period_ns) rep.liveness = Liveness::stale;
+  else if (rep.age_ns > 2 * period_ns_) rep.liveness = Liveness::stale;
   return rep;
 }
 
 bool SegmentReader::generation_changed() const {
   try {
-    const bip::mapped_region other = map_validated(name_);
-    return static_cast<const Header*>(other.get_address())->generation != seg_->header.generation;
+    const Mapping other = map_validated(name_, writer_user_);
+    return static_cast<const Header*>(other.address())->generation != seg_->header.generation;
   } catch (const SegmentError&) {
     return false;  // no valid segment under the name (yet): nothing to switch to
   }
 }
 
-void SegmentReader::reopen() {
-  region_ = map_validated(name_);
-  seg_ = static_cast<const Segment*>(region_.get_address());
-  writer_ = identify_process(static_cast<pid_t>(seg_->header.writer_pid));
-}
+void SegmentReader::reopen() { adopt(map_validated(name_, writer_user_)); }
 
 RingCursor SegmentReader::ring_cursor() const noexcept {
   State s{};

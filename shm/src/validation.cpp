@@ -3,16 +3,35 @@
 #include <climits>
 #include <string>
 
+#include <cubed/shm/names.hpp>
 #include <cubed/shm/segment_error.hpp>
 
 namespace cubed::shm::detail {
 
 void check_segment_name(const std::string& name) {
-  if (name.size() < 2 || name.front() != '/' || name.find('/', 1) != std::string::npos ||
-      name.size() > NAME_MAX)
-    throw SegmentError(name, "invalid name: expected '/' followed by 1.." +
-                                 std::to_string(NAME_MAX - 1) + " characters without '/' (e.g. " +
-                                 kDefaultSegmentName + ")");
+  if (!valid_name(name))
+    throw SegmentError(name, "invalid name (" + std::to_string(name.size()) + " characters): expected " + name_rule() +
+                                 ", e.g. " + kDefaultSegmentName);
+}
+
+void check_period(const std::string& name, const char* field, int64_t period_ns) {
+  if (period_ns < kMinPeriodNs || period_ns > kMaxPeriodNs)
+    throw SegmentError(name, std::string(field) + " is " + std::to_string(period_ns) + ", expected " +
+                                 std::to_string(kMinPeriodNs) + ".." + std::to_string(kMaxPeriodNs) +
+                                 " ns (10 us to an hour)");
+}
+
+void check_writer_fields(const std::string& name, int64_t writer_pid, uint64_t generation, int64_t period_ns,
+                         uint32_t writer_state) {
+  if (writer_pid < 1 || writer_pid > kMaxWriterPid)
+    throw SegmentError(name, "writer_pid is " + std::to_string(writer_pid) + ", expected 1.." +
+                                 std::to_string(kMaxWriterPid) + " (a Linux pid)");
+  if (generation == 0) throw SegmentError(name, "generation is 0, expected a writer's non-zero random value");
+  check_period(name, "period_ns", period_ns);
+  if (writer_state < static_cast<uint32_t>(WriterState::starting) ||
+      writer_state > static_cast<uint32_t>(WriterState::stopped))
+    throw SegmentError(name, "writer_state is " + std::to_string(writer_state) +
+                                 ", expected 1 (starting), 2 (running) or 3 (stopped)");
 }
 
 namespace {
@@ -43,6 +62,8 @@ void check_header(const std::string& name, const Header& h, uint64_t mapped_size
   expect(name, "ring offset", h.ring_offset, e.ring_offset);
   expect(name, "total size in header", h.total_size, e.total_size);
   expect(name, "segment size", mapped_size, e.total_size);
+  check_writer_fields(name, h.writer_pid, h.generation, h.period_ns,
+                      h.writer_state.load(std::memory_order_acquire));
 }
 
 }  // namespace cubed::shm::detail

@@ -7,12 +7,20 @@
 
 namespace cubed::shm::detail {
 
-// POSIX shm names: "/name", one leading slash, no other, at most NAME_MAX (shm_open(3)).
+// POSIX shm names as names.hpp's valid_name() (shm_open(3), NAME_MAX with the lock suffix).
 // Throws SegmentError naming the bad name and the rule.
 void check_segment_name(const std::string& name);
 
-// Checks a mapped header against this build's layout; throws SegmentError saying which
-// field differs, what was found and what was expected. `mapped_size` is the segment's size.
+// A period in [kMinPeriodNs, kMaxPeriodNs]; throws SegmentError naming `field` otherwise.
+void check_period(const std::string& name, const char* field, int64_t period_ns);
+// The header fields a reader acts on beyond the layout (pid, state, generation), shared by the
+// segment and the channels; throws SegmentError naming the field.
+void check_writer_fields(const std::string& name, int64_t writer_pid, uint64_t generation, int64_t period_ns,
+                         uint32_t writer_state);
+
+// Checks a mapped header against this build's layout and the ranges above; throws
+// SegmentError saying which field is wrong, what was found and what was expected.
+// `mapped_size` is the segment's size.
 void check_header(const std::string& name, const Header& h, uint64_t mapped_size);
 
 // The header fields this build writes (all except magic, pid, generation, period, flags).

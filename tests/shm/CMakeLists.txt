@@ -24,3 +24,8 @@ cubed_add_gtest(NAME shm_channel_follower_test SOURCES channel_follower_test.cpp
 
 # A late writer told from a lost one (its process: alive, stopped by a signal, killed, reaped).
 cubed_add_gtest(NAME shm_writer_check_test SOURCES writer_check_test.cpp LIBS cubed::shm TIMEOUT 60)
+
+# Hostile and broken neighbours: counter flips, a reader's lock, squatters (FIFO, link, another
+# user's object), header ranges, names at NAME_MAX. Some switch users in a child (root only).
+cubed_add_gtest(NAME shm_hostile_test SOURCES hostile_test.cpp LIBS cubed::shm GTest::gmock TIMEOUT 60)
+

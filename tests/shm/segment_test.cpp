@@ -24,6 +24,7 @@
 #include <cubed/shm/segment_error.hpp>
 #include <cubed/shm/writer.hpp>
 
+#include "raw_mapping.hpp"
 #include "test_names.hpp"
 #include "torture.hpp"
 
@@ -40,26 +41,6 @@ std::string open_error(const std::string& name) {
   }
   return "(no error)";
 }
-
-// A raw read-write mapping of an existing segment, as a crashed or foreign writer leaves it.
-struct RawMapping {
-  explicit RawMapping(const std::string& name, std::size_t size, bool create = false) : size(size) {
-    fd = ::shm_open(name.c_str(), O_RDWR | (create ? O_CREAT | O_EXCL : 0), 0600);
-    if (fd < 0) return;
-    if (create && ::ftruncate(fd, static_cast<off_t>(size)) != 0) return;
-    void* p = ::mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-    if (p != MAP_FAILED) mem = static_cast<unsigned char*>(p);
-  }
-  ~RawMapping() {
-    if (mem) ::munmap(mem, size);
-    if (fd >= 0) ::close(fd);
-  }
-  template <class T>
-  void poke(std::size_t offset, T value) { std::memcpy(mem + offset, &value, sizeof value); }
-  std::size_t size;
-  int fd = -1;
-  unsigned char* mem = nullptr;
-};
 
 pid_t wait_exit(pid_t pid) {
   int status = 0;

@@ -187,7 +187,7 @@ class RunAsUnit : public ::testing::Test {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     while (std::chrono::steady_clock::now() < deadline) {
       try {
-        shm::SegmentReader r = shm::SegmentReader::open(name_);
+        shm::SegmentReader r = shm::SegmentReader::open(name_, std::to_string(service_id()));
         shm::State s{};
         if (r.read_state(s) == shm::ReadResult::ok && s.sample_seq >= samples) return r;
       } catch (const std::exception&) {
@@ -225,7 +225,8 @@ class RunAsUnit : public ::testing::Test {
     const std::string id = std::to_string(uid);
     return run_command("setpriv --reuid=" + id + " --regid=" + id +
                        (in_service_group ? " --groups=" + std::to_string(service_id()) : std::string(" --clear-groups")) +
-                       " -- " + CUBESTAT_EXE + " --shm " + name_ + " --once --json");
+                       " -- " + CUBESTAT_EXE + " --shm " + name_ + " --writer " + std::to_string(service_id()) +
+                       " --once --json");
   }
 
   std::map<std::string, std::vector<std::string>> unit_;

@@ -5,15 +5,19 @@
 // report (the other way). The same rules as the state segment (README.md, layout.hpp):
 //   - a header with magic, ABI version, payload kind/version/size, writer pid, generation,
 //     period; a reader refuses anything else with a SegmentError saying what differs;
-//   - the writer creates the segment (mode 0640) and holds flock(LOCK_EX) on it for its
-//     lifetime: a second live writer is refused (naming the holder's pid), a dead writer's
-//     leftover (kill -9) is replaced with a new generation;
-//   - readers map it read-only; publish() and read() are noexcept, allocation- and syscall-free.
+//   - the writer creates the segment (mode 0640: its user alone writes it) and holds its lock
+//     file (writer.hpp, <lock dir>/<name>.lock) for its lifetime: a second live writer is
+//     refused (naming the holder's pid), a dead writer's leftover (kill -9) is replaced with a
+//     new generation; the sequence counter lives in the writer's own memory;
+//   - readers check the object before they trust it (a regular file owned by root, the reader's
+//     user or the channel's writer user, writable by its owner alone), map it read-only, and
+//     check the header's period; publish() and read() are noexcept, allocation- and syscall-free.
 // Liveness is the payload's business: a message carries its own write time (heartbeat).
 //
 // T must be trivially copyable and declare `static constexpr uint64_t kChannelKind` (what it
 // is, e.g. channel_kind("MOTORCMD")) and `static constexpr uint32_t kChannelVersion` (bump it
-// whenever T's layout changes).
+// whenever T's layout changes). It may declare `static constexpr const char* kWriterUser`, the
+// user its writer runs as, which readers trust besides root and themselves.
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -23,10 +27,8 @@
 #include <type_traits>
 #include <utility>
 
-#include <boost/interprocess/mapped_region.hpp>
-#include <boost/interprocess/shared_memory_object.hpp>
-
 #include <cubed/shm/layout.hpp>
+#include <cubed/shm/mapping.hpp>
 #include <cubed/shm/seqlock.hpp>
 
 namespace cubed::shm {
@@ -88,37 +90,51 @@ template <class T>
           sizeof(ChannelSegment<T>)};
 }
 
+// The user a reader of T trusts as its writer (besides root and itself): T::kWriterUser, or
+// none if T names none.
+template <class T>
+[[nodiscard]] constexpr const char* channel_writer_user() noexcept {
+  if constexpr (requires { T::kWriterUser; }) return T::kWriterUser;
+  else return "";
+}
+
 namespace detail {
 // The type-independent halves (src/channel.cpp). All throw SegmentError naming the channel.
 struct ChannelMapping {
-  boost::interprocess::shared_memory_object shm;  // owns the fd that holds the flock
-  boost::interprocess::mapped_region region;
+  FileDescriptor lock;  // holds the writer's lock
+  Mapping mapping;
 };
-// Refuses a live writer, replaces a dead one's leftover, creates, flocks, sizes and maps.
-ChannelMapping create_channel(const std::string& name, const ChannelLayout& layout);
+// Takes the lock, refuses a live writer, replaces a dead one's leftover, creates, sizes, maps.
+ChannelMapping create_channel(const std::string& name, const ChannelLayout& layout, int64_t period_ns,
+                              const std::string& lock_dir);
 // Fills the header of a freshly constructed segment; the magic last, with release.
 void stamp_channel_header(ChannelHeader& h, const ChannelLayout& layout, int64_t period_ns) noexcept;
-// Maps read-only and checks magic, ABI version and layout against `layout`.
-boost::interprocess::mapped_region open_channel(const std::string& name, const ChannelLayout& layout);
+// Opens and checks the object, maps it read-only, checks magic, ABI version, layout against
+// `layout` and the header's values.
+Mapping open_channel(const std::string& name, const ChannelLayout& layout, const std::string& writer_user);
 // The generation of a valid channel under `name`, or 0 if there is none.
-uint64_t channel_generation(const std::string& name, const ChannelLayout& layout) noexcept;
+uint64_t channel_generation(const std::string& name, const ChannelLayout& layout,
+                            const std::string& writer_user) noexcept;
 void remove_channel(const std::string& name) noexcept;
 }  // namespace detail
 
 template <class T>
 class ChannelWriter {
  public:
-  // Throws SegmentError (bad name, held by a live writer — naming its pid —, create/map failed).
-  [[nodiscard]] static ChannelWriter create(std::string name, int64_t period_ns) {
+  // Throws SegmentError (bad name or period, held by a live writer — naming its pid —, the name
+  // or the lock file taken by something else, create/map failed). `lock_dir` "" is
+  // default_lock_dir() (writer.hpp).
+  [[nodiscard]] static ChannelWriter create(std::string name, int64_t period_ns, const std::string& lock_dir = {}) {
     constexpr ChannelLayout layout = channel_layout_of<T>();
-    detail::ChannelMapping m = detail::create_channel(name, layout);
-    auto* seg = new (m.region.get_address()) ChannelSegment<T>();  // every word and counter 0
+    detail::ChannelMapping m = detail::create_channel(name, layout, period_ns, lock_dir);
+    auto* seg = new (m.mapping.address()) ChannelSegment<T>();  // every word and counter 0
     detail::stamp_channel_header(seg->header, layout, period_ns);
     return ChannelWriter(std::move(name), std::move(m), seg);
   }
 
   ChannelWriter(ChannelWriter&& o) noexcept
-      : name_(std::move(o.name_)), mapping_(std::move(o.mapping_)), seg_(std::exchange(o.seg_, nullptr)) {}
+      : name_(std::move(o.name_)), mapping_(std::move(o.mapping_)), seg_(std::exchange(o.seg_, nullptr)),
+        seq_(o.seq_), running_(o.running_) {}
   ChannelWriter& operator=(ChannelWriter&&) = delete;
   ChannelWriter(const ChannelWriter&) = delete;
   ChannelWriter& operator=(const ChannelWriter&) = delete;
@@ -130,7 +146,7 @@ class ChannelWriter {
   }
 
   void publish(const T& value) noexcept {
-    seg_->slot.store(value);
+    seg_->slot.store(value, seq_);
     if (!running_) {
       seg_->header.writer_state.store(static_cast<uint32_t>(WriterState::running), std::memory_order_release);
       running_ = true;
@@ -150,24 +166,28 @@ class ChannelWriter {
   std::string name_;
   detail::ChannelMapping mapping_;
   ChannelSegment<T>* seg_ = nullptr;
+  uint64_t seq_ = 0;  // the writer's own copy of the slot's counter
   bool running_ = false;
 };
 
 template <class T>
 class ChannelReader {
  public:
-  // Throws SegmentError: missing, not permitted, not initialised, wrong magic/ABI/kind/layout.
-  [[nodiscard]] static ChannelReader open(std::string name) {
-    boost::interprocess::mapped_region r = detail::open_channel(name, channel_layout_of<T>());
-    return ChannelReader(std::move(name), std::move(r));
+  // Throws SegmentError: missing, not permitted, not a regular file, owned by another user
+  // than root, this one or `writer_user`, not initialised, wrong magic/ABI/kind/layout, a
+  // header value out of range.
+  [[nodiscard]] static ChannelReader open(std::string name, std::string writer_user = channel_writer_user<T>()) {
+    Mapping m = detail::open_channel(name, channel_layout_of<T>(), writer_user);
+    return ChannelReader(std::move(name), std::move(writer_user), std::move(m));
   }
 
   ChannelReader(ChannelReader&&) noexcept = default;
   ChannelReader& operator=(ChannelReader&&) noexcept = default;
 
-  // No syscall, no allocation; busy if the writer stayed mid-write (or died in a write).
-  [[nodiscard]] ReadResult read(T& out, unsigned max_attempts = kDefaultReadAttempts) const noexcept {
-    return seg_->slot.load(out, max_attempts);
+  // No syscall, no allocation; busy if the writer stayed mid-write for `budget_ns` (or died in
+  // a write).
+  [[nodiscard]] ReadResult read(T& out, int64_t budget_ns = kDefaultReadBudgetNs) const noexcept {
+    return seg_->slot.load(out, budget_ns);
   }
   // The seqlock counter: 0 = nothing published yet; it advances by 2 per publish.
   [[nodiscard]] uint64_t sequence() const noexcept { return seg_->slot.sequence(); }
@@ -176,24 +196,23 @@ class ChannelReader {
   }
   [[nodiscard]] const ChannelHeader& header() const noexcept { return seg_->header; }
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
-  [[nodiscard]] bool mapped_read_only() const noexcept {
-    return region_.get_mode() == boost::interprocess::read_only;
-  }
+  [[nodiscard]] bool mapped_read_only() const noexcept { return !mapping_.writable(); }
 
   // A valid channel of another generation exists under the name (a restarted writer).
   // Opens the name: syscalls, for a stale path or a helper thread only.
   [[nodiscard]] bool generation_changed() const noexcept {
-    const uint64_t g = detail::channel_generation(name_, channel_layout_of<T>());
+    const uint64_t g = detail::channel_generation(name_, channel_layout_of<T>(), writer_user_);
     return g != 0 && g != seg_->header.generation;
   }
 
  private:
-  ChannelReader(std::string name, boost::interprocess::mapped_region region) noexcept
-      : name_(std::move(name)), region_(std::move(region)),
-        seg_(static_cast<const ChannelSegment<T>*>(region_.get_address())) {}
+  ChannelReader(std::string name, std::string writer_user, Mapping mapping) noexcept
+      : name_(std::move(name)), writer_user_(std::move(writer_user)), mapping_(std::move(mapping)),
+        seg_(static_cast<const ChannelSegment<T>*>(mapping_.address())) {}
 
   std::string name_;
-  boost::interprocess::mapped_region region_;
+  std::string writer_user_;
+  Mapping mapping_;
   const ChannelSegment<T>* seg_ = nullptr;
 };
 

@@ -28,6 +28,8 @@
 #include <utility>
 
 #include <cubed/shm/channel.hpp>
+#include <cubed/shm/names.hpp>
+#include <cubed/shm/segment_error.hpp>
 
 namespace cubed::shm {
 
@@ -43,18 +45,24 @@ class ChannelFollower {
  public:
   // How often the helper looks for work, and so how soon an absent channel is found.
   static constexpr int64_t kDefaultPollNs = 20'000'000;
-  // A live writer's store takes ~100 ns; a dead one's never ends. Few attempts, then busy.
-  static constexpr unsigned kReadAttempts = 64;
+  // A live writer's store takes ~100 ns; a dead one's never ends. 20 us of retries, then busy:
+  // the loop's cycle must not wait on a preempted or dead writer.
+  static constexpr int64_t kReadBudgetNs = 20'000;
   // This many busy reads in a row: the writer died in a write (kill -9). Its segment stays
   // mid-write for ever, and a restarted writer replaces it under the same name, so the helper
   // looks for that one (20 reads: 100 ms at the loop's 200 Hz).
   static constexpr unsigned kBusyReadsBeforeReopen = 20;
 
   // Starts the helper, which tries to open `name` at once. on_event, if set, is called on the
-  // helper thread with one line when the channel is found or lost (for the service's log).
+  // helper thread with one line when the channel is found or lost (for the service's log), and
+  // when what has the name is refused (a squatter: not a regular file, another user's).
+  // `writer_user`: whom, besides root and itself, it trusts as the writer (ChannelReader::open).
   explicit ChannelFollower(std::string name, std::function<void(const std::string&)> on_event = {},
-                           int64_t poll_ns = kDefaultPollNs)
-      : name_(std::move(name)), on_event_(std::move(on_event)), poll_ns_(poll_ns) {
+                           int64_t poll_ns = kDefaultPollNs, std::string writer_user = channel_writer_user<T>())
+      : name_(std::move(name)), writer_user_(std::move(writer_user)), on_event_(std::move(on_event)),
+        poll_ns_(poll_ns) {
+    if (!valid_name(name_))  // at start-up, not silently absent for ever
+      throw SegmentError(name_, "invalid name (" + std::to_string(name_.size()) + " characters): expected " + name_rule());
     helper_ = std::jthread([this](std::stop_token stop) { helper(std::move(stop)); });
   }
   ~ChannelFollower() {
@@ -76,7 +84,7 @@ class ChannelFollower {
       owner_.store(kHelperOwns, std::memory_order_release);
       return FollowResult::stopped;
     }
-    if (reader_->read(out, kReadAttempts) == ReadResult::ok) {
+    if (reader_->read(out, kReadBudgetNs) == ReadResult::ok) {
       busy_run_ = 0;
       return FollowResult::ok;
     }
@@ -107,20 +115,26 @@ class ChannelFollower {
     std::mutex m;
     std::condition_variable_any wake;
     bool connected = false;
+    std::string refused;  // the last refusal told, so a squatter is logged once, not every poll
     while (!stop.stop_requested()) {
       if (owner_.load(std::memory_order_acquire) == kHelperOwns) {
         try {
           if (!reader_ || reader_->writer_state() == WriterState::stopped || reader_->generation_changed()) {
             reader_.reset();
-            reader_.emplace(ChannelReader<T>::open(name_));
+            reader_.emplace(ChannelReader<T>::open(name_, writer_user_));
             connected = true;
+            refused.clear();
             event("following " + name_ + " (writer pid " + std::to_string(reader_->header().writer_pid) + ")");
           }
-        } catch (const std::exception&) {
-          // Absent or not yet valid: the real-time side reads "absent"; try again next poll.
+        } catch (const std::exception& e) {
+          // Absent or not (yet) valid: the real-time side reads "absent"; try again next poll.
+          // Anything but plain absence is told once (a squatter, a header out of range).
           reader_.reset();
           if (connected) event(name_ + " gone");
           connected = false;
+          const std::string why = e.what();
+          if (why != refused && why.find("does not exist") == std::string::npos) event("refused: " + why);
+          refused = why;
         }
         owner_.store(kLoopOwns, std::memory_order_release);
       }
@@ -138,6 +152,7 @@ class ChannelFollower {
   }
 
   std::string name_;
+  std::string writer_user_;
   std::function<void(const std::string&)> on_event_;
   int64_t poll_ns_;
   // Owned by whoever owner_ names (see the top of the file).

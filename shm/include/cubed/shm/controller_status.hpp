@@ -10,6 +10,7 @@
 
 #include <cubed/shm/channel.hpp>
 #include <cubed/shm/layout.hpp>
+#include <cubed/shm/motor_messages.hpp>
 
 namespace cubed::shm {
 
@@ -24,6 +25,7 @@ enum ControllerFlag : uint32_t {
 struct ControllerStatus {
   static constexpr uint64_t kChannelKind = channel_kind("CTRLSTAT");
   static constexpr uint32_t kChannelVersion = 1;
+  static constexpr const char* kWriterUser = kControllerUser;  // cube-balancer
   uint64_t seq;                // 1, 2, 3, ... per cycle
   int64_t time_ns;             // when written, CLOCK_MONOTONIC
   uint64_t sample_seq;         // the newest state sample the controller has

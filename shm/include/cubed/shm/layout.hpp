@@ -17,6 +17,16 @@ inline constexpr uint64_t kMagic = 0x4d48534445425543ULL;  // "CUBEDSHM" in litt
 // 2: State and RingSample carry the drive. 3: Stats carries the bus (BusInfo, bus_transfers).
 inline constexpr uint32_t kAbiVersion = 3;
 inline constexpr const char* kDefaultSegmentName = "/cubed.state";
+// The user the service runs as (systemd/cubed.sysusers.conf): a reader trusts a segment owned by
+// it (or by root, or by the reader's own user), nothing else (SegmentReader::open).
+inline constexpr const char* kServiceUser = "cubed";
+
+// The range of a header's period_ns that a reader accepts (and a writer may stamp): readers
+// derive deadlines from it, so a value outside is refused at open, never waited on.
+inline constexpr int64_t kMinPeriodNs = 10'000;                      // 10 us
+inline constexpr int64_t kMaxPeriodNs = 3600LL * 1'000'000'000LL;  // an hour
+// writer_pid: what Linux can hand out (PID_MAX_LIMIT, 2^22).
+inline constexpr int64_t kMaxWriterPid = 4'194'304;
 
 // ---- The hot block: one sample of the estimator, what a controller reads every cycle.
 // State::status bits.

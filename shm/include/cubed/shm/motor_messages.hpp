@@ -16,6 +16,11 @@ namespace cubed::shm {
 
 inline constexpr const char* kDefaultCommandChannel = "/cubed.command";
 inline constexpr const char* kDefaultMotorChannel = "/cubed.motor";
+// The user cube-balancer runs as (systemd/cubed.sysusers.conf, in group cubed): the one writer
+// of the command channel, and on the cube (its hardware actuator) of the motor report. On the
+// simulated cube cubed itself writes the motor report: its readers there are cubed (itself)
+// and cube-balancer, which names kServiceUser instead.
+inline constexpr const char* kControllerUser = "cube-balancer";
 
 // MotorCommand::flags
 enum MotorCommandFlag : uint32_t {
@@ -26,6 +31,7 @@ enum MotorCommandFlag : uint32_t {
 struct MotorCommand {
   static constexpr uint64_t kChannelKind = channel_kind("MOTORCMD");
   static constexpr uint32_t kChannelVersion = 1;
+  static constexpr const char* kWriterUser = kControllerUser;
   uint64_t seq;       // 1, 2, 3, ... per command: the controller's heartbeat
   int64_t time_ns;    // when it was written, CLOCK_MONOTONIC
   double torque_nm;   // T_M on the wheel, N m (+ accelerates the wheel relative to the body)
@@ -55,6 +61,7 @@ enum class DriverWatchdog : uint32_t {
 struct MotorReport {
   static constexpr uint64_t kChannelKind = channel_kind("MOTORREP");
   static constexpr uint32_t kChannelVersion = 1;
+  static constexpr const char* kWriterUser = kControllerUser;
   uint64_t seq;                // 1, 2, 3, ... per report
   int64_t time_ns;             // when measured, CLOCK_MONOTONIC
   double wheel_speed_rad_s;    // wheel relative to the body (the encoder's speed)

@@ -1,15 +1,16 @@
 #pragma once
 // SegmentReader: a read-only view of the state segment, for cubestat, the controller and
-// outside controllers. open() validates the header (magic, ABI version, every size and
-// offset) and throws SegmentError otherwise; all reads after that are noexcept and make no
-// syscall (the clock is the vDSO), except where a function says so.
+// outside controllers. open() checks what it opens before mapping it (a regular file, owned by
+// the service's user, root or this user, writable by its owner alone; opened without blocking
+// or following links) and validates the header (magic, ABI version, every size and offset, the
+// period and the writer's pid in range), throwing SegmentError otherwise; all reads after that
+// are noexcept and make no syscall (the clock is the vDSO), except where a function says so.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
-#include <boost/interprocess/mapped_region.hpp>
-
 #include <cubed/shm/layout.hpp>
+#include <cubed/shm/mapping.hpp>
 #include <cubed/shm/ring_cursor.hpp>
 #include <cubed/shm/writer_process.hpp>
 
@@ -42,8 +43,11 @@ const char* to_string(WriterCheck c) noexcept;
 class SegmentReader {
  public:
   // Opens `name` read-only. Throws SegmentError: missing ("is cubed running?"), not
-  // permitted, too small, not initialised, wrong magic, other ABI version or layout.
-  [[nodiscard]] static SegmentReader open(std::string name = kDefaultSegmentName);
+  // permitted, not a regular file or owned by another user than root, this one or
+  // `writer_user` (a user name or a numeric uid; a squatter), too small, not initialised, wrong magic, other ABI version or
+  // layout, a header value out of range (naming the field).
+  [[nodiscard]] static SegmentReader open(std::string name = kDefaultSegmentName,
+                                          std::string writer_user = kServiceUser);
 
   SegmentReader(SegmentReader&&) noexcept = default;
   SegmentReader& operator=(SegmentReader&&) noexcept = default;
@@ -51,9 +55,15 @@ class SegmentReader {
   [[nodiscard]] ReadResult read_state(State& out) const noexcept { return seg_->state.load(out); }
   [[nodiscard]] ReadResult read_stats(Stats& out) const noexcept { return seg_->stats.load(out); }
   // Bins may be up to one writer cycle apart from each other (see Histograms).
-  [[nodiscard]] BinCounts read_histogram(Metric m) const noexcept { return seg_->histograms.metric[m].snapshot(); }
+  // A Metric beyond kMetricCount reads as empty.
+  [[nodiscard]] BinCounts read_histogram(Metric m) const noexcept {
+    return m < kMetricCount ? seg_->histograms.metric[m].snapshot() : BinCounts{};
+  }
 
   [[nodiscard]] const Header& header() const noexcept { return seg_->header; }
+  // The header's period as validated at open()/reopen(), in [kMinPeriodNs, kMaxPeriodNs]: what
+  // a reader's deadlines are computed from.
+  [[nodiscard]] int64_t period_ns() const noexcept { return period_ns_; }
   [[nodiscard]] WriterState writer_state() const noexcept {
     return static_cast<WriterState>(seg_->header.writer_state.load(std::memory_order_acquire));
   }
@@ -83,18 +93,19 @@ class SegmentReader {
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
   [[nodiscard]] const Segment& segment() const noexcept { return *seg_; }
   // The mapping, so a caller (or test) can check it is read-only (/proc/self/maps "r--s").
-  [[nodiscard]] const void* mapping_address() const noexcept { return region_.get_address(); }
-  [[nodiscard]] std::size_t mapping_size() const noexcept { return region_.get_size(); }
-  [[nodiscard]] bool mapped_read_only() const noexcept {
-    return region_.get_mode() == boost::interprocess::read_only;
-  }
+  [[nodiscard]] const void* mapping_address() const noexcept { return mapping_.address(); }
+  [[nodiscard]] std::size_t mapping_size() const noexcept { return mapping_.size(); }
+  [[nodiscard]] bool mapped_read_only() const noexcept { return !mapping_.writable(); }
 
  private:
-  SegmentReader(std::string name, boost::interprocess::mapped_region region) noexcept;
+  SegmentReader(std::string name, std::string writer_user, Mapping mapping) noexcept;
+  void adopt(Mapping mapping) noexcept;
 
   std::string name_;
-  boost::interprocess::mapped_region region_;
+  std::string writer_user_;
+  Mapping mapping_;
   const Segment* seg_ = nullptr;
+  int64_t period_ns_ = 0;
   ProcessIdentity writer_;  // writer_pid's process as found at open()/reopen()
 };
 

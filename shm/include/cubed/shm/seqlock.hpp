@@ -10,13 +10,19 @@
 // Lock-free atomics are address-free ([atomics.lockfree]), which is what makes them valid
 // across processes mapping the segment at different addresses. The object holds no pointers.
 //
-// The writer never waits. Readers retry at most `max_attempts` times and then answer
-// ReadResult::busy: a writer killed mid-write leaves the counter odd for ever.
+// The writer never waits, and keeps its counter in its own (private) memory: store() takes it
+// by reference and only ever stores it into the shared one, never loads it from there. So a
+// foreign write to the shared counter (a bug, or a process that could write the segment) costs
+// at most the reads that overlap it until the writer's next store, never a permanent odd/even
+// flip. Readers retry for at most `budget_ns` of CLOCK_MONOTONIC (the vDSO: no syscall) and then
+// answer ReadResult::busy: a writer killed mid-write leaves the counter odd for ever.
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
+
+#include <cubed/shm/clock.hpp>
 
 namespace cubed::shm {
 
@@ -25,10 +31,11 @@ enum class ReadResult : uint8_t {
   busy,  // the writer was mid-write on every attempt (or died mid-write); `out` untouched
 };
 
-// Default retry bound of a read: an uncontended read takes tens of ns, a publish ~100 ns, so
-// 4096 attempts (~0.1-1 ms) rides out a writer preempted between its two counter stores on a
-// loaded machine without letting a reader spin on a dead writer for long.
-inline constexpr unsigned kDefaultReadAttempts = 4096;
+// Default time bound of a read: an uncontended read takes tens of ns, a publish ~100 ns, so
+// 2 ms rides out a writer preempted between its two counter stores on a loaded machine without
+// letting a reader spin on a dead writer for long. The clock is read only after a first failed
+// attempt: an uncontended read costs no clock read at all.
+inline constexpr int64_t kDefaultReadBudgetNs = 2'000'000;
 
 namespace detail {
 inline void cpu_relax() noexcept {
@@ -53,12 +60,13 @@ class alignas(64) Seqlock {
   Seqlock(const Seqlock&) = delete;
   Seqlock& operator=(const Seqlock&) = delete;
 
-  // Single writer only. Wait-free: two counter stores and kWords relaxed stores.
-  void store(const T& value) noexcept {
+  // Single writer only. Wait-free: two counter stores and kWords relaxed stores. `seq` is the
+  // writer's private copy of the counter (even, 0 for a fresh Seqlock); it advances by 2.
+  void store(const T& value, uint64_t& seq) noexcept {
     uint64_t buf[kWords] = {};
     std::memcpy(buf, &value, sizeof(T));
-    // Only this writer changes seq_, so a relaxed load of our own last store is exact.
-    const uint64_t s = seq_.load(std::memory_order_relaxed);
+    const uint64_t s = seq & ~uint64_t{1};
+    seq = s + 2;
     seq_.store(s + 1, std::memory_order_relaxed);
 #if defined(__SANITIZE_THREAD__)
     // TSan does not model stand-alone fences (GCC warns -Wtsan). Release on every word is
@@ -72,14 +80,19 @@ class alignas(64) Seqlock {
   }
 
   // Any number of readers; no syscall, no allocation. `out` is written only on ok.
-  [[nodiscard]] ReadResult load(T& out, unsigned max_attempts = kDefaultReadAttempts) const noexcept {
+  [[nodiscard]] ReadResult load(T& out, int64_t budget_ns = kDefaultReadBudgetNs) const noexcept {
     uint64_t buf[kWords];
-    for (unsigned attempt = 0; attempt < max_attempts; ++attempt) {
-      const uint64_t s0 = seq_.load(std::memory_order_acquire);  // words after this load
-      if (s0 & 1U) {
-        detail::cpu_relax();
-        continue;
+    int64_t give_up_ns = 0;  // set at the first failed attempt
+    for (;; detail::cpu_relax()) {
+      if (give_up_ns == 0) {
+        give_up_ns = -1;  // the first attempt is free
+      } else {
+        const int64_t now = monotonic_ns();
+        if (give_up_ns < 0) give_up_ns = now + budget_ns;
+        else if (now >= give_up_ns) return ReadResult::busy;
       }
+      const uint64_t s0 = seq_.load(std::memory_order_acquire);  // words after this load
+      if (s0 & 1U) continue;
 #if defined(__SANITIZE_THREAD__)
       // Acquire on every word orders the final counter load after it (see store()).
       for (std::size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_acquire);
@@ -92,9 +105,7 @@ class alignas(64) Seqlock {
         std::memcpy(&out, buf, sizeof(T));
         return ReadResult::ok;
       }
-      detail::cpu_relax();
     }
-    return ReadResult::busy;
   }
 
   // The raw counter: even = at rest, odd = a write in progress (or a writer died in one).
