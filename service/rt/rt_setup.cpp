@@ -219,8 +219,8 @@ StepResult CpuDmaLatency::hold() {
       const int error = errno;
       r = failure(step, error,
                   error == EACCES || error == EPERM
-                      ? "the device is root-only (mode 0600) unless the udev rule 60-cubed.rules gives group "
-                        "cubed rw; deep idle states stay allowed, which lengthens wake-ups"
+                      ? "the device is root-only (mode 0600) unless the udev rule 60-cubed.rules gives it to "
+                        "user cubed; deep idle states stay allowed, which lengthens wake-ups"
                       : "deep idle states stay allowed, which lengthens wake-ups");
     } else if (write(fd, &zero, sizeof(zero)) != ssize_t(sizeof(zero))) {
       const int error = errno;

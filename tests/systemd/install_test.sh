@@ -50,8 +50,18 @@ for u in "$unit" "$root/usr/lib/systemd/system/cube-balancer.service"; do
 done
 bunit=$root/usr/lib/systemd/system/cube-balancer.service
 for line in 'Type=notify' 'NotifyAccess=main' 'WatchdogSec=1s' \
-            'ExecStopPost=/usr/bin/cube-balancer --safe-off --config /etc/cubed/balancer.toml'; do
-  grep -qx "$line" "$bunit" || fail "cube-balancer.service: no '$line': $(grep -E '^(Type|Exec|Watchdog)' "$bunit")"
+            'ExecStopPost=/usr/bin/cube-balancer --safe-off --config /etc/cubed/balancer.toml' \
+            'User=cube-balancer' 'Group=cubed' 'RuntimeDirectory=cube-balancer' 'RuntimeDirectoryMode=0700'; do
+  grep -qx "$line" "$bunit" || fail "cube-balancer.service: no '$line': $(grep -E '^(Type|Exec|Watchdog|User|Group|Runtime)' "$bunit")"
+done
+# The security model: cubed alone writes the state segment (its owner), cube-balancer reads it
+# from group cubed as a user of its own, and each keeps its writer lock in its own directory.
+for line in 'User=cubed' 'Group=cubed' 'RuntimeDirectory=cubed' 'RuntimeDirectoryMode=0700'; do
+  grep -qx "$line" "$unit" || fail "cubed.service: no '$line'"
+done
+sysusers=$root/usr/lib/sysusers.d/cubed.conf
+for line in 'u cubed -:cubed "cubed real-time state estimator" -' 'u cube-balancer -:cubed "cube-balancer motor controller" -'; do
+  grep -qxF "$line" "$sysusers" || fail "sysusers: no '$line': $(grep '^u' "$sysusers")"
 done
 # The unit's ExecStopPost= on the shipped (simulator) config: nothing to drive, exit 0.
 "$root/usr/bin/cube-balancer" --safe-off --config "$root/etc/cubed/balancer.toml" \

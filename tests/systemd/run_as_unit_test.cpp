@@ -120,6 +120,14 @@ class RunAsUnit : public ::testing::Test {
     fs::create_directories(dir_);
     fs::permissions(dir_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
                               fs::perms::others_read | fs::perms::others_exec);
+    // RuntimeDirectory=, as systemd makes it: owned by the service's user, the unit's mode, and
+    // named to the service by $RUNTIME_DIRECTORY (where cubed keeps its writer lock).
+    ASSERT_TRUE(unit_.count("RuntimeDirectory")) << "the unit gives cubed no directory for its lock";
+    run_dir_ = dir_ + "/run/" + unit_["RuntimeDirectory"].front();
+    fs::create_directories(run_dir_);
+    ASSERT_EQ(::chown(run_dir_.c_str(), service_id(), service_id()), 0);
+    const std::string run_mode = unit_.count("RuntimeDirectoryMode") ? unit_["RuntimeDirectoryMode"].front() : "0755";
+    ASSERT_EQ(::chmod(run_dir_.c_str(), static_cast<mode_t>(std::stoul(run_mode, nullptr, 8))), 0);
     name_ = "/cubed.unit." + std::to_string(getpid());
     // The shipped cube's config, the bus and the data-ready swapped for the fakes (and a
     // segment name of the test's own).
@@ -148,7 +156,8 @@ class RunAsUnit : public ::testing::Test {
       const auto it = unit_.find(key);
       return it == unit_.end() ? std::vector<std::string>{} : it->second;
     };
-    std::string cmd = "umask " + (get("UMask").empty() ? std::string("0022") : get("UMask").front()) + "; exec ";
+    std::string cmd = "umask " + (get("UMask").empty() ? std::string("0022") : get("UMask").front()) +
+                      "; export RUNTIME_DIRECTORY=" + run_dir_ + "; exec ";
     if (!get("CPUSchedulingPolicy").empty()) {
       const std::string prio = get("CPUSchedulingPriority").empty() ? "1" : get("CPUSchedulingPriority").front();
       cmd += "chrt --" + get("CPUSchedulingPolicy").front() + " " + prio + " ";
@@ -231,7 +240,7 @@ class RunAsUnit : public ::testing::Test {
 
   std::map<std::string, std::vector<std::string>> unit_;
   uid_t base_id_ = 0;
-  std::string dir_, name_, config_, log_;
+  std::string dir_, run_dir_, name_, config_, log_;
   pid_t pid_ = -1;
 };
 
@@ -257,6 +266,12 @@ TEST_F(RunAsUnit, StartsPublishesAndGuardsItsSegmentWithOnlyTheLoopAtSchedFifo) 
   EXPECT_EQ(st.st_mode & 07777, 0640u);
   EXPECT_EQ(st.st_uid, service_id());
   EXPECT_EQ(st.st_gid, service_id());
+  // Its writer lock in RuntimeDirectory=, 0600: no reader can open it, so none can hold it.
+  struct stat lock {};
+  ASSERT_EQ(::stat((run_dir_ + name_ + ".lock").c_str(), &lock), 0) << "no lock file in " << run_dir_;
+  EXPECT_EQ(lock.st_mode & 07777, 0600u);
+  EXPECT_EQ(lock.st_uid, service_id());
+  EXPECT_EQ(read_text(run_dir_ + name_ + ".lock"), std::to_string(pid_) + "\n") << "the writer's pid";
 
   // Readable by a member of the group (exit 0 healthy or 1 not valid: the shipped file is not
   // calibrated for the simulated chips), refused for anyone else.
@@ -320,15 +335,15 @@ TEST_F(RunAsUnit, HelpersStaySchedOtherWhenTheWholeProcessStartsFifo) {
 // in CI), restored afterwards.
 class UdevRuleApplied {
  public:
-  UdevRuleApplied(const std::string& rules_file, gid_t service_group) {
+  UdevRuleApplied(const std::string& rules_file, uid_t service_user) {
     const std::string rules = read_text(rules_file);
     std::smatch m;
-    if (!std::regex_search(rules, m, std::regex("KERNEL==\"cpu_dma_latency\", GROUP=\"(\\w+)\", MODE=\"(0[0-7]{3})\"")))
+    if (!std::regex_search(rules, m, std::regex("KERNEL==\"cpu_dma_latency\", OWNER=\"(\\w+)\", MODE=\"(0[0-7]{3})\"")))
       return;
-    group_ = m[1];
+    owner_ = m[1];
     mode_ = static_cast<mode_t>(std::stoul(m[2], nullptr, 8));
     if (::stat(kPath, &before_) != 0) return;
-    applied_ = ::chown(kPath, before_.st_uid, service_group) == 0 && ::chmod(kPath, mode_) == 0;
+    applied_ = ::chown(kPath, service_user, before_.st_gid) == 0 && ::chmod(kPath, mode_) == 0;
   }
   ~UdevRuleApplied() {
     if (applied_) {
@@ -337,13 +352,13 @@ class UdevRuleApplied {
     }
   }
   bool applied() const { return applied_; }
-  const std::string& group() const { return group_; }
+  const std::string& owner() const { return owner_; }
   mode_t mode() const { return mode_; }
 
  private:
   static constexpr const char* kPath = "/dev/cpu_dma_latency";
   struct stat before_ {};
-  std::string group_;
+  std::string owner_;
   mode_t mode_ = 0;
   bool applied_ = false;
 };
@@ -351,8 +366,8 @@ class UdevRuleApplied {
 TEST_F(RunAsUnit, TheShippedUdevRuleGivesTheServiceItsLatencyKnob) {
   if (access("/dev/cpu_dma_latency", F_OK) != 0) GTEST_SKIP() << "this kernel has no /dev/cpu_dma_latency";
   const UdevRuleApplied rule(source_dir() + "/systemd/60-cubed.rules", service_id());
-  ASSERT_EQ(rule.group(), "cubed") << "the rule names the service's group";
-  EXPECT_EQ(rule.mode(), 0660u);
+  ASSERT_EQ(rule.owner(), "cubed") << "the rule names the service's user (not its group: every reader is in it)";
+  EXPECT_EQ(rule.mode(), 0600u);
   ASSERT_TRUE(rule.applied());
   start_service();
   std::optional<shm::SegmentReader> reader = wait_published(20);
