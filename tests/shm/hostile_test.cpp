@@ -74,9 +74,19 @@ uint64_t peek_counter(const RawMapping& raw, std::size_t at) {
   return v;
 }
 
-void skip_unless_root() {
-  if (::geteuid() != 0) GTEST_SKIP() << "needs root: a child switches to another (unused, numeric) uid";
-}
+// The attacks by another user: a child switches to unused numeric uids (root only).
+class ShmHostileAsRoot : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (::geteuid() != 0) GTEST_SKIP() << "needs root: a child switches to another (unused, numeric) uid";
+    base_ = unused_ids(2);
+    ASSERT_NE(base_, 0U) << "no two free numeric ids in 62100..63000";
+  }
+  uid_t other_uid(unsigned k = 0) const { return base_ + k; }  // k < 2
+
+ private:
+  uid_t base_ = 0;
+};
 
 TEST(ShmHostile, AForeignCounterFlipCostsOneReadNotAPermanentFlip) {
   const ScopedName seg("flip");
@@ -181,10 +191,8 @@ TEST(ShmHostile, AReaderHoldingALockOnTheSegmentDoesNotBlockARestart) {
   ::close(fd);
 }
 
-TEST(ShmHostile, AReadersUserCanNeitherResizeNorWriteTheSegmentNorOpenItsLock) {
-  skip_unless_root();
-  const uid_t reader_uid = unused_ids(1);
-  ASSERT_NE(reader_uid, 0U);
+TEST_F(ShmHostileAsRoot, AReadersUserCanNeitherResizeNorWriteTheSegmentNorOpenItsLock) {
+  const uid_t reader_uid = other_uid();
   const ScopedName seg("truncate");
   const LockDir locks;
   SegmentWriter w = SegmentWriter::create(seg.name, WriterInfo{1'000'000, 0}, locks.path);
@@ -274,11 +282,9 @@ TEST(ShmHostile, AnObjectWritableByOthersThanItsOwnerIsNotTrusted) {
 }
 
 // What another user leaves under the name: a file, or a whole valid segment or channel.
-TEST(ShmHostile, AnotherUsersObjectAtTheNameIsRefusedByReadersAndWriters) {
-  skip_unless_root();
-  const uid_t squatter = unused_ids(2);
-  ASSERT_NE(squatter, 0U);
-  const uid_t service = squatter + 1;  // a writer that is not root: it could not even remove it
+TEST_F(ShmHostileAsRoot, AnotherUsersObjectAtTheNameIsRefusedByReadersAndWriters) {
+  const uid_t squatter = other_uid(0);
+  const uid_t service = other_uid(1);  // a writer that is not root: it could not even remove it
   const ScopedName seg("foreign");
   const int fd = ::shm_open(seg.name.c_str(), O_RDWR | O_CREAT | O_EXCL, 0644);
   ASSERT_GE(fd, 0);
@@ -305,10 +311,8 @@ TEST(ShmHostile, AnotherUsersObjectAtTheNameIsRefusedByReadersAndWriters) {
   EXPECT_EQ(rc, 0) << "1 not named as another user's, 2 reported as a race";
 }
 
-TEST(ShmHostile, TheMotorReportFollowerIgnoresAChannelOfAnUntrustedUser) {
-  skip_unless_root();
-  const uid_t other = unused_ids(1);
-  ASSERT_NE(other, 0U);
+TEST_F(ShmHostileAsRoot, TheMotorReportFollowerIgnoresAChannelOfAnUntrustedUser) {
+  const uid_t other = other_uid();
   const ScopedName ch("foreign.motor");
   const LockDir locks;
   ASSERT_EQ(::chown(locks.path.c_str(), other, other), 0);
