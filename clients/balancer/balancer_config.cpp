@@ -1,12 +1,14 @@
 #include "balancer_config.hpp"
 
-#include <fstream>
-#include <sstream>
 
 #include <fmt/core.h>
 #include <toml++/toml.h>
 
+#include <cubed/shm/names.hpp>
+
 #include "config/config_error.hpp"
+#include "config/config_file.hpp"
+#include "config/shm_names.hpp"
 #include "config/table_reader.hpp"
 
 namespace cubed::balancer {
@@ -15,18 +17,15 @@ namespace {
 using config::NumberRange;
 using config::TableReader;
 
-bool shm_name(const std::string& n) {
-  return n.size() >= 2 && n.size() <= 255 && n.front() == '/' && n.find('/', 1) == std::string::npos;
-}
+bool shm_name(const std::string& n) { return shm::valid_name(n); }
 bool shm_name_or_empty(const std::string& n) { return n.empty() || shm_name(n); }
 bool absolute_path(const std::string& p) { return !p.empty() && p.front() == '/'; }
 bool non_empty(const std::string& s) { return !s.empty(); }
 
-constexpr const char* kShmName = "a POSIX shm name: \"/\" then 1..254 characters without another \"/\"";
 
 void read_channels(TableReader& root, ChannelNames& c) {
   TableReader t = root.table("channels");
-  t.string("state", c.state, shm_name, kShmName);
+  t.string("state", c.state, shm_name, "a POSIX shm name: " + shm::name_rule());
   t.string("command", c.command, shm_name_or_empty, "\"\" (state + \".command\") or a POSIX shm name");
   t.string("motor", c.motor, shm_name_or_empty, "\"\" (state + \".motor\") or a POSIX shm name");
   t.string("controller", c.controller, shm_name_or_empty, "\"\" (state + \".controller\") or a POSIX shm name");
@@ -170,10 +169,22 @@ BalancerConfig read(const toml::table& root_table, const std::string& name) {
   read_hardware(actuator, c.hardware, c.actuator == BalancerConfig::ActuatorKind::hardware);
   actuator.finish();
   root.finish();
+  check_channel_names(c);
   return c;
 }
 
 }  // namespace
+
+void check_channel_names(const BalancerConfig& c) {
+  const auto use = [&c](const char* key, const std::string& own, const std::string& name, const char* suffix) {
+    return config::ShmNameUse{own.empty() ? "channels.state" : std::string("channels.") + key, name,
+                              own.empty() ? std::string("channels.state + \"") + suffix + "\"" : std::string()};
+  };
+  config::check_shm_names(c.path, {{"channels.state", c.channels.state, ""},
+                                   use("command", c.channels.command, c.command_channel(), ".command"),
+                                   use("motor", c.channels.motor, c.motor_channel(), ".motor"),
+                                   use("controller", c.channels.controller, c.controller_channel(), ".controller")});
+}
 
 BalancerConfig parse_balancer_config(std::string_view text, const std::string& name) {
   try {
@@ -185,11 +196,7 @@ BalancerConfig parse_balancer_config(std::string_view text, const std::string& n
 }
 
 BalancerConfig load_balancer_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw config::ConfigError(path, {}, {}, {}, "cannot open the file (expected a readable TOML file)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_balancer_config(text.str(), path);
+  return parse_balancer_config(config::read_config_file(path), path);
 }
 
 }  // namespace cubed::balancer

@@ -115,5 +115,8 @@ struct BalancerConfig {
 // Throws config::ConfigError (file, line, key, found, expected).
 BalancerConfig load_balancer_config(const std::string& path);
 BalancerConfig parse_balancer_config(std::string_view text, const std::string& name);
+// The state segment's name and every channel name derived from it (state + ".command", ...)
+// against shm::valid_name; the loaders run it, main again after --shm. Throws ConfigError.
+void check_channel_names(const BalancerConfig& config);
 
 }  // namespace cubed::balancer

@@ -183,11 +183,14 @@ int main(int argc, char** argv) {
   balancer::BalancerConfig cfg;
   try {
     cfg = balancer::load_balancer_config(config_path);
+    if (!shm_name.empty()) {
+      cfg.channels.state = shm_name;
+      balancer::check_channel_names(cfg);  // --shm and the channel names derived from it
+    }
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "cube-balancer: %s\n", e.what());
     return config::kConfigErrorExitStatus;
   }
-  if (!shm_name.empty()) cfg.channels.state = shm_name;
   if (safe_off) return run_safe_off(cfg);
 
   install_signal_handlers();

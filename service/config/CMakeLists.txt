@@ -2,6 +2,8 @@
 # unknown keys) into the components' parameter structs, before anything is opened.
 add_library(cubed_config STATIC
   config_error.cpp
+  config_file.cpp
+  shm_names.cpp
   table_reader.cpp
   read_service.cpp
   read_lsm9ds0.cpp
@@ -12,4 +14,4 @@ add_library(cubed_config STATIC
 target_include_directories(cubed_config PUBLIC ${PROJECT_SOURCE_DIR}/service)
 # cubed_estimator for its check() of what spans keys, cubed_sim for SensorModelParams' defaults;
 # lsm9ds0/ contributes headers only.
-target_link_libraries(cubed_config PUBLIC tomlplusplus::tomlplusplus cubed_estimator cubed_sim PRIVATE fmt::fmt)
+target_link_libraries(cubed_config PUBLIC tomlplusplus::tomlplusplus cubed_estimator cubed_sim cubed::shm PRIVATE fmt::fmt)

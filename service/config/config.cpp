@@ -1,13 +1,12 @@
 #include "config/config.hpp"
 
-#include <cerrno>
-#include <cstring>
-#include <fstream>
 #include <ostream>
-#include <sstream>
+#include <vector>
 
 #include <toml++/toml.h>
 
+#include "config/config_file.hpp"
+#include "config/shm_names.hpp"
 #include "config/sections.hpp"
 
 namespace cubed::config {
@@ -23,6 +22,7 @@ Config read_document(const toml::table& document, const std::string& name) {
   read_calibration(root, config);
   read_sim(root, config);
   root.finish();
+  check_shm_names(config);
   return config;
 }
 
@@ -39,18 +39,17 @@ Config parse_config(std::string_view text, const std::string& name) {
   return read_document(document, name);
 }
 
-Config load_config(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int error = errno;
-    throw ConfigError(path, {}, {}, {},
-                      std::string("cannot open the configuration file: ") + std::strerror(error) +
-                          " (expected a TOML file; the default is " + kDefaultConfigPath + ")");
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_config(text.str(), path);
+void check_shm_names(const Config& config) {
+  std::vector<ShmNameUse> uses{{"shm.name", config.shm.name, ""}};
+  uses.push_back({config.shm.motor_channel.empty() ? "shm.name" : "shm.motor_channel", config.shm.motor_channel_name(),
+                  config.shm.motor_channel.empty() ? "shm.name + \".motor\"" : ""});
+  if (config.bus.kind == BusParams::Kind::fake)
+    uses.push_back({config.sim.command_channel.empty() ? "shm.name" : "sim.command_channel", config.sim_command_channel(),
+                    config.sim.command_channel.empty() ? "shm.name + \".command\"" : ""});
+  check_shm_names(config.path, uses);
 }
+
+Config load_config(const std::string& path) { return parse_config(read_config_file(path), path); }
 
 int check_config(const std::string& path, std::ostream& out) {
   try {

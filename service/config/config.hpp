@@ -36,6 +36,11 @@ struct Config {
   sim::PlantParams plant;           // [sim.plant]
   sim::SensorModelParams sensors;   // [sim.sensors], [sim.sensors.chip1|chip2]
   std::string path;                 // the file it came from
+
+  // The simulated driver's command channel: sim.command_channel, or shm.name + ".command".
+  [[nodiscard]] std::string sim_command_channel() const {
+    return sim.command_channel.empty() ? shm.name + ".command" : sim.command_channel;
+  }
 };
 
 // Throws ConfigError for a missing or unreadable file, a syntax error, an unknown key, a wrong
@@ -43,6 +48,11 @@ struct Config {
 Config load_config(const std::string& path);
 // Parses TOML text as if it were the file `name` (for tests and --check-config on stdin).
 Config parse_config(std::string_view text, const std::string& name);
+
+// Every shared-memory name the service will open or create (shm.name, the motor channel, on the
+// simulated cube the command channel, defaults derived from shm.name) against shm::valid_name.
+// load_config runs it; main again after --shm. Throws ConfigError naming the key.
+void check_shm_names(const Config& config);
 
 // `cubed --check-config FILE`: writes "FILE: ok" or the error to `out`; returns the exit status
 // (0, or kConfigErrorExitStatus).

@@ -2,15 +2,14 @@
 // BusParams, DataReadyParams and the bus part of lsm9ds0::Params (device, addresses, plan). Ranges: service_params.hpp.
 #include <fmt/format.h>
 
+#include <cubed/shm/names.hpp>
+
 #include "config/sections.hpp"
 
 namespace cubed::config {
 namespace {
 
-bool valid_shm_name(const std::string& name) {
-  return name.size() >= 2 && name.size() <= 255 && name[0] == '/' &&
-         name.find('/', 1) == std::string::npos;
-}
+bool valid_shm_name(const std::string& name) { return shm::valid_name(name); }
 
 bool valid_device_path(const std::string& path) { return path.size() > 5 && path.rfind("/dev/", 0) == 0; }
 
@@ -41,11 +40,10 @@ void read_service(TableReader& root, Config& config) {
   service.finish();
 
   TableReader shm = root.table("shm");
-  shm.string("name", config.shm.name, valid_shm_name,
-             "a POSIX shared-memory name: \"/\" and 1 to 254 characters without another \"/\"");
+  shm.string("name", config.shm.name, valid_shm_name, "a POSIX shared-memory name: " + shm::name_rule());
   shm.string("motor_channel", config.shm.motor_channel,
              [](const std::string& n) { return n.empty() || valid_shm_name(n); },
-             "\"\" or a POSIX shared-memory name: \"/\" and 1 to 254 characters without another \"/\"");
+             "\"\" or a POSIX shared-memory name: " + shm::name_rule());
   shm.finish();
 
   TableReader bus = root.table("bus");

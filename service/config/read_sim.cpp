@@ -4,6 +4,8 @@
 
 #include <stdexcept>
 
+#include <cubed/shm/names.hpp>
+
 #include "sim/plant.hpp"
 #include "sim/scenario.hpp"
 
@@ -62,11 +64,8 @@ void read_sensor_model(TableReader& sim, sim::SensorModelParams& p) {
   t.finish();
 }
 
-// Empty (derive from [shm] name) or a POSIX shm name: "/" then 1..254 characters, no other "/".
-bool valid_channel_name(const std::string& name) {
-  return name.empty() || (name.size() >= 2 && name.size() <= 255 && name.front() == '/' &&
-                          name.find('/', 1) == std::string::npos);
-}
+// Empty (derive from [shm] name) or a POSIX shm name (cubed/shm/names.hpp).
+bool valid_channel_name(const std::string& name) { return name.empty() || shm::valid_name(name); }
 
 bool valid_scenario(const std::string& spec) {
   try {
@@ -85,7 +84,7 @@ void read_sim(TableReader& root, Config& config) {
   sim.string("scenario", config.sim.scenario, valid_scenario,
              "a scenario: \"balance\", \"external:DEG\", \"static:DEG\", \"fall:DEG\", \"jumpup\" or "
              "\"face:z-up|z-down\"");
-  const char* channel = "\"\" or a POSIX shm name: \"/\" then 1..254 characters without another \"/\"";
+  const std::string channel = "\"\" or a POSIX shm name: " + shm::name_rule();
   sim.string("command_channel", config.sim.command_channel, valid_channel_name, channel);
   read_plant(sim, config.plant);
   read_sensor_model(sim, config.sensors);

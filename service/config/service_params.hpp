@@ -22,7 +22,8 @@ struct ServiceParams {
 };
 
 struct ShmParams {
-  // POSIX shm name, "/" then 1..254 characters, no further "/". Default "/cubed.state".
+  // POSIX shm name, "/" then 1..250 characters, no further "/" (cubed/shm/names.hpp: NAME_MAX
+  // with the writer's ".lock"), and so must every name derived from it. Default "/cubed.state".
   std::string name = "/cubed.state";
   // The motor driver's report (shm::MotorReport: wheel speed, applied torque, brake), read every
   // cycle as the estimator's drive input and published with each sample. Written by whoever

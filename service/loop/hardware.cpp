@@ -27,7 +27,7 @@ Hardware open_hardware(const config::Config& config) {
     const int64_t now = shm::monotonic_ns();
     hw.simulator->anchor(now - now % period_ns);
     sim::CommandedPlantParams driver;
-    driver.command_channel = config.sim.command_channel.empty() ? config.shm.name + ".command" : config.sim.command_channel;
+    driver.command_channel = config.sim_command_channel();
     driver.motor_channel = config.shm.motor_channel_name();
     driver.period_ns = period_ns;
     hw.motor_driver = std::make_unique<sim::CommandedPlant>(*hw.simulator, driver);

@@ -126,11 +126,14 @@ int main(int argc, char** argv) {
   config::Config cfg;
   try {
     cfg = config::load_config(config_path);
+    if (!shm_name.empty()) {
+      cfg.shm.name = shm_name;
+      config::check_shm_names(cfg);  // --shm and the names derived from it
+    }
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "cubed: %s\n", e.what());
     return config::kConfigErrorExitStatus;
   }
-  if (!shm_name.empty()) cfg.shm.name = shm_name;
   allow_non_rt = allow_non_rt || cfg.service.allow_non_rt;
   const auto period_ns = static_cast<int64_t>(std::llround(cfg.service.period_ms * 1e6));
   const auto deadline_ns = static_cast<int64_t>(std::llround(cfg.service.deadline_ms * 1e6));

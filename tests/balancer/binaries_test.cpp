@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,6 +23,7 @@
 #include <cubed/shm/channel.hpp>
 #include <cubed/shm/clock.hpp>
 #include <cubed/shm/motor_messages.hpp>
+#include <cubed/shm/names.hpp>
 #include <cubed/shm/segment_error.hpp>
 
 #include "spawned_chain.hpp"
@@ -85,6 +87,67 @@ TEST(Binaries, ShippedConfigPassesCheckConfigAndABadOneNamesTheKey) {
   EXPECT_NE(slurp(log).find("bad_balancer.toml:2:1: limits.max_torque_nm = 9: expected a number of N m in (0, 5]"),
             std::string::npos)
       << slurp(log);
+}
+
+// Exit status, or -1 if it had to be killed after `seconds` (it hung).
+int wait_exit_within(pid_t pid, int seconds) {
+  for (int i = 0; i < seconds * 100; ++i) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  return -1;
+}
+
+// A configuration path that is not a TOML file (/dev/zero, a FIFO nobody writes, a directory,
+// a file beyond 1 MiB) is refused at once by both programs, --config and --check-config alike:
+// exit 2 with the file named, no hang, no std::bad_alloc.
+TEST(Binaries, AConfigPathThatIsNotARegularFileIsRefusedAtOnce) {
+  const std::string fifo = work_dir() + "/config.fifo." + std::to_string(::getpid());
+  ::unlink(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string huge = work_dir() + "/huge.toml";
+  std::ofstream(huge) << "# " << std::string(2 << 20, 'x') << "\n";
+  const std::string log = work_dir() + "/notafile.log";
+  struct Case {
+    std::string path, what;
+  };
+  for (const Case& c : {Case{"/dev/zero", "is a character device, expected a regular TOML file"},
+                        Case{fifo, "is a FIFO, expected a regular TOML file"},
+                        Case{work_dir(), "is a directory, expected a regular TOML file"},
+                        Case{huge, "expected at most 1048576 (1 MiB)"}}) {
+    for (const char* exe : {CUBED_EXE, CUBE_BALANCER_EXE}) {
+      for (const char* option : {"--config", "--check-config"}) {
+        const int64_t t0 = shm::monotonic_ns();
+        const int status = wait_exit_within(spawn({exe, option, c.path}, log), 5);
+        EXPECT_EQ(status, 2) << exe << " " << option << " " << c.path << ":\n" << slurp(log);
+        EXPECT_LT(shm::monotonic_ns() - t0, 2'000'000'000) << exe << " " << option << " " << c.path;
+        EXPECT_NE(slurp(log).find(c.path + ": "), std::string::npos) << slurp(log);
+        EXPECT_NE(slurp(log).find(c.what), std::string::npos) << exe << " " << option << ":\n" << slurp(log);
+      }
+    }
+  }
+  ::unlink(fifo.c_str());
+  ::unlink(huge.c_str());
+}
+
+// A segment name whose derived channel names (or the writer's lock file) would not fit in
+// NAME_MAX is a configuration error at start-up, naming the key: not a follower absent for ever.
+TEST(Binaries, ASegmentNameTooLongForItsDerivedNamesIsAConfigurationError) {
+  const std::string longest = "/" + std::string(shm::kMaxNameChars, 'n');
+  const std::string log = work_dir() + "/longname.log";
+  EXPECT_EQ(wait_exit_within(spawn({CUBED_EXE, "--config", source_dir() + "/config/sim.toml", "--shm", longest}, log), 5), 2)
+      << slurp(log);
+  EXPECT_NE(slurp(log).find("shm.name = \"" + longest + ".motor\" (" + std::to_string(longest.size() + 6) +
+                            " characters, derived as shm.name + \".motor\")"),
+            std::string::npos)
+      << slurp(log);
+  EXPECT_EQ(wait_exit_within(spawn({CUBE_BALANCER_EXE, "--config", source_dir() + "/config/balancer.toml", "--shm",
+                                    longest}, log), 5), 2)
+      << slurp(log);
+  EXPECT_NE(slurp(log).find("channels.state = \"" + longest + ".command\""), std::string::npos) << slurp(log);
 }
 
 TEST(Binaries, IdentifyIsDocumentedInHelpAndItsConfigIsChecked) {
