@@ -8,14 +8,14 @@ JOBS     ?= $(shell nproc)
 # CI builds with -Werror; developers get the same warnings without the hard stop.
 WERROR   := $(if $(CI),ON,OFF)
 
-.PHONY: all deps configure build test test-default test-tsan demo demo-trials bench accuracy install clean help \
+.PHONY: all deps configure build test test-default test-tsan test-asan demo demo-trials bench accuracy install clean help \
 	cube cube-deps test-gpiod2 test-arm64 packages
 
 all: build
 
 help:
 	@echo "make demo [DURATION=S]  run cubed on the simulated cube and watch it with cubestat"
-	@echo "make test               build and run the whole test suite (default and TSan builds)"
+	@echo "make test               build and run the whole test suite (default build, TSan and ASan runs)"
 	@echo "make demo-trials [RUNS=10]  RUNS x make demo DURATION=30, idle and under stress-ng: how often it balances"
 	@echo "make bench              shared-memory and latency benchmarks"
 	@echo "make accuracy           estimator accuracy against the simulator's ground truth"
@@ -32,8 +32,9 @@ configure: deps
 build: configure
 	cmake --build --preset $(PRESET) -j $(JOBS)
 
-# The whole suite on the default build, then the concurrency tests again under ThreadSanitizer.
-test: test-default test-tsan
+# The whole suite on the default build, then the concurrency tests again under ThreadSanitizer
+# and the readers' fuzz test under AddressSanitizer (+UBSan).
+test: test-default test-tsan test-asan
 
 test-default:
 	@$(MAKE) --no-print-directory build PRESET=default
@@ -43,6 +44,11 @@ test-tsan:
 	@$(MAKE) --no-print-directory configure PRESET=tsan
 	cmake --build --preset tsan -j $(JOBS) --target cubed_concurrency_tests
 	ctest --preset tsan --output-on-failure
+
+test-asan:
+	@$(MAKE) --no-print-directory configure PRESET=asan
+	cmake --build --preset asan -j $(JOBS) --target cubed_fuzz_tests
+	ctest --preset asan -L fuzz --output-on-failure
 
 demo: build
 	@scripts/demo.sh $(BUILD) $(DURATION)

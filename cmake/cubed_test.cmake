@@ -1,7 +1,8 @@
 # cubed_add_gtest(NAME <name> SOURCES <src...> LIBS <lib...> [LABELS <label...>] [TIMEOUT <s>])
 # One GoogleTest executable registered with CTest. Label `concurrency` puts it into the
 # ThreadSanitizer run of `make test` (target cubed_concurrency_tests, test preset `tsan`); label
-# `gpiod` into the tests of the libgpiod code (target cubed_gpiod_tests, test preset `gpiod2`).
+# `gpiod` into the tests of the libgpiod code (target cubed_gpiod_tests, test preset `gpiod2`);
+# label `fuzz` into the AddressSanitizer run of `make test` (target cubed_fuzz_tests, preset `asan`).
 # Under the arm64 cross build's emulator the tests are told so (CUBED_TEST_EMULATOR), for the
 # few facts that belong to the emulator rather than to the code (qemu-user's own threads).
 if(CMAKE_CROSSCOMPILING_EMULATOR)
@@ -23,6 +24,9 @@ function(cubed_add_gtest)
   endif()
   if("gpiod" IN_LIST T_LABELS)
     add_dependencies(cubed_gpiod_tests ${T_NAME})
+  endif()
+  if("fuzz" IN_LIST T_LABELS)
+    add_dependencies(cubed_fuzz_tests ${T_NAME})
   endif()
 endfunction()
 

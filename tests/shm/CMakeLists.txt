@@ -29,3 +29,6 @@ cubed_add_gtest(NAME shm_writer_check_test SOURCES writer_check_test.cpp LIBS cu
 # user's object), header ranges, names at NAME_MAX. Some switch users in a child (root only).
 cubed_add_gtest(NAME shm_hostile_test SOURCES hostile_test.cpp LIBS cubed::shm GTest::gmock TIMEOUT 60)
 
+# The readers' fuzz test, a few seconds (CUBED_FUZZ_SECONDS). Label `fuzz` puts it into the
+# AddressSanitizer run of `make test` (target cubed_fuzz_tests, test preset `asan`).
+cubed_add_gtest(NAME shm_fuzz_test SOURCES fuzz_test.cpp LIBS cubed::shm LABELS fuzz TIMEOUT 60)
