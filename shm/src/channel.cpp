@@ -77,7 +77,9 @@ ChannelMapping create_channel(const std::string& name, const ChannelLayout& layo
   check_period(name, "period_ns", period_ns);
   ChannelMapping m;
   m.lock = lock_writer(name, lock_dir, "expected only one writer of this channel");
-  m.mapping = create_object(name, layout.total_size);
+  m.mapping = create_object(name, layout.total_size,
+                            {offsetof(ChannelHeader, writer_pid), offsetof(ChannelHeader, created_time_ns),
+                             offsetof(ChannelHeader, writer_state)});
   return m;
 }
 

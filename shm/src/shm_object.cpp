@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -16,8 +17,10 @@
 #include <ctime>
 #include <string>
 
+#include <cubed/shm/layout.hpp>
 #include <cubed/shm/segment_error.hpp>
 #include <cubed/shm/writer.hpp>
+#include <cubed/shm/writer_process.hpp>
 
 namespace cubed::shm {
 
@@ -207,7 +210,25 @@ FileDescriptor lock_writer(const std::string& name, const std::string& lock_dir,
   return fd;
 }
 
-Mapping create_object(const std::string& name, std::size_t size) {
+namespace {
+
+// The stamped writer of an object of this user, if it still lives (pid 0 otherwise).
+int64_t live_writer(int fd, const WriterStamp& stamp) {
+  unsigned char h[256] = {};
+  const std::size_t need = std::max({stamp.pid_offset + 8, stamp.created_offset + 8, stamp.state_offset + 4});
+  if (need > sizeof h || ::pread(fd, h, need, 0) != static_cast<ssize_t>(need)) return 0;
+  int64_t pid = 0, created = 0;
+  uint32_t state = 0;
+  std::memcpy(&pid, h + stamp.pid_offset, sizeof pid);
+  std::memcpy(&created, h + stamp.created_offset, sizeof created);
+  std::memcpy(&state, h + stamp.state_offset, sizeof state);
+  if (state == static_cast<uint32_t>(WriterState::stopped) || pid <= 0 || pid > kMaxWriterPid) return 0;
+  return alive_since(static_cast<pid_t>(pid), created) ? pid : 0;
+}
+
+}  // namespace
+
+Mapping create_object(const std::string& name, std::size_t size, const WriterStamp& stamp) {
   // The lock is ours, so whatever has the name is a dead writer's leftover: if it is ours.
   if (const int old = ::shm_open(name.c_str(), O_RDONLY | O_NONBLOCK, 0); old >= 0) {
     const FileDescriptor fd(old);
@@ -217,6 +238,10 @@ Mapping create_object(const std::string& name, std::size_t size) {
     if (st.st_uid != ::geteuid())
       refuse_squatter(name, "exists and is owned by " + user_text(st.st_uid) + ", not by this writer (" +
                                 user_text(::geteuid()) + "): not a leftover of this writer");
+    if (const int64_t pid = live_writer(old, stamp); pid != 0)
+      throw SegmentError(name, "is in use by a live writer (pid " + std::to_string(pid) +
+                                   ") whose lock is in another directory (started outside its unit, or with "
+                                   "another $RUNTIME_DIRECTORY?); expected no other writer");
     if (::shm_unlink(name.c_str()) != 0 && errno != ENOENT)
       throw SegmentError(name, "cannot remove the dead writer's leftover: " + errno_text(errno));
   } else if (errno == ELOOP) {

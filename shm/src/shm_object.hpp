@@ -35,10 +35,16 @@ struct OpenedObject {
 // this user, mode 0600, flock(LOCK_EX) for as long as the returned descriptor lives, holding
 // the writer's pid. A live holder is refused (naming its pid, the file, and `if_held`).
 [[nodiscard]] FileDescriptor lock_writer(const std::string& name, const std::string& lock_dir, const char* if_held);
-// With the lock held: removes what a dead writer left under `name` (refusing anything that is
-// not a regular file of this user), creates the object afresh (mode 0640 whatever the umask),
-// sizes and maps it read-write. Throws SegmentError.
-[[nodiscard]] Mapping create_object(const std::string& name, std::size_t size);
+// Where a header keeps what a writer stamps about itself (its pid, CLOCK_MONOTONIC creation
+// time, WriterState), so that a leftover can be told from a live writer's object.
+struct WriterStamp {
+  std::size_t pid_offset, created_offset, state_offset;
+};
+// With the lock held: removes what a dead writer left under `name`, refusing anything that is
+// not a regular file of this user, and an object whose writer still lives (one that took its
+// lock in another directory: started outside its unit), then creates the object afresh (mode
+// 0640 whatever the umask), sizes and maps it read-write. Throws SegmentError.
+[[nodiscard]] Mapping create_object(const std::string& name, std::size_t size, const WriterStamp& stamp);
 void remove_object(const std::string& name) noexcept;
 
 }  // namespace cubed::shm::detail

@@ -20,7 +20,9 @@ SegmentWriter SegmentWriter::create(std::string name, const WriterInfo& info, co
   detail::check_period(name, "period_ns", info.period_ns);
   FileDescriptor lock =
       detail::lock_writer(name, lock_dir, "expected no other cubed running (`systemctl status cubed`)");
-  Mapping mapping = detail::create_object(name, sizeof(Segment));
+  Mapping mapping = detail::create_object(
+      name, sizeof(Segment),
+      {offsetof(Header, writer_pid), offsetof(Header, created_time_ns), offsetof(Header, writer_state)});
   auto* seg = new (mapping.address()) Segment();  // value-init: every counter and word 0
   Header& h = seg->header;
   const detail::ExpectedLayout e;

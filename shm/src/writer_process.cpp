@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 
 namespace cubed::shm {
 namespace {
@@ -63,6 +64,23 @@ Stat read_stat(pid_t pid) noexcept {
 ProcessIdentity identify_process(pid_t pid) noexcept {
   const Stat st = read_stat(pid);
   return {pid, st.exists ? st.start_time : 0};
+}
+
+bool alive_since(pid_t pid, int64_t since_ns) noexcept {
+  if (pid <= 0) return false;
+  const Stat st = read_stat(pid);
+  if (!st.read) return ::kill(pid, 0) == 0 || errno == EPERM;
+  if (!st.exists || st.state == 'Z' || st.state == 'X' || st.state == 'x') return false;
+  // The start time counts clock ticks since boot (CLOCK_BOOTTIME); `since_ns` is CLOCK_MONOTONIC.
+  timespec mono{}, boot{};
+  ::clock_gettime(CLOCK_MONOTONIC, &mono);
+  ::clock_gettime(CLOCK_BOOTTIME, &boot);
+  const auto ns = [](const timespec& t) { return static_cast<int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec; };
+  const long tick_hz = ::sysconf(_SC_CLK_TCK);
+  if (tick_hz <= 0) return true;
+  const int64_t tick_ns = 1'000'000'000 / tick_hz;
+  const auto started_ns = static_cast<int64_t>(st.start_time) * tick_ns;
+  return started_ns <= since_ns + (ns(boot) - ns(mono)) + 2 * tick_ns;
 }
 
 ProcessCheck check_process(const ProcessIdentity& id) noexcept {

@@ -191,6 +191,21 @@ TEST(ShmHostile, AReaderHoldingALockOnTheSegmentDoesNotBlockARestart) {
   ::close(fd);
 }
 
+// The lock file is only as good as its directory: a second writer started outside its unit (no
+// $RUNTIME_DIRECTORY) locks another file. The live first writer's stamp still refuses it.
+TEST(ShmHostile, ASecondWriterWithItsLockElsewhereIsRefusedWhileTheFirstLives) {
+  const ScopedName seg("elsewhere");
+  const LockDir unit_dir, other_dir;
+  SegmentWriter first = SegmentWriter::create(seg.name, WriterInfo{}, unit_dir.path);
+  const std::string msg = error_of([&] { (void)SegmentWriter::create(seg.name, WriterInfo{}, other_dir.path); });
+  EXPECT_THAT(msg, HasSubstr("is in use by a live writer (pid " + std::to_string(::getpid()) + ")"));
+  EXPECT_NO_THROW((void)SegmentReader::open(seg.name)) << "the first writer's segment is untouched";
+  const ScopedName ch("elsewhere.channel");
+  auto channel = ChannelWriter<MotorReport>::create(ch.name, 5'000'000, unit_dir.path);
+  EXPECT_THAT(error_of([&] { (void)ChannelWriter<MotorReport>::create(ch.name, 5'000'000, other_dir.path); }),
+              HasSubstr("is in use by a live writer"));
+}
+
 TEST_F(ShmHostileAsRoot, AReadersUserCanNeitherResizeNorWriteTheSegmentNorOpenItsLock) {
   const uid_t reader_uid = other_uid();
   const ScopedName seg("truncate");

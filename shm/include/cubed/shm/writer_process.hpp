@@ -26,5 +26,8 @@ struct ProcessIdentity {
 [[nodiscard]] ProcessIdentity identify_process(pid_t pid) noexcept;
 // Whether the process identified earlier is still the same, living process.
 [[nodiscard]] ProcessCheck check_process(const ProcessIdentity& id) noexcept;
+// Whether `pid` lives and has lived since before `since_ns` (CLOCK_MONOTONIC): the process that
+// stamped a header at that time, not a later one that reuses its pid. Without /proc: kill(pid, 0).
+[[nodiscard]] bool alive_since(pid_t pid, int64_t since_ns) noexcept;
 
 }  // namespace cubed::shm
