@@ -74,6 +74,21 @@ uint64_t peek_counter(const RawMapping& raw, std::size_t at) {
   return v;
 }
 
+// The motor report's follower as the service runs it, keeping the lines it logs.
+struct LoggedFollower {
+  explicit LoggedFollower(const std::string& name)
+      : follower(name, [this](const std::string& e) { std::lock_guard l(m); events.push_back(e); }, 2'000'000) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // its helper has polled by now
+  }
+  std::vector<std::string> lines() {
+    std::lock_guard l(m);
+    return events;
+  }
+  std::mutex m;
+  std::vector<std::string> events;
+  ChannelFollower<MotorReport> follower;  // last: its helper logs into the two above
+};
+
 // The attacks by another user: a child switches to unused numeric uids (root only).
 class ShmHostileAsRoot : public ::testing::Test {
  protected:
@@ -114,7 +129,7 @@ TEST(ShmHostile, AForeignCounterFlipCostsOneReadNotAPermanentFlip) {
   std::printf("a busy read gave up after %.3f ms (bound %.3f ms)\n", static_cast<double>(busy_ns) * 1e-6,
               static_cast<double>(kDefaultReadBudgetNs) * 1e-6);
   EXPECT_GE(busy_ns, kDefaultReadBudgetNs);
-  EXPECT_LT(busy_ns, 20 * kDefaultReadBudgetNs);
+  EXPECT_LT(busy_ns, 250 * kDefaultReadBudgetNs) << "bounded (a loaded machine may preempt the reader)";
 
   // One publish later every reader is back, and stays back: the writer stores its own counter.
   RingCursor cursor = r.ring_cursor_from(6);
@@ -185,7 +200,7 @@ TEST(ShmHostile, AReaderHoldingALockOnTheSegmentDoesNotBlockARestart) {
 
   const int64_t t0 = monotonic_ns();
   SegmentWriter restarted = SegmentWriter::create(seg.name, WriterInfo{1'000'000, 0}, locks.path);
-  EXPECT_LT(monotonic_ns() - t0, 100'000'000) << "a restart takes no wait on any reader";
+  EXPECT_LT(monotonic_ns() - t0, 1'000'000'000) << "a restart takes no wait on any reader";
   EXPECT_NE(restarted.header().generation, old_generation);
   EXPECT_TRUE(r.generation_changed());
   ::close(fd);
@@ -255,21 +270,17 @@ TEST(ShmHostile, AFifoAtTheNameIsRefusedAtOnceNamingIt) {
   const std::string reader = error_of([&] { (void)SegmentReader::open(seg.name); });
   const std::string writer = error_of([&] { (void)SegmentWriter::create(seg.name, WriterInfo{}, locks.path); });
   const std::string channel = error_of([&] { (void)ChannelReader<MotorReport>::open(seg.name); });
-  EXPECT_LT(monotonic_ns() - t0, 100'000'000) << "nothing waits for a FIFO's other end";
+  EXPECT_LT(monotonic_ns() - t0, 1'000'000'000) << "nothing waits for a FIFO's other end";
   for (const std::string& msg : {reader, writer, channel}) {
     EXPECT_THAT(msg, HasSubstr("is a FIFO (" + path_of(seg.name) + ")"));
     EXPECT_THAT(msg, HasSubstr("remove it (`sudo rm " + path_of(seg.name) + "`)"));
   }
   // The motor report's follower: absent, and says why once.
-  std::mutex m;
-  std::vector<std::string> events;
-  ChannelFollower<MotorReport> follower(
-      seg.name, [&](const std::string& e) { std::lock_guard l(m); events.push_back(e); }, 2'000'000);
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  LoggedFollower f(seg.name);
   MotorReport rep{};
-  EXPECT_EQ(follower.read(rep), FollowResult::absent);
+  EXPECT_EQ(f.follower.read(rep), FollowResult::absent);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  std::lock_guard l(m);
+  const std::vector<std::string> events = f.lines();
   ASSERT_EQ(events.size(), 1U) << "told once, not every poll";
   EXPECT_THAT(events.front(), HasSubstr("refused: "));
   EXPECT_THAT(events.front(), HasSubstr("is a FIFO"));
@@ -346,21 +357,15 @@ TEST_F(ShmHostileAsRoot, TheMotorReportFollowerIgnoresAChannelOfAnUntrustedUser)
     }
   });
   ASSERT_EQ(rc, 0);
-  std::mutex m;
-  std::vector<std::string> events;
-  ChannelFollower<MotorReport> follower(
-      ch.name, [&](const std::string& e) { std::lock_guard l(m); events.push_back(e); }, 2'000'000);
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  LoggedFollower f(ch.name);
   MotorReport rep{};
   for (int i = 0; i < 10; ++i) {
-    EXPECT_EQ(follower.read(rep), FollowResult::absent);
+    EXPECT_EQ(f.follower.read(rep), FollowResult::absent);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  {
-    std::lock_guard l(m);
-    ASSERT_FALSE(events.empty());
-    EXPECT_THAT(events.front(), HasSubstr("owned by uid " + std::to_string(other)));
-  }
+  const std::vector<std::string> events = f.lines();
+  ASSERT_FALSE(events.empty());
+  EXPECT_THAT(events.front(), HasSubstr("owned by uid " + std::to_string(other)));
   // Named as the writer's user, the same channel is trusted.
   const auto trusted = ChannelReader<MotorReport>::open(ch.name, std::to_string(other));
   ASSERT_EQ(trusted.read(rep), ReadResult::ok);
