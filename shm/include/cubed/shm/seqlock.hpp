@@ -82,10 +82,10 @@ class alignas(64) Seqlock {
   // Any number of readers; no syscall, no allocation. `out` is written only on ok.
   [[nodiscard]] ReadResult load(T& out, int64_t budget_ns = kDefaultReadBudgetNs) const noexcept {
     uint64_t buf[kWords];
-    int64_t give_up_ns = 0;  // set at the first failed attempt
+    int64_t give_up_ns = 0;  // 0 before the first attempt, -1 after it, then the deadline
     for (;; detail::cpu_relax()) {
       if (give_up_ns == 0) {
-        give_up_ns = -1;  // the first attempt is free
+        give_up_ns = -1;  // the first attempt reads no clock
       } else {
         const int64_t now = monotonic_ns();
         if (give_up_ns < 0) give_up_ns = now + budget_ns;
