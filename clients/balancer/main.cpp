@@ -38,6 +38,9 @@ namespace {
 
 cubed::balancer::Requests g_requests;
 
+// The longest sample period the balancer acts on: cubed's own limit (service.period_ms).
+constexpr int64_t kMaxStatePeriodNs = 100'000'000;
+
 extern "C" void on_signal(int sig) {
   if (sig == SIGUSR1) g_requests.start.store(true, std::memory_order_relaxed);
   else if (sig == SIGUSR2) g_requests.stop.store(true, std::memory_order_relaxed);
@@ -182,17 +185,25 @@ int main(int argc, char** argv) {
   balancer::BalancerConfig cfg;
   try {
     cfg = balancer::load_balancer_config(config_path);
+    if (!shm_name.empty()) {
+      cfg.channels.state = shm_name;
+      balancer::check_channel_names(cfg);  // --shm and the channel names derived from it
+    }
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "cube-balancer: %s\n", e.what());
     return config::kConfigErrorExitStatus;
   }
-  if (!shm_name.empty()) cfg.channels.state = shm_name;
   if (safe_off) return run_safe_off(cfg);
 
   install_signal_handlers();
   try {
     shm::SegmentReader state = open_state(cfg.channels.state, wait_s);
-    const int64_t period_ns = state.header().period_ns;
+    const int64_t period_ns = state.period_ns();  // range-checked by open()
+    if (period_ns > kMaxStatePeriodNs)
+      throw shm::SegmentError(cfg.channels.state,
+                              fmt::format("period_ns is {}, expected at most {} (cubed's service.period_ms <= 100): "
+                                          "the balancer's deadlines are 2 periods",
+                                          period_ns, kMaxStatePeriodNs));
     std::unique_ptr<balancer::Actuator> actuator = balancer::make_actuator(cfg, period_ns);
     balancer::MotorOffGuard guard(*actuator);
     say(fmt::format("state {} (writer pid {}, period {} ms), actuator {}{}", cfg.channels.state,

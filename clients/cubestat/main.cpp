@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
       }
       if (std::filesystem::is_regular_file(config)) name = cs::segment_name_from_config(config).value_or(name);
     }
-    cubed::shm::SegmentReader reader = cubed::shm::SegmentReader::open(name);
+    cubed::shm::SegmentReader reader = cubed::shm::SegmentReader::open(name, opt->writer);
     if (opt->record) {
       return cs::run_record(reader, {*opt->record, opt->duration_s, opt->samples, opt->poll_s});
     }

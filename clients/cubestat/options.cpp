@@ -143,6 +143,7 @@ EXAMPLES
 std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   Options o;
   o.shm = shm::kDefaultSegmentName;
+  o.writer = shm::kServiceUser;
   CLI::App app{"cubestat - monitor of the cubed state segment (shared memory)", "cubestat"};
   app.footer(manual());
   app.get_formatter()->column_width(26);
@@ -154,6 +155,10 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
                  "when it exists)")
       ->type_name("FILE")
       ->excludes(shm_opt);
+  app.add_option("--writer", o.writer,
+                 "The user (name or uid) cubed runs as: a segment owned by anyone else but root or you is refused "
+                 "(default cubed)")
+      ->type_name("USER");
   auto* once = app.add_flag("--once", o.once, "Print one line (or one JSON object) and exit");
   auto* json = app.add_flag("--json", o.json, "One JSON object per line instead of the table");
   auto* hist = app.add_flag("--hist", o.hist, "Print the wake-up and processing histograms and exit");

@@ -10,6 +10,7 @@ struct Options {
   std::string shm;                  // segment name
   bool shm_given = false;           // --shm on the command line (else from the configuration)
   std::optional<std::string> config;  // --config FILE: the service configuration naming it
+  std::string writer;               // the writer's user (name or uid) the segment must be owned by
   double interval_s = 1.0;          // [interval]
   std::optional<uint64_t> count;    // [count]; none = until Ctrl-C
   bool once = false;
