@@ -23,7 +23,8 @@ std::string check_triad(const TriadCalibration& triad, const std::string& name) 
     if (a.sign != 1.0 && a.sign != -1.0) {
       return field + "sign: expected +1 or -1, got " + std::to_string(a.sign);
     }
-    // The seed's fitted sensitivities were off by percent, not by factors (seed §2.2).
+    // The commissioning report's fitted sensitivities were off by percent, not by factors
+    // (docs/physics.md §7).
     if (!std::isfinite(a.scale) || a.scale < 0.5 || a.scale > 2.0) {
       return field + "scale: expected a correction in [0.5, 2], got " + std::to_string(a.scale);
     }

@@ -1,9 +1,9 @@
 // Per-sensor, per-axis map from the driver's datasheet-scaled chip values to the cube frame:
 //   cube = sign · scale · datasheet_si + offset
-// sign fixes the chip's mounting (the seed's chips read x and y inverted, seed §1.1 / §1.4.3–4:
-// a 180° turn about z), scale corrects the datasheet sensitivity the seed found wrong (§2), offset
-// is in SI units in the cube frame. The calibration tool fits a_true = k·raw + c per axis over
-// poses; sign = sign(k), scale = |k|, offset = c.
+// sign fixes the chip's mounting (the commissioning report's chips read x and y inverted,
+// docs/physics.md §1: a 180° turn about z), scale corrects the datasheet sensitivity the report
+// found wrong (§7), offset is in SI units in the cube frame. The calibration tool fits
+// a_true = k·raw + c per axis over poses; sign = sign(k), scale = |k|, offset = c.
 #pragma once
 
 #include <array>

@@ -143,7 +143,7 @@ Estimator::Motion Estimator::predicted_motion() const noexcept {
   return k;
 }
 
-// The accelerometer pair: G, its plausibility (seed eq. 2), phi_acc, theta_acc, tangential.
+// The accelerometer pair: G, its plausibility (docs/physics.md §3), phi_acc, theta_acc, tangential.
 void Estimator::measure_accel_pair(const Input& in, const Vec3 (&f)[2], const bool (&usable)[2], Motion& motion,
                                    Measured& m, Output& out) noexcept {
   for (std::size_t s = 0; s < 2; ++s) {
@@ -189,7 +189,7 @@ void Estimator::measure_accel_pair(const Input& in, const Vec3 (&f)[2], const bo
   }
 }
 
-// Gyros: phi_dot = −omega_z (NOTES sign warning), mean of the fresh ones, cross-checked.
+// Gyros: phi_dot = −omega_z (docs/physics.md §4), mean of the fresh ones, cross-checked.
 void Estimator::measure_gyros(const Input& in, const Vec3 (&w)[2], const bool (&gyro_usable)[2], Motion& motion,
                               Measured& m, Output& out) noexcept {
   double gyro[2], age[2], width[2];
@@ -361,8 +361,8 @@ void Estimator::run_fused(Measured& m, double dt_s, Output& out) noexcept {
 }
 
 void Estimator::run_seed(Measured& m, Output& out) noexcept {
-  // The seed's phi_dot is the gyro's: with it saturated there is none. It has no gyro to follow
-  // through a tap, so a suspect accelerometer pair is a bad sample here.
+  // The seed mode's phi_dot is the gyro's: with it saturated there is none. It has no gyro to
+  // follow through a tap, so a suspect accelerometer pair is a bad sample here.
   bool bad = m.bad || m.accel_suspect || (m.gyro_saturated && m.fused.gyro_count == 0);
   if (restart_) {
     seed_.reset();
@@ -371,9 +371,9 @@ void Estimator::run_seed(Measured& m, Output& out) noexcept {
   }
   if (m.fused.gyro_count > 0 && !bad) last_phi_dot_gyro_ = m.fused.phi_dot_gyro;
   if (!bad && m.fused.has_accel) {
-    // measure_accel_pair refused a G without x-y component, so eq. 6 is finite here; a result
-    // that is not (a calibration gone wrong) must not enter the moving averages, where it
-    // would stay for good.
+    // measure_accel_pair refused a G without x-y component, so the report's eq. 6
+    // (docs/physics.md §8) is finite here; a result that is not (a calibration gone wrong) must
+    // not enter the moving averages, where it would stay for good.
     const SeedMode::Result r = seed_.peek(m.f1, m.f2, last_phi_dot_gyro_);
     if (std::isfinite(r.phi) && std::isfinite(r.phi_dot) && std::isfinite(r.phi_ddot) && std::isfinite(r.theta)) {
       seed_last_ = seed_.push(r);
@@ -393,7 +393,7 @@ void Estimator::run_seed(Measured& m, Output& out) noexcept {
   out.phi_ddot = seed_last_.phi_ddot;
   out.theta = seed_last_.theta;
   out.bad_sample_run = bad_run_;
-  // The seed's warm-up is its window filling (seed §2.5).
+  // The seed mode's warm-up is its window filling (docs/physics.md §8).
   if (!seed_.full()) out.status |= status::warming_up;
   if (!bad && seed_.full()) out.status |= status::valid;
 }

@@ -1,16 +1,17 @@
 // The fused mode: a Kalman filter on a constant-jerk (white-snap) kinematic model,
 // state x = [phi, phi_dot, phi_ddot, phi_dddot, gyro_bias], plus theta as a separate random walk
-// (it is decoupled: phi from atan2 over x, y does not depend on theta's cos factor, NOTES).
+// (it is decoupled: phi from atan2 over x, y does not depend on theta's cos factor,
+// docs/physics.md §3).
 // Measurements each cycle, all from the two-accelerometer geometry (two_accel_geometry.hpp):
-//   phi_acc       = phi + noise             (from G: accurate, noisy; seed eq. 6 in atan2 form)
+//   phi_acc       = phi + noise             (from G: accurate, noisy; docs/physics.md §3)
 //   phi_ddot_tan  = phi_ddot + noise        ((f1_x − f2_x)/(r1 − r2), gravity cancels exactly)
-//   phi_dot_gyro  = phi_dot + gyro_bias + noise   (−omega_z; low noise, biased; NOTES sign)
+//   phi_dot_gyro  = phi_dot + gyro_bias + noise   (−omega_z, docs/physics.md §4; low noise, biased)
 //   theta_acc     = theta + noise
 // phi_acc and phi_ddot_tan come from the same x-axis readings, so their noise is strongly
 // correlated (ρ ≈ 0.9 at the default radii): they are updated jointly with the covariance
 // derived in accel_noise(). phi_acc, theta_acc and a lone gyro are gated on their distance from
 // the prediction (in standard deviations); if any fails, none is applied and the filter only
-// predicts (a corrupt sample, NOTES: the Pi's clock-stretching bug).
+// predicts (a corrupt sample: the Pi's I²C clock-stretching bug, raspberrypi/linux#254).
 // Fixed-size Eigen: nothing here allocates.
 // Why white snap rather than white jerk: a white-jerk prior says phi_ddot has power up to
 // Nyquist (PSD ∝ 1/f²), so the filter must pass the tangential difference's white noise there;
@@ -80,8 +81,8 @@ class FusedFilter {
  public:
   explicit FusedFilter(const Params& params) noexcept;
 
-  // Start from one plausible measurement; keeps the last gyro bias estimate (NOTES: a stored
-  // bias, not one re-learned at every start).
+  // Start from one plausible measurement; keeps the last gyro bias estimate (a stored bias,
+  // not one re-learned at every start).
   void initialise(const FusedMeasurement& m) noexcept;
   void predict(double dt_s) noexcept;
   // Applies m when every part passes its gate. A lone gyro that fails: nothing applied. An

@@ -1,5 +1,6 @@
-// Mean of the last N values (seed §2.5 smooths every angle with n = 5). Fixed storage: no
-// allocation. Until N values have arrived it averages those it has.
+// Mean of the last N values (the commissioning report smooths every angle with n = 5,
+// docs/physics.md §7). Fixed storage: no allocation. Until N values have arrived it averages
+// those it has.
 #pragma once
 
 #include <array>

@@ -45,7 +45,7 @@ std::string check(const Params& p) {
   for (const std::string& e : errors) {
     if (!e.empty()) return e;
   }
-  // mu = r1/r2 = 1 makes G ≡ 0 (seed eq. 5): the geometry then measures nothing.
+  // mu = r1/r2 = 1 makes G ≡ 0 (docs/physics.md §3): the geometry then measures nothing.
   if (std::fabs(p.r1_m - p.r2_m) < 1e-3) {
     std::ostringstream message;
     message << "estimator.r1_m, estimator.r2_m: expected radii at least 1 mm apart, got "

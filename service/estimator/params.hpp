@@ -13,7 +13,7 @@ enum class Mode : uint8_t {
   model,  // an EKF on the identified body dynamics; needs wheel speed and torque (model_mode.hpp)
 };
 
-// [estimator.model]: the body equation cubeid identifies (seed §1.3.3, sim/plant.hpp),
+// [estimator.model]: the body equation cubeid identifies (docs/physics.md §5, sim/plant.hpp),
 //   J·φ̈ = m l·g·sin φ − C_b·φ̇ − T_M + C_w·ψ̇
 // Defaults: the simulated plant's (sim/plant_params.hpp: J = 0.012 + 0.2·0.106²,
 // m l = 1.3·0.106 + 0.2·0.106). Used only by Mode::model.
@@ -34,7 +34,7 @@ struct ModelParams {
 };
 
 struct Params {
-  // --- Geometry (seed §1.3.3, §1.6): radii of the two IMUs from the pivot, same radial line.
+  // --- Geometry (docs/physics.md §1, §3): radii of the two IMUs from the pivot, same radial line.
   double r1_m = 0.05;        // m, (0, 1], must differ from r2_m (mu = r1/r2 != 1)
   double r2_m = 0.12;        // m, (0, 1]
   double g_mps2 = 9.80665;   // m/s², [9.7, 9.9]; local gravity (standard gravity by default)
@@ -44,7 +44,7 @@ struct Params {
 
   // --- Sample timing. dt comes from consecutive edge timestamps; a gap longer than
   // max_gap_s restarts the filter (warm-up) instead of extrapolating blindly.
-  double nominal_period_s = 0.005;  // s, (0, 0.1]; the data-ready period (200 Hz, NOTES LSM9DS0)
+  double nominal_period_s = 0.005;  // s, (0, 0.1]; data-ready period (200 Hz, docs/physics.md §6)
   double max_gap_s = 0.05;          // s, [2·nominal_period_s, 1]
 
   // --- Sensor noise, standard deviation of one sample after the chip's filters. The LSM9DS0
@@ -61,7 +61,8 @@ struct Params {
   double theta_psd_rad2_s = 1.0e-3;       // rad²/s, (0, 1]; random walk of the print tilt theta
   double initial_gyro_bias_sigma_rad_s = 0.02;  // rad/s, (0, 1]; what calibration may have missed
 
-  // --- Plausibility (seed eq. 2; NOTES: the Pi's clock-stretching bug corrupts single samples).
+  // --- Plausibility (docs/physics.md §3; the Pi's I²C clock-stretching bug, raspberrypi/linux#254,
+  // corrupts single samples).
   double gravity_tolerance = 0.1;    // relative, (0, 1): | |G|/(|1-mu| g) - 1 | must not exceed it
   double innovation_gate_sigma = 6;  // standard deviations, [3, 100]; prediction and cross-checks
   // The two gyros must agree (a rigid body) within noise, clock skew and this relative

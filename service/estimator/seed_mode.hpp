@@ -1,10 +1,10 @@
 // The commissioning report's own method, kept as the baseline the fused filter is measured
-// against (seed §1.3, §1.6, §2.5), with the two sign errors NOTES.md documents corrected:
-//   phi      = −atan(G_x / G_y)                          seed eq. 6, the ratio form as written
-//   theta    = asin(G_z / ((1 − mu)·g))                  z alone, as the seed does (§1.6.1)
-//   phi_dot  = −omega_z                                  seed §1.3.2 has +omega_z: wrong sign
-//   phi_ddot = (f2_x + g·sin(phi)·cos(theta)) / r2       seed eq. 8 has −: wrong sign
-// each then smoothed by the mean of the last n = 5 values (seed §2.5).
+// against (docs/physics.md §8), with the two sign errors of docs/physics.md §2 and §4 corrected:
+//   phi      = −atan(G_x / G_y)                          report eq. 6, the ratio form as written
+//   theta    = asin(G_z / ((1 − mu)·g))                  z alone, as the report does
+//   phi_dot  = −omega_z                                  the report has +omega_z: wrong sign (§4)
+//   phi_ddot = (f2_x + g·sin(phi)·cos(theta)) / r2       report eq. 8 has −: wrong sign (§3)
+// each then smoothed by the mean of the last n = 5 values (docs/physics.md §7).
 // eq. 8 uses sensor 2: at the larger radius the same accelerometer noise is divided by the
 // larger r, so its phi_ddot is the less noisy of the two. The per-sample phi (not its average)
 // enters eq. 8, so gravity cancels sample by sample.
@@ -18,7 +18,7 @@ namespace cubed::estimator {
 
 class SeedMode {
  public:
-  static constexpr std::size_t window = 5;  // seed §2.5
+  static constexpr std::size_t window = 5;  // docs/physics.md §7, §8
 
   struct Result {
     double phi, phi_dot, phi_ddot, theta;

@@ -49,7 +49,7 @@ struct Output {
   uint32_t status = 0;   // status:: bits
 
   // Diagnostics for cubestat: this cycle's raw measurements (NaN when not available).
-  double gravity_ratio = 0;  // |G| / (|1 - mu|·g), 1 when consistent (seed eq. 2)
+  double gravity_ratio = 0;  // |G| / (|1 - mu|·g), 1 when consistent (docs/physics.md §3)
   double phi_acc = 0;        // rad, phi from G alone
   double phi_ddot_tan = 0;   // rad/s², (f1_x - f2_x)/(r1 - r2)
   double phi_dot_gyro = 0;   // rad/s, -omega_z (mean of the usable gyros)

@@ -1,9 +1,10 @@
-// Lost data-ready edges, from timestamps: GPIO uAPI v1 has no sequence numbers and the
-// kernel's queue is 16 events deep, so a gap of k periods between two edges the loop saw means
-// k − 1 edges in between, of which those not drained from the queue were lost (NOTES.md,
-// libgpiod#83). The libgpiod 2 backend counts the same way (its sequence numbers would miss
-// the edges whose interrupt never came), so both report lost edges alike. Pure arithmetic,
-// so it is testable without a GPIO chip.
+// Lost data-ready edges, from timestamps: GPIO uAPI v1 has no sequence numbers (struct
+// gpioevent_data in include/uapi/linux/gpio.h) and the kernel's queue is 16 events deep
+// (lineevent_state in drivers/gpio/gpiolib-cdev.c), so a gap of k periods between two edges the
+// loop saw means k − 1 edges in between, of which those not drained from the queue were lost
+// (edges do get lost: libgpiod#83). The libgpiod 2 backend counts the same way (its sequence
+// numbers would miss the edges whose interrupt never came), so both report lost edges alike.
+// Pure arithmetic, so it is testable without a GPIO chip.
 #pragma once
 
 #include <cstdint>

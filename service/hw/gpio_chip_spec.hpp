@@ -1,6 +1,7 @@
 // How the configuration names a GPIO chip: by path (/dev/gpiochip0), by name (gpiochip0), by
-// number (0) or by label (pinctrl-rp1). On a Raspberry Pi 5 the numbers changed, so a label is
-// the stable choice (NOTES.md). Pure parsing, separate from libgpiod so it is testable anywhere.
+// number (0) or by label (pinctrl-rp1). On a Raspberry Pi 5 the numbers changed between kernel
+// releases, so a label is the stable choice. Pure parsing, separate from libgpiod so it is
+// testable anywhere.
 #pragma once
 
 #include <string>

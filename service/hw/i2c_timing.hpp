@@ -1,6 +1,7 @@
 // Time a combined I²C transaction spends on the wire. Each byte (address or data) is 8 bits
-// plus the ACK: 9 bit times, 22.5 µs at 400 kHz (NOTES.md). Each START / repeated START and
-// the final STOP count as one bit time. Controller gaps between messages are not counted.
+// plus the ACK: 9 bit times, 22.5 µs at 400 kHz (NXP UM10204, the I²C-bus specification). Each
+// START / repeated START and the final STOP count as one bit time. Controller gaps between
+// messages are not counted.
 #pragma once
 
 #include <cstdint>

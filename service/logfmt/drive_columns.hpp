@@ -1,6 +1,6 @@
 // The motor driver's report (shm::MotorReport, as cubed publishes it in each State) as extra
 // columns of a log. cubestat --record, cube-sim's raw and truth logs and cubeid all spell them so:
-//   wheel_speed      rad/s, the wheel relative to the body (ψ̇, the seed's φ̇_w)
+//   wheel_speed      rad/s, the wheel relative to the body (ψ̇, docs/physics.md §5: the report's φ̇_w)
 //   motor_torque_nm  N m, T_M the driver applied over the interval that ended at this row
 //   brake            1 = the wheel brake was engaged (the body equation does not hold)
 //   drive_fresh      1 = the report was fresh at this row (0: the values are the last known)

@@ -1,8 +1,10 @@
 // The register configuration of both LSM9DS0 chips, as one table per sensor of
 // {die, register, set_bits, clear_bits}: written at start-up, read back to verify, and
-// re-checked one entry per cycle in the loop (PX4's register_cfg pattern, NOTES.md).
+// re-checked one entry per cycle in the loop (PX4's _register_cfg / RegisterCheck pattern, e.g.
+// src/drivers/imu/st/lsm9ds1/LSM9DS1.hpp).
 //
-// Rates (NOTES.md: the gyro has no 200 Hz rate; every die runs on its own clock):
+// Rates (the gyro has no 200 Hz rate: CTRL_REG1_G offers 95, 190, 380 and 760 Hz; every die runs
+// on its own clock, docs/estimator.md "Sample timing"):
 //   sensor 1 accel  200 Hz  its DRDY on INT1_XM *is* the 5 ms loop clock, so the burst that
 //                           follows the edge always reads a conversion that is ~0 old (plus the
 //                           wake-up latency and <1 ms of bus time); at exactly one conversion
@@ -16,8 +18,8 @@
 // cycles without a fresh sample; the faster rates cost nothing on the bus (we read once).
 //
 // Filters: both accelerometers use the same anti-alias bandwidth (194 Hz) so that their
-// dynamic terms keep the same phase and cancel in s1 − μ·s2 (NOTES.md); 194 Hz sits at the
-// 400 Hz die's Nyquist frequency. Gyro bandwidth 100 Hz (the widest at 380 Hz): the
+// dynamic terms keep the same phase and cancel in s1 − μ·s2 (docs/physics.md §3); 194 Hz sits at
+// the 400 Hz die's Nyquist frequency. Gyro bandwidth 100 Hz (the widest at 380 Hz): the
 // balancing controller wants the least phase lag; 100 Hz is the loop's Nyquist frequency.
 // High-pass filters and FIFOs off, full scales ±2 g / ±245 dps (best resolution: the cube's
 // accelerations stay well below 2 g; saturation is flagged by decode.hpp).

@@ -1,6 +1,6 @@
 // Pure decoding of LSM9DS0 output bytes: no bus, no state, so the offline replay tool and
 // the estimator's tests can call it on raw logs. Datasheet scale and chip axes only: axis signs
-// and per-chip gains are the estimator's calibration step (NOTES.md, seed §1.4).
+// and per-chip gains are the estimator's calibration step (docs/physics.md §7).
 #pragma once
 
 #include <array>
@@ -12,7 +12,7 @@
 
 namespace cubed::lsm9ds0 {
 
-// Standard gravity: the datasheet's "mg" is in units of g_n = 9.80665 m/s² (not the seed's 9.81).
+// Standard gravity: the datasheet's "mg" is in units of g_n = 9.80665 m/s² (not a rounded 9.81).
 inline constexpr double kStandardGravity_mps2 = 9.80665;
 
 // |raw| at or above this counts as saturated: full scale is ±32767/−32768, and a reading this

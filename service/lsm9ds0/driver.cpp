@@ -15,7 +15,7 @@
 namespace cubed::lsm9ds0 {
 namespace {
 
-constexpr uint8_t kWhoAmIRegister = 0x0F;  // both dies, §8.1
+constexpr uint8_t kWhoAmIRegister = 0x0F;  // both dies: WHO_AM_I_G, WHO_AM_I_XM (datasheet)
 constexpr uint8_t kStatusRegister = 0x27;  // STATUS_REG_G / STATUS_REG_A, then OUT_X_L at 0x28
 
 constexpr unsigned burst_sensor(std::size_t slot) { return static_cast<unsigned>(slot / 2); }

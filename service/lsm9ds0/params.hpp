@@ -1,7 +1,7 @@
 // Everything configurable about the two LSM9DS0 chips. Field names are the TOML keys: the
 // config reader maps [bus] device → i2c_device, [bus.sensor1] / [bus.sensor2] → sensors[0/1],
 // and [lsm9ds0] → the rest (service/config/read_lsm9ds0.cpp).
-// Defaults are the cube's hardware (NOTES.md, Adafruit breakouts).
+// Defaults are the cube's hardware (two Adafruit LSM9DS0 breakouts on the Pi's I²C bus 1).
 #pragma once
 
 #include <array>

@@ -3,8 +3,8 @@
 // Source: ST LSM9DS0 datasheet (DocID024763): the I²C interface section (sub-address and
 // auto-increment), the register mapping table (addresses, defaults), the register description
 // (bit fields, named below by register) and the mechanical characteristics table
-// (sensitivities); summarised in NOTES.md. Section numbers are not cited because they were not
-// checked against the PDF here; the register and field names are the datasheet's.
+// (sensitivities). Section numbers are not cited because they were not checked against the PDF
+// here; the register and field names are the datasheet's.
 // Layout modelled on PX4's src/drivers/imu/st/*/ST_*_Registers.hpp.
 #pragma once
 

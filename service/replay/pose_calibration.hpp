@@ -1,4 +1,4 @@
-// The seed's calibration (seed §1.4, §2; NOTES "Calibration") from raw logs of static poses:
+// The commissioning report's calibration (docs/physics.md §7) from raw logs of static poses:
 // per sensor and in-plane accelerometer axis a least-squares line a_true = k·chip + c over the
 // poses (sign = sign(k), scale = |k|, offset = c), with a_true from the pose angle phi:
 // f_x = −g·sin phi, f_y = g·cos phi (two_accel_geometry.hpp; cos Θ ≈ 1 is a 0.03 % error at

@@ -4,8 +4,9 @@
 // and keeps min / mean / max and histograms since start and over the last complete second.
 //
 // The histograms are the segment's own bin scheme and percentile (cubed/shm/latency_bins.hpp),
-// so cubestat and this class agree on every figure. All times are int64 ns (NOTES.md: a 32-bit
-// latency once printed -4,285,135,432 ns); record() neither allocates nor makes a syscall.
+// so cubestat and this class agree on every figure. All times are int64 ns (a 32-bit latency
+// once printed -4,285,135,432 ns: cactusdynamics/cactus-rt#148); record() neither allocates nor
+// makes a syscall.
 // The object is ~60 KiB: create it before the loop, not on the loop's stack.
 #pragma once
 
@@ -67,7 +68,8 @@ struct MetricAccumulator {
 };
 
 // Lost edges from the gap between two edge timestamps: round(gap / period) - 1, never negative.
-// uAPI v1 GPIO events have no sequence numbers (NOTES.md), so the gap is all there is.
+// uAPI v1 GPIO events have no sequence numbers (struct gpioevent_data, include/uapi/linux/gpio.h),
+// so the gap is all there is.
 uint32_t lost_edges_in_gap(int64_t gap_ns, int64_t nominal_period_ns) noexcept;
 
 class JitterAccounting {

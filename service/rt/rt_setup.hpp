@@ -1,7 +1,8 @@
-// Real-time process set-up, one function per step (model: cactus-rt; NOTES.md "Real-time Linux").
+// Real-time process set-up, one function per step (model: cactus-rt).
 // Each step reports its own outcome, so that a failure says exactly which call failed, with
-// which errno, and what the operator changes to fix it (NOTES.md "What users ... report":
-// "Operation not permitted" for SCHED_FIFO is the most common first-run failure).
+// which errno, and what the operator changes to fix it ("Operation not permitted" for
+// SCHED_FIFO, EPERM without CAP_SYS_NICE or RLIMIT_RTPRIO, sched_setscheduler(2), is the most
+// common first-run failure).
 //
 // None of this is real-time code: call it once, before the loop starts, on the loop's thread.
 #pragma once

@@ -1,6 +1,6 @@
 // A die's free-running sample clock. Each LSM9DS0 die converts on its own internal oscillator
-// (NOTES.md: "the two chips, and the gyro and accelerometer within one chip, run on
-// independent internal clocks"), so its conversions are at epoch + j·T_die with
+// (the two chips, and the gyro and accelerometer within one chip, run on independent internal
+// clocks: docs/estimator.md "Sample timing"), so its conversions are at epoch + j·T_die with
 // T_die = 1/(ODR·(1 + frequency_error)), not at the loop's edges. The one exception is the die
 // whose data-ready line *is* the loop's edge (sensor 1's accelerometer): it is "locked" and
 // converts at exact integer multiples of 1/ODR from t = 0.

@@ -1,15 +1,16 @@
 // Rigid-body model of one cube face balancing on its edge, driven by a reaction wheel with a
-// motor and a brake (seed §1.3.3; Gajamohan et al., "The Cubli", IROS 2012, eq. 1–2).
+// motor and a brake (the commissioning report's body equation, docs/physics.md §5; Gajamohan et
+// al., "The Cubli", IROS 2012, eq. 1–2).
 //
 // Coordinates: φ (body against the world, 0 = upright, grows towards the cube frame's +x) and
-// ψ, the wheel's angle *relative to the body* (what the motor driver measures, seed's φ̇_w).
+// ψ, the wheel's angle *relative to the body* (what the motor driver measures, the report's φ̇_w).
 // Lagrange with T = ½(Θ_K + m_w l²)φ̇² + ½Θ_w(φ̇ + ψ̇)² and V = (m_K l_K + m_w l)·g·cos φ:
 //   (Θ_K + m_w l²)·φ̈ = (m_K l_K + m_w l)·g·sin φ − C_b·φ̇ + T_floor − T_int       (body)
 //   Θ_w·(φ̈ + ψ̈)     = T_int,  T_int = T_M − C_w·ψ̇ + T_brake                     (wheel)
 // T_int is every torque between wheel and body: the motor's T_M accelerates the wheel (+ψ) and
-// reacts on the body with −T_M, exactly the seed's "− T_M". The bearing friction −C_w·ψ̇ on the
-// wheel reacts on the body as +C_w·ψ̇ (Cubli eq. 1); the seed's "− C_K·φ̇_w" has the opposite
-// sign for a wheel-bearing friction, so we read the seed's term as the pivot friction C_b·φ̇
+// reacts on the body with −T_M, exactly the report's "− T_M". The bearing friction −C_w·ψ̇ on the
+// wheel reacts on the body as +C_w·ψ̇ (Cubli eq. 1); the report's "− C_K·φ̇_w" has the opposite
+// sign for a wheel-bearing friction, so we read the report's term as the pivot friction C_b·φ̇
 // and model both frictions explicitly. The brake is an internal torque: it conserves the
 // angular momentum about the pivot, L = (Θ_K + m_w l²)·φ̇ + Θ_w·(φ̇ + ψ̇), and hands the
 // wheel's momentum to the body (the jump-up). Only gravity, pivot friction and the floor

@@ -46,7 +46,7 @@ struct PlantParams {
   // g. m/s², [0, 20], default 9.80665 (standard gravity; set the local value if known;
   // 0 only in tests that isolate the internal torques).
   double gravity_m_s2 = 9.80665;
-  // Θ: constant print tilt of the face towards the sensors' +z (seed §1.5–1.6). deg,
+  // Θ: constant print tilt of the face towards the sensors' +z (docs/physics.md §1). deg,
   // [−10, 10], default 1.5. Enters only the sensor model; the motion stays in the plane.
   double theta_deg = 1.5;
   // Fixed RK4 integration step. s, [1e-5, 1e-3], default 2.5e-4 (4 kHz: 20 steps per 5 ms

@@ -1,6 +1,6 @@
 // Named scenarios: what the plant starts in and how its inputs are driven over time.
-//   static:DEG   held still by hand at DEG (default 0; the seed's poses −45, −30, −15, 0, 15,
-//                30, 45 °, seed §2.1), motor off.
+//   static:DEG   held still by hand at DEG (default 0; the calibration poses −45, −30, −15, 0,
+//                15, 30, 45 °, docs/physics.md §7), motor off.
 //   balance      starts at 2°, held near upright by the built-in BalanceLaw, with a tap
 //                (angular impulse, σ = 0.01 N m s, seeded) every 1.5 s.
 //   fall:DEG     released at DEG (default 0.5°) with no input; falls onto a face.

@@ -45,7 +45,7 @@ std::array<double, 3> SensorModel::specific_force(unsigned sensor, const Kinemat
 }
 
 std::array<double, 3> SensorModel::angular_rate(const Kinematics& k) const noexcept {
-  return {0.0, 0.0, -k.phi_dot};  // right-handed chip: φ̇ = −ω_z (NOTES.md sign warning)
+  return {0.0, 0.0, -k.phi_dot};  // right-handed chip: φ̇ = −ω_z (docs/physics.md §4)
 }
 
 int16_t SensorModel::quantize(double value_in_lsb) noexcept {

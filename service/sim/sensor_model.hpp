@@ -1,5 +1,6 @@
 // What one LSM9DS0 die writes into OUT_X/Y/Z for a given motion of the cube (the team's
-// conventions, docs in the brief; NOTES.md "the seed's signs are not physically consistent").
+// conventions, docs/physics.md §1–2; the commissioning report's signs are not physically
+// consistent).
 // Cube frame: x tangential (the way φ grows), y radial outward, z = x × y. At radius r:
 //   f_x = r·φ̈ − g·sin φ·cos Θ,  f_y = g·cos φ·cos Θ − r·φ̇² − r·Θ̇²,  f_z = g·sin Θ + r·Θ̈
 // (specific force f = a − g⃗; Θ is constant here, so Θ̇ = Θ̈ = 0) and the right-handed gyro

@@ -9,14 +9,15 @@
 namespace cubed::sim {
 
 std::array<ChipModelParams, 2> SensorModelParams::default_chips() {
-  // Two chips that differ, as the seed found (§1.5: "calibrate each separately").
+  // Two chips that differ, as the commissioning report found (docs/physics.md §7: calibrate
+  // each separately).
   // The geometry has one source, the estimator's defaults.
   const estimator::Params geometry{};
   ChipModelParams chip1;
   chip1.radius_m = geometry.r1_m;
   chip1.accel_offset_mg = {25.0, -18.0, 30.0};
   chip1.accel_gain_error = {0.03, -0.02, 0.01};
-  chip1.gyro_zero_rate_dps = {-0.3, 0.2, 0.48};  // z: the seed's raw 55 · 8.75 mdps
+  chip1.gyro_zero_rate_dps = {-0.3, 0.2, 0.48};  // z: raw 55 · 8.75 mdps (docs/physics.md §7)
   chip1.gyro_gain_error = {0.01, -0.01, 0.02};
   ChipModelParams chip2;
   chip2.radius_m = geometry.r2_m;

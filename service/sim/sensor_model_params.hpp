@@ -9,19 +9,20 @@
 namespace cubed::sim {
 
 struct ChipModelParams {
-  // r_i: pivot to the chip along the radial line (seed §1.3.3). m, (0, 0.5].
+  // r_i: pivot to the chip along the radial line (docs/physics.md §1). m, (0, 0.5].
   // Defaults r1_m / r2_m of estimator::Params (0.05, 0.12): one source for the geometry.
   double radius_m = 0.05;
-  // Chip axis = sign · cube-frame axis, for both dies. {−1, −1, +1} on the seed's chips
-  // (x and y read inverted, seed §1.1, §1.4.3–1.4.4: a 180° rotation about z).
+  // Chip axis = sign · cube-frame axis, for both dies. {−1, −1, +1} on the commissioning
+  // report's chips (x and y read inverted, docs/physics.md §1: a 180° rotation about z).
   std::array<int, 3> axis_sign = {-1, -1, 1};
   // Constant accelerometer offset per axis (cube frame, added before the sign). mg, |·| ≤ 200.
   std::array<double, 3> accel_offset_mg = {0, 0, 0};
   // Accelerometer gain error per axis: reading = f·(1 + gain_error). fraction, |·| ≤ 0.2.
-  // The seed found the datasheet sensitivity wrong by several % (seed §2).
+  // The commissioning report found the datasheet sensitivity wrong by several %
+  // (docs/physics.md §7).
   std::array<double, 3> accel_gain_error = {0, 0, 0};
   // Gyro zero-rate offset per axis (cube frame). dps, |·| ≤ 30 (datasheet ZRL ±10 dps at
-  // ±245 dps; the seed measured raw 55 ≈ 0.48 °/s on z, seed §1.4.5).
+  // ±245 dps; the commissioning report measured raw 55 ≈ 0.48 °/s on z, docs/physics.md §7).
   std::array<double, 3> gyro_zero_rate_dps = {0, 0, 0};
   // Gyro gain error per axis. fraction, |·| ≤ 0.2.
   std::array<double, 3> gyro_gain_error = {0, 0, 0};
@@ -48,7 +49,7 @@ struct SensorModelParams {
   // With clock_error_max = 0 a fixed phase stays put: near 1 every die's newest conversion is
   // almost one period old at the read (the worst case for the estimator's timing). [−1, 1).
   double clock_phase = -1.0;
-  // Full-scale sensitivities (LSM9DS0 datasheet, table 3, ±2 g and ±245 dps; seed §1.2).
+  // Full-scale sensitivities (LSM9DS0 datasheet, table 3, ±2 g and ±245 dps; docs/physics.md §6).
   double accel_sensitivity_mg_per_lsb = 0.061;
   double gyro_sensitivity_mdps_per_lsb = 8.75;
   // g used to express specific force in mg (the datasheet's g). m/s², default 9.80665.
