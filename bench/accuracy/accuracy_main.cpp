@@ -2,9 +2,9 @@
 // scripts/accuracy.sh ran through cube-sim (DIR/<name>.raw.csv, DIR/<name>.truth.csv) it replays
 // the raw log in the three estimator modes through the service's own path
 // (replay/replay_log.hpp; the model mode takes the log's drive columns as its inputs and
-// [estimator.model]'s parameters, for sim.toml the simulated plant's), with the calibration the
-// seed's method fits from the static poses (replay/pose_calibration.hpp), and prints RMS / max
-// error and delay per output, writes the table as JSON and SVG plots.
+// [estimator.model]'s parameters, for sim.toml the simulated plant's), with the calibration
+// fitted from the static poses as docs/physics.md §7 describes (replay/pose_calibration.hpp),
+// and prints RMS / max error and delay per output, writes the table as JSON and SVG plots.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -118,10 +118,10 @@ int main(int argc, char** argv) {
       "accuracy - estimator accuracy against the cube simulator's truth (run by `make accuracy`)\n\n"
       "Expects, for every --scenario NAME, DIR/NAME.raw.csv and DIR/NAME.truth.csv from cube-sim\n"
       "(':' in NAME written as '_'). Fits the calibration from the --pose scenarios (static:DEG,\n"
-      "angle taken from their truth) the way the seed did (least-squares line per in-plane\n"
-      "accelerometer axis, gyro offsets at rest; gyro scales keep the config's) and the accelerometer\n"
-      "z axes from the two --face scenarios (face:z-up, face:z-down; without them z keeps the\n"
-      "config's and theta carries the z offsets), replays every\n"
+      "angle taken from their truth) as docs/physics.md section 7 describes (least-squares line\n"
+      "per in-plane accelerometer axis, gyro offsets at rest; gyro scales keep the config's) and\n"
+      "the accelerometer z axes from the two --face scenarios (face:z-up, face:z-down; without\n"
+      "them z keeps the config's and theta carries the z offsets), replays every\n"
       "raw log in seed, fused and model mode through the service's own estimator path, and writes\n"
       "DIR/NAME.MODE.csv, DIR/NAME.QUANTITY.svg and the table (stdout and --json).\n"
       "The model mode takes the config's [estimator.model] (sim.toml: the simulated plant's values)\n"

@@ -1,5 +1,6 @@
-# cubecal: the seed's calibration (§1.4, §2) as a tool — `record` a pose from the service's
-# ring, `fit` the poses (and a motion recording) into the config's [calibration.*] sections.
+# cubecal: the commissioning report's calibration (docs/physics.md §7) as a tool — `record` a
+# pose from the service's ring, `fit` the poses (and a motion recording) into the config's
+# [calibration.*] sections.
 # cubecal_core is the library the tests (and cubeid, for least_squares) call.
 add_library(cubecal_core STATIC
   least_squares.cpp

@@ -1,8 +1,8 @@
-// `cubecal fit`: the whole of the seed's §2 from recorded poses to a calibration file and a
-// report — read the logs, fit the poses (pose_fit.hpp) and, given the cube lying on its two
-// large faces, the accelerometer z axes (face_fit.hpp), optionally the gyro z from a motion
-// recording (gyro_motion_fit.hpp), measure the angle error per pose before and after
-// (angle_error.hpp), write the TOML sections and the SVG. Offline only.
+// `cubecal fit`: the whole pose calibration (docs/physics.md §7) from recorded poses to a
+// calibration file and a report — read the logs, fit the poses (pose_fit.hpp) and, given the
+// cube lying on its two large faces, the accelerometer z axes (face_fit.hpp), optionally the
+// gyro z from a motion recording (gyro_motion_fit.hpp), measure the angle error per pose before
+// and after (angle_error.hpp), write the TOML sections and the SVG. Offline only.
 #pragma once
 
 #include <optional>

@@ -91,7 +91,7 @@ void print_fit_report(std::ostream& out, const std::vector<PoseRecording>& poses
                      poses.size(), fit.faces ? " and the two faces" : "", fit.g_mps2, fit.theta_used_rad * kRadToDeg,
                      fit.faces ? "from the calibrated z" : "as read, z uncalibrated");
 
-  out << "Raw values per pose (seed 2.1, 2.3): mean and standard deviation in LSB, chip axes\n";
+  out << "Raw values per pose (docs/physics.md section 7): mean and standard deviation in LSB, chip axes\n";
   out << fmt::format("{:>8} {:>7} | {:>9} {:>6} {:>9} {:>6} {:>8} | {:>9} {:>6} {:>9} {:>6} {:>8}\n", "phi deg", "n",
                      "s1 ax", "sd", "s1 ay", "sd", "s1 gz", "s2 ax", "sd", "s2 ay", "sd", "s2 gz");
   for (std::size_t p = 0; p < poses.size(); ++p) {
@@ -106,7 +106,7 @@ void print_fit_report(std::ostream& out, const std::vector<PoseRecording>& poses
     out << row << '\n';
   }
 
-  out << "\nVariance per pose (seed 2.3), LSB^2\n";
+  out << "\nVariance per pose, LSB^2\n";
   out << fmt::format("{:>8} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}\n", "phi deg", "s1 ax", "s1 ay", "s1 gz", "s2 ax",
                      "s2 ay", "s2 gz");
   for (std::size_t p = 0; p < poses.size(); ++p) {
@@ -118,7 +118,7 @@ void print_fit_report(std::ostream& out, const std::vector<PoseRecording>& poses
                        st.accel[1][0].variance / a2, st.accel[1][1].variance / a2, st.gyro[1][2].variance / g2);
   }
 
-  out << "\nFit per axis (seed 2.2): f_true = k * chip_si + c, least squares over the pose means\n";
+  out << "\nFit per axis: f_true = k * chip_si + c, least squares over the pose means\n";
   for (std::size_t s = 0; s < 2; ++s) {
     for (std::size_t a = 0; a < 2; ++a) {
       const AxisLineFit& l = fit.accel[s][a];
@@ -154,7 +154,7 @@ void print_fit_report(std::ostream& out, const std::vector<PoseRecording>& poses
     out << "\nGyro z sign and scale: kept from the config (no --motion recording)\n";
   }
 
-  out << "\nAngle estimate phi = atan2 form of f1 - mu f2 against the pose (seed 2.4, 2.5), deg\n";
+  out << "\nAngle estimate phi = atan2 form of f1 - mu f2 against the pose, deg\n";
   out << fmt::format("{:>8} | {:>8} {:>7} | {:>8} {:>7} | {:>8} {:>7}\n", "phi deg", "before", "sd", "after", "sd",
                      "ma5", "sd");
   double worst_before = 0, worst_after = 0;
@@ -166,8 +166,9 @@ void print_fit_report(std::ostream& out, const std::vector<PoseRecording>& poses
     worst_before = std::max(worst_before, std::fabs(e.before.mean_deg));
     worst_after = std::max(worst_after, std::fabs(e.after.mean_deg));
   }
-  out << fmt::format("largest |mean error|: {:.3f} deg before, {:.3f} deg after (seed: below 1 deg)\n", worst_before,
-                     worst_after);
+  out << fmt::format(
+      "largest |mean error|: {:.3f} deg before, {:.3f} deg after (the commissioning report: below 1 deg)\n",
+      worst_before, worst_after);
 
   print_theta(out, poses, fit);
 

@@ -1,6 +1,6 @@
-// The text report of `cubecal fit`, laid out like the seed's tables (§2.1 raw means, §2.2 the
-// fitted polynomials, §2.3 standard deviations, §2.4–2.5 angle accuracy with and without the
-// n = 5 moving average).
+// The text report of `cubecal fit`, laid out like the commissioning report's tables
+// (docs/physics.md §7): raw means, the fitted polynomials, standard deviations, angle accuracy
+// with and without the n = 5 moving average.
 #pragma once
 
 #include <optional>

@@ -53,8 +53,8 @@ GyroMotionFit fit_gyro_motion(const std::vector<estimator::Input>& samples, cons
     const estimator::Vec3 G = estimator::geometry::gravity_difference(f1, f2, mu);
     phi[i] = estimator::geometry::phi_from_g(G, mu);
     // Rows where the accelerometer angle cannot be trusted (a clipped axis, an impact on the
-    // floor that breaks |G| = |1 − mu|·g, seed eq. 2) stay out of the regression; the gyro
-    // integral still runs through them.
+    // floor that breaks |G| = |1 − mu|·g, docs/physics.md §3) stay out of the regression; the
+    // gyro integral still runs through them.
     use[i] = !in.sensor[0].saturated && !in.sensor[1].saturated &&
              estimator::geometry::gravity_plausible(estimator::geometry::gravity_ratio(G, mu, kG), kGravityTolerance);
     if (use[i]) {

@@ -1,9 +1,9 @@
-// The gyro z sign and scale from a recording of the cube rocked by hand (NOTES.md: "a recording
-// with motion fixes the gyro's sign against d/dt of the accelerometer angle"). The two-sensor
-// angle phi_acc = phi_from_g(f1 − mu·f2) is exact during motion (every dynamic term cancels,
-// seed eq. 5), and the team's convention says phi_dot = −omega_z (cube frame). Rather than
-// differentiate the noisy phi_acc we integrate the gyro, which is the same relation in the angle
-// domain and keeps the noise in the dependent variable where least squares tolerates it:
+// The gyro z sign and scale from a recording of the cube rocked by hand (docs/physics.md §4: a
+// recording with motion fixes the gyro's sign against d/dt of the accelerometer angle). The
+// two-sensor angle phi_acc = phi_from_g(f1 − mu·f2) is exact during motion (every dynamic term
+// cancels, docs/physics.md §3), and phi_dot = −omega_z (cube frame, docs/physics.md §4). Rather
+// than differentiate the noisy phi_acc we integrate the gyro, which is the same relation in the
+// angle domain and keeps the noise in the dependent variable where least squares tolerates it:
 //   phi_acc(t) = beta·∫(chip_z − rest_z) dt + c,   cube_z = sign·scale·chip_z + offset
 // so sign·scale = −beta and offset = −sign·scale·rest_z (rest_z: the static poses' mean).
 // Offline only.

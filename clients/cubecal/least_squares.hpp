@@ -2,7 +2,7 @@
 // s² = |y − Xβ|²/(n − p) and covariance s²·(XᵀX)⁻¹, so each coefficient comes with its
 // standard error. Solved by column-pivoting QR (Eigen), which stays accurate when columns
 // differ in scale by orders of magnitude (cubeid's sin φ against a torque in N m).
-// Used by cubecal (one line per axis, seed §2.2) and cubeid (the dynamics, seed §1.3.3).
+// Used by cubecal (one line per axis, docs/physics.md §7) and cubeid (the dynamics, §5).
 #pragma once
 
 #include <Eigen/Dense>

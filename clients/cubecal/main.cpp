@@ -1,6 +1,6 @@
-// cubecal: the seed's calibration procedures (§1.4, §2) as a tool. `record` captures one pose
-// (or the cube lying on a large face) from the running service's ring; `fit` turns the poses
-// and faces into the config's calibration sections.
+// cubecal: the commissioning report's calibration (docs/physics.md §7) as a tool. `record`
+// captures one pose (or the cube lying on a large face) from the running service's ring; `fit`
+// turns the poses and faces into the config's calibration sections.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -16,7 +16,7 @@
 int main(int argc, char** argv) {
   using namespace cubed::cubecal;
   CLI::App app{
-      "cubecal - calibrate the cube's two LSM9DS0 (seed sections 1.4 and 2)\n\n"
+      "cubecal - calibrate the cube's two LSM9DS0 (docs/physics.md section 7, docs/calibration.md)\n\n"
       "  1. For each pose (-45 -30 -15 0 15 30 45 deg), hold the cube still at the angle and run\n"
       "     cubecal record --angle DEG --out pose_DEG.csv   (10,000 samples, 50 s at 5 ms)\n"
       "  2. For the accelerometer z axes (and so the print tilt theta), lay the cube still on a large\n"
@@ -46,7 +46,9 @@ int main(int argc, char** argv) {
                                               "|y| <= 0.2 g on both chips. Fit it as --face=z-up:FILE")
           ->check(CLI::IsMember({"z-up", "z-down"}))
           ->excludes(angle_opt);
-  record->add_option("--samples", rec.samples, "How many samples (default 10000: 50 s at 5 ms, seed 1.4)")
+  record
+      ->add_option("--samples", rec.samples,
+                   "How many samples (default 10000: 50 s at 5 ms, docs/physics.md section 7)")
       ->check(CLI::Range(uint64_t{10}, uint64_t{10'000'000}));
   record->add_option("--out", rec.out_path, "Raw-log CSV to write")->required();
   record->add_option("--shm", rec.shm_name, "State segment name (default /cubed.state)");

@@ -26,11 +26,12 @@ void require_distinct_angles(const std::vector<PoseRecording>& poses) {
   for (std::size_t i = 1; i < angles.size(); ++i) {
     if (angles[i] - angles[i - 1] >= kDistinctAngleRad) ++distinct;
   }
-  // Two points fix a line exactly and leave nothing to check it with; the seed used 5 and 7.
+  // Two points fix a line exactly and leave nothing to check it with; the commissioning
+  // report used 5 and 7 (docs/physics.md §7).
   if (distinct < 3) {
     throw std::invalid_argument(fmt::format(
         "cannot fit: {} distinct pose angle(s) (at least 1 deg apart) given, need at least 3 "
-        "(the seed's poses: -45 -30 -15 0 15 30 45 deg)", distinct));
+        "(the calibration poses: -45 -30 -15 0 15 30 45 deg)", distinct));
   }
 }
 
@@ -108,7 +109,7 @@ PoseFit fit_poses(const std::vector<PoseRecording>& poses, const estimator::Cali
         target_hi = std::max(target_hi, target);
       }
       // A sound axis follows the target's swing within the few % a sensitivity can be off
-      // (seed §2.2); half of it is a dead, stuck or wrongly wired sensor.
+      // (docs/physics.md §7); half of it is a dead, stuck or wrongly wired sensor.
       if (chip_hi - chip_lo < 0.5 * (target_hi - target_lo)) {
         throw std::invalid_argument(fmt::format(
             "cannot fit {}: its mean changed by {:.4f} m/s^2 over the poses, expected about {:.4f} m/s^2 "

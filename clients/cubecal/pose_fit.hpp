@@ -1,9 +1,10 @@
-// The seed's static-pose calibration (seed §2.1–2.2) in the team's
+// The commissioning report's static-pose calibration (docs/physics.md §7) in the team's
 // physical convention (estimator/two_accel_geometry.hpp): at rest in pose phi the cube-frame
 // specific force is f_x = −g·sin phi·cos Θ, f_y = g·cos phi·cos Θ. Per sensor and in-plane
 // accelerometer axis, a first-order least-squares fit f_true = k·chip + c over the pose means
-// gives sign = sign(k) (the mounting, found from the data: the seed's chips read x and y
-// inverted), scale = |k| (the correction of the datasheet sensitivity) and offset = c.
+// gives sign = sign(k) (the mounting, found from the data: the report's chips read x and y
+// inverted, docs/physics.md §1), scale = |k| (the correction of the datasheet sensitivity) and
+// offset = c.
 //
 // What in-plane poses cannot determine: the z accelerometer axis, since its offset is
 // indistinguishable from Θ. Given the two face recordings (face_fit.hpp) its sign, scale and

@@ -1,6 +1,6 @@
 // Per sensor, per die and per axis: mean, variance and standard deviation of one recording at
-// rest (seed §2, §2.3), in the driver's datasheet SI and chip axes, plus what makes a recording
-// unusable for the fit (saturation, failed transfers). Offline only.
+// rest (docs/physics.md §7), in the driver's datasheet SI and chip axes, plus what makes a
+// recording unusable for the fit (saturation, failed transfers). Offline only.
 #pragma once
 
 #include <array>

@@ -23,7 +23,7 @@ namespace cubed::cubecal {
 struct RecordOptions {
   double angle_deg = 0;             // the pose, for the progress line
   std::optional<Face> face;         // a face recording instead of a pose at angle_deg
-  uint64_t samples = 10'000;        // seed §1.4.1: m = 10,000 (50 s at 5 ms)
+  uint64_t samples = 10'000;        // docs/physics.md §7: m = 10,000 (50 s at 5 ms)
   std::string out_path;
   std::string shm_name = shm::kDefaultSegmentName;
   StillnessLimits limits;

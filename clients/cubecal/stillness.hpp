@@ -1,5 +1,6 @@
 // Is the cube at rest? cubecal record refuses a pose recording that moves: a pose's mean is
-// only the seed's "Sollwert" if the cube stood still (seed §1.4.1, 10,000 samples at rest).
+// only the value to fit against if the cube stood still (docs/physics.md §7, 10,000 samples at
+// rest).
 // Judged per block of samples on the raw register values: the standard deviation of every
 // axis (vibration, a hand holding it) and the drift of the accelerometer block means from the
 // first block's (a slow turn, which a variance alone would miss).

@@ -84,7 +84,7 @@ void write_fit_svg(const std::string& path, const std::vector<PoseRecording>& po
   pad(xmin, xmax);
   pad(ymin, ymax);
   const Axes left{0, 0, xmin, xmax, ymin, ymax};
-  frame(svg, left, "Raw mean per pose and fitted line (seed fig. 2.2)", "pose angle phi, deg", "raw mean, LSB");
+  frame(svg, left, "Raw mean per pose and fitted line", "pose angle phi, deg", "raw mean, LSB");
   for (std::size_t s = 0; s < 2; ++s) {
     for (std::size_t a = 0; a < 2; ++a) {
       const char* color = kColors[2 * s + a];
@@ -116,7 +116,7 @@ void write_fit_svg(const std::string& path, const std::vector<PoseRecording>& po
   span(0.0, emin, emax);
   pad(emin, emax);
   const Axes right{kPanelW, 0, xmin, xmax, emin, emax};
-  frame(svg, right, "Angle error per pose (seed fig. 2.4)", "pose angle phi, deg", "phi - pose, deg (mean, 1 sd)");
+  frame(svg, right, "Angle error per pose", "pose angle phi, deg", "phi - pose, deg (mean, 1 sd)");
   const double dx = 0.012 * (xmax - xmin);
   struct Which {
     const char* name;

@@ -1,8 +1,8 @@
-// The two figures of the seed's §2 as one SVG (self-written, no dependency): left, the raw mean
-// of each in-plane accelerometer axis against the pose angle with the fitted line (seed fig.
-// 2.2); right, the angle error per pose before and after the fit and with the n = 5 moving
-// average, mean ± one standard deviation (seed fig. 2.4). bench/accuracy's writer draws line
-// plots only and lives in another engineer's target, so cubecal has its own.
+// The two figures of the commissioning report's calibration (docs/physics.md §7) as one SVG
+// (self-written, no dependency): left, the raw mean of each in-plane accelerometer axis against
+// the pose angle with the fitted line; right, the angle error per pose before and after the fit
+// and with the n = 5 moving average, mean ± one standard deviation. bench/accuracy's writer
+// draws line plots only and lives in another engineer's target, so cubecal has its own.
 #pragma once
 
 #include <string>

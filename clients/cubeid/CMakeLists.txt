@@ -1,4 +1,4 @@
-# cubeid: system identification of the cube's body equation (seed §1.3.3) by linear least
+# cubeid: system identification of the cube's body equation (docs/physics.md §5) by linear least
 # squares over recorded logs; writes the [estimator.model] table the model mode reads.
 # Shares cubecal's least-squares solver (least_squares.hpp) rather than a second copy.
 add_library(cubeid_core STATIC id_log.cpp dynamics_fit.cpp model_toml.cpp)

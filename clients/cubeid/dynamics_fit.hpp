@@ -1,13 +1,14 @@
-// System identification of the cube's body equation by linear least squares (seed §1.3.3).
+// System identification of the cube's body equation by linear least squares (docs/physics.md §5).
 //
-// The seed writes (Θ_K + m_w l²)·φ̈ = (m_K l_K + m_w l)·g·sin φ − C_K·φ̇_w − T_M. The plant the
-// simulator integrates (service/sim/plant.hpp, Lagrange with ψ the wheel angle relative to
-// the body; Gajamohan et al., "The Cubli", IROS 2012, eq. 1) is, off the floor and brake off,
+// The commissioning report writes (Θ_K + m_w l²)·φ̈ = (m_K l_K + m_w l)·g·sin φ − C_K·φ̇_w − T_M.
+// The plant the simulator integrates (service/sim/plant.hpp, Lagrange with ψ the wheel angle
+// relative to the body; Gajamohan et al., "The Cubli", IROS 2012, eq. 1) is, off the floor and
+// brake off,
 //   J·φ̈ = m l·g·sin φ − C_b·φ̇ − T_M + C_w·ψ̇,     J = Θ_K + m_w l²,  m l = m_K l_K + m_w l
 // The wheel-bearing friction −C_w·ψ̇ acts on the wheel, so its reaction on the body is +C_w·ψ̇:
-// the opposite of the seed's −C_K·φ̇_w. A friction coefficient must be ≥ 0 (it dissipates), so
-// fitting the seed's form would return a negative C_K. The pivot's own friction C_b·φ̇ (body
-// against floor), which the seed leaves out, is the one that does enter with a minus sign.
+// the opposite of the report's −C_K·φ̇_w. A friction coefficient must be ≥ 0 (it dissipates), so
+// fitting the report's form would return a negative C_K. The pivot's own friction C_b·φ̇ (body
+// against floor), which the report leaves out, is the one that does enter with a minus sign.
 // Fitted in regression form, one row per sample:
 //   φ̈ = a·sin φ − b_pivot·φ̇ + b_wheel·ψ̇ − c·T_M
 //   a = m l·g/J,  b_pivot = C_b/J,  b_wheel = C_w/J,  c = 1/J
@@ -49,7 +50,7 @@ struct DynamicsFit {
   Estimate inertia_kg_m2;         // J = Θ_K + m_w l²
   Estimate mass_distance_kg_m;    // m l = m_K l_K + m_w l
   Estimate pivot_friction_nm_s;   // C_b
-  Estimate wheel_friction_nm_s;   // C_w (the seed's C_K is −C_w in its sign)
+  Estimate wheel_friction_nm_s;   // C_w (the report's C_K is −C_w, docs/physics.md §5)
   double residual_rms_rad_s2 = 0;
   double residual_lag1_correlation = 0;  // ρ
   double standard_error_inflation = 1;   // √((1 + ρ)/(1 − ρ)), applied to every standard error

@@ -21,7 +21,7 @@ struct IdSample {
   double phi = 0;          // rad
   double phi_dot = 0;      // rad/s
   double phi_ddot = 0;     // rad/s²
-  double wheel_speed = 0;  // rad/s, wheel relative to the body (ψ̇, the seed's φ̇_w)
+  double wheel_speed = 0;  // rad/s, relative to the body (ψ̇, the report's φ̇_w: docs/physics.md §5)
   double torque_nm = 0;    // T_M, N m
   bool brake = false;
   bool usable = true;      // the estimate was valid and the drive fresh (a recording's flags)

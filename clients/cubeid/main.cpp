@@ -1,4 +1,4 @@
-// cubeid: system identification of the cube's dynamics (seed §1.3.3) from recorded logs.
+// cubeid: system identification of the cube's dynamics (docs/physics.md §5) from recorded logs.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -34,8 +34,8 @@ void print_report(std::ostream& out, const cubed::cubeid::DynamicsFit& f) {
                      f.mass_distance_kg_m.standard_error);
   out << fmt::format("  C_b (pivot)           = {:.4g} +- {:.3g} N m s/rad\n", f.pivot_friction_nm_s.value,
                      f.pivot_friction_nm_s.standard_error);
-  out << fmt::format("  C_w (wheel bearing)   = {:.4g} +- {:.3g} N m s/rad; in the seed's form "
-                     "'- C_K phi_dot_w' this is C_K = {:.4g}\n",
+  out << fmt::format("  C_w (wheel bearing)   = {:.4g} +- {:.3g} N m s/rad; in the commissioning "
+                     "report's form '- C_K phi_dot_w' (docs/physics.md section 5) this is C_K = {:.4g}\n",
                      f.wheel_friction_nm_s.value, f.wheel_friction_nm_s.standard_error, -f.wheel_friction_nm_s.value);
   out << fmt::format("Standard errors inflated by {:.2f} for the residuals' lag-1 correlation {:.2f}\n",
                      f.standard_error_inflation, f.residual_lag1_correlation);
@@ -49,7 +49,7 @@ void print_report(std::ostream& out, const cubed::cubeid::DynamicsFit& f) {
 int main(int argc, char** argv) {
   using namespace cubed;
   CLI::App app{
-      "cubeid - identify the cube's dynamics (seed 1.3.3) by linear least squares\n\n"
+      "cubeid - identify the cube's dynamics (docs/physics.md section 5) by linear least squares\n\n"
       "Input, either of:\n"
       "  a recording of the running service, `cubestat --record FILE` (each sample's estimate and\n"
       "  the motor driver's wheel speed and torque; rows not published as valid, or without a fresh\n"

@@ -1,10 +1,11 @@
 // End to end, as an operator would run it: cube-sim --config poses_sim.toml simulates the seven
-// poses (−45 … 45°, seed §2.1) of chips with known errors and mixed mountings and the cube lying
-// on its two large faces (face:z-up, face:z-down), a rocked recording comes from the simulator
-// library, and the cubecal binary fits them. The fitted file must load with the service's own
-// config loader, recover the simulated errors, bring the angle error far under the seed's 1° —
-// also on poses the fit never saw — and, with the faces, give the estimator the true print
-// tilt Θ (cube-replay on the poses); without the faces Θ is off by the z offsets.
+// poses (−45 … 45°, docs/physics.md §7) of chips with known errors and mixed mountings and the
+// cube lying on its two large faces (face:z-up, face:z-down), a rocked recording comes from the
+// simulator library, and the cubecal binary fits them. The fitted file must load with the
+// service's own config loader, recover the simulated errors, bring the angle error far under
+// the commissioning report's 1° — also on poses the fit never saw — and, with the faces, give
+// the estimator the true print tilt Θ (cube-replay on the poses); without the faces Θ is off by
+// the z offsets.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -311,9 +312,10 @@ TEST_F(CubecalEndToEnd, RecoversTheGyroOffsetsAndTheZSignAndScaleFromMotion) {
   }
 }
 
-// The seed reached "below 1°" (§2.4). Here the mean error per pose must be below 0.02°, on the
-// fitted poses and on three the fit never saw; without the fit (datasheet, signs only) the
-// simulated errors give several degrees, so the check has something to catch.
+// The commissioning report reached "below 1°" (docs/physics.md §7). Here the mean error per
+// pose must be below 0.02°, on the fitted poses and on three the fit never saw; without the fit
+// (datasheet, signs only) the simulated errors give several degrees, so the check has something
+// to catch.
 TEST_F(CubecalEndToEnd, AngleErrorAfterCalibrationIsFarBelowTheSeeds) {
   ASSERT_EQ(fit_.status, 0) << fit_.output;
   const double mu = estimator::geometry::mu(cfg_.estimator.r1_m, cfg_.estimator.r2_m);
@@ -327,7 +329,7 @@ TEST_F(CubecalEndToEnd, AngleErrorAfterCalibrationIsFarBelowTheSeeds) {
     const cubecal::AngleError after = cubecal::angle_error(samples, fitted_.calibration, mu, deg * kDegToRad);
     const cubecal::AngleError raw = cubecal::angle_error(samples, before, mu, deg * kDegToRad);
     EXPECT_LT(std::fabs(after.mean_deg), 0.02);
-    // The n = 5 moving average lowers the spread (seed §2.5) by about √5 for white noise.
+    // The n = 5 moving average lowers the spread (docs/physics.md §7) by about √5 for white noise.
     EXPECT_LT(after.ma5_stddev_deg, 0.6 * after.stddev_deg);
     EXPECT_NEAR(after.ma5_mean_deg, after.mean_deg, 0.01);
     worst_before = std::max(worst_before, std::fabs(raw.mean_deg));
@@ -339,8 +341,8 @@ TEST_F(CubecalEndToEnd, WritesThePlotWithBothFigures) {
   ASSERT_EQ(fit_.status, 0) << fit_.output;
   const std::string svg = read_text(dir_ / "fit.svg");
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
-  EXPECT_NE(svg.find("fig. 2.2"), std::string::npos);
-  EXPECT_NE(svg.find("fig. 2.4"), std::string::npos);
+  EXPECT_NE(svg.find("Raw mean per pose and fitted line"), std::string::npos);
+  EXPECT_NE(svg.find("Angle error per pose"), std::string::npos);
   std::size_t circles = 0;
   for (std::size_t at = svg.find("<circle"); at != std::string::npos; at = svg.find("<circle", at + 1)) ++circles;
   EXPECT_EQ(circles, 4 * kPoses.size() + 3 * kPoses.size());  // 4 axes' means + 3 error series
