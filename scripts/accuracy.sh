@@ -26,7 +26,7 @@ for exe in "$sim" "$tool"; do
 done
 mkdir -p "$out"
 
-# The seed's calibration poses (seed §2.1), then the moving scenarios.
+# The calibration poses (docs/physics.md §7), then the moving scenarios.
 poses=(static:-45 static:-30 static:-15 static:0 static:15 static:30 static:45)
 # The cube lying on its two large faces: they calibrate the accelerometer z axes, so theta.
 faces=(face:z-up face:z-down)

@@ -375,7 +375,8 @@ TEST(PoseArgument, ParsesNegativeAnglesAndRefusesGarbage) {
   EXPECT_THROW((void)cubecal::parse_pose_arg("10:"), std::invalid_argument);
 }
 
-// Raw register values of a cube at rest at 0° (chip 1 of the seed: x, y inverted) plus noise.
+// Raw register values of a cube at rest at 0° (chip 1 of the commissioning report: x, y inverted,
+// docs/physics.md §1) plus noise.
 struct RawStream {
   std::mt19937_64 rng{3};
   std::normal_distribution<double> accel_noise{0.0, 2.0 / 0.061};   // 2 mg in LSB

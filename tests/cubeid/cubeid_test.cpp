@@ -110,8 +110,8 @@ TEST_F(CubeidFit, RecoversThePlantsParametersFromItsTrueState) {
   EXPECT_NEAR(fit.mass_distance_kg_m.value, want.ml, 1e-6 * want.ml);
   EXPECT_NEAR(fit.pivot_friction_nm_s.value, want.C_b, 1e-4 * want.C_b);
   EXPECT_NEAR(fit.wheel_friction_nm_s.value, want.C_w, 1e-3 * want.C_w);
-  // The seed's "− C_K·φ̇_w" would need C_K = −C_w < 0: the reaction of the bearing friction
-  // enters the body with a plus sign (sim/plant.hpp).
+  // The commissioning report's "− C_K·φ̇_w" (docs/physics.md §5) would need C_K = −C_w < 0: the
+  // reaction of the bearing friction enters the body with a plus sign (sim/plant.hpp).
   EXPECT_GT(fit.wheel_friction_nm_s.value, 0.0);
   EXPECT_LT(fit.residual_rms_rad_s2, 1e-6 * fit.phi_ddot_rms_rad_s2);
 }

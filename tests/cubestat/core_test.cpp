@@ -16,7 +16,7 @@ namespace cubed::cubestat::test {
 namespace {
 
 // Periods alternate 4 ms / 6 ms: mean 5 ms (200 Hz), min 4, max 6, sigma exactly 1 ms.
-// Edge times past 2^32 ns (NOTES.md: 32-bit latency arithmetic went wrong elsewhere).
+// Edge times past 2^32 ns (cactusdynamics/cactus-rt#148: 32-bit latency arithmetic).
 TEST(CubestatCore, RateWindowGivesMeanMinMaxAndSigmaOfThePeriod) {
   const std::string name = unique_name("core_rate");
   shm::SegmentWriter w = FixedSegment::create(name, kHour);

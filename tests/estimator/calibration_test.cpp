@@ -1,4 +1,5 @@
-// Calibration: the per-axis map, its checks, and the seed's inverted chips undone by it.
+// Calibration: the per-axis map, its checks, and the commissioning report's inverted chips
+// (docs/physics.md §1) undone by it.
 #include <gtest/gtest.h>
 
 #include <stdexcept>
@@ -57,7 +58,7 @@ TEST(Calibration, EstimatorRejectsBadParamsByKey) {
   EXPECT_THROW(Estimator(p, Calibration{}), std::invalid_argument);
 }
 
-// The seed's chips read x and y inverted (a 180° turn about z): with sign −1 on x and y the
+// The report's chips read x and y inverted (a 180° turn about z): with sign −1 on x and y the
 // estimator reads phi right; without it the same chips read phi 180° off.
 TEST(Calibration, UndoesTheSeedsInvertedChips) {
   const Params p;

@@ -41,7 +41,7 @@ TEST(Geometry, FullQuadrantNearAndPastNinetyDegrees) {
   const Vec3 f100{-9.657665, -1.702907, 0};
   const Vec3 G100 = geo::gravity_difference(f100, f100, mu);
   EXPECT_NEAR(geo::phi_from_g(G100, mu), 100.0 * deg, 1e-5);
-  // The seed's ratio form −atan(G_x/G_y) folds 100° onto −80°.
+  // The report's ratio form −atan(G_x/G_y) (docs/physics.md §3) folds 100° onto −80°.
   EXPECT_NEAR(-std::atan(G100[0] / G100[1]), -80.0 * deg, 1e-5);
   // And −90°: f = (g, 0, 0).
   EXPECT_NEAR(geo::phi_from_g(geo::gravity_difference({g, 0, 0}, {g, 0, 0}, mu), mu), -90.0 * deg,

@@ -1,6 +1,6 @@
-// Bad samples are flagged and never published valid: single bit flips (NOTES: the Pi's I²C
-// clock-stretching bug), NaN, saturation, a sensor that failed, stale data, time going
-// backwards, and the warm-up after a run of bad samples or a long gap.
+// Bad samples are flagged and never published valid: single bit flips (the Pi's I²C
+// clock-stretching bug, raspberrypi/linux#254), NaN, saturation, a sensor that failed, stale
+// data, time going backwards, and the warm-up after a run of bad samples or a long gap.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,7 +16,8 @@ namespace {
 
 using test::deg;
 
-// LSM9DS0 at the seed's full scales (seed §1.2): ±2 g at 0.061 mg/LSB, ±245 dps at 8.75 mdps/LSB.
+// LSM9DS0 at the commissioning report's full scales (docs/physics.md §6): ±2 g at 0.061 mg/LSB,
+// ±245 dps at 8.75 mdps/LSB.
 constexpr double accel_lsb_mps2 = 0.061e-3 * 9.80665;
 constexpr double gyro_lsb_rad_s = 8.75e-3 * std::numbers::pi / 180.0;
 
@@ -106,8 +107,8 @@ TEST_F(Plausibility, SeedModeFlagsGrossFlipsByTheGravityCheck) {
 
 // A torque step: phi_ddot jumps from 0 to 40 rad/s² and stays (phi_dot reaches 4 rad/s, within
 // the gyro's ±245 dps). Real motion must not be mistaken for corruption, also when sensor 2's
-// gyro die samples 2.5 ms behind sensor 1's (independent clocks, NOTES); without the skew the
-// estimate must follow the motion.
+// gyro die samples 2.5 ms behind sensor 1's (independent clocks, docs/estimator.md); without
+// the skew the estimate must follow the motion.
 Output run_torque_step(const Params& p, double gyro2_skew_s, int samples_after_step) {
   Estimator e(p, Calibration{});
   test::SyntheticImus imus(p, {p.accel_noise_mps2, p.gyro_noise_rad_s});
@@ -314,7 +315,7 @@ TEST_F(Plausibility, RunOfBadSamplesRestartsWithWarmUp) {
   EXPECT_FALSE(out.status & status::warming_up);
 }
 
-// NOTES: keep a learnt gyro bias rather than re-learning it at every start.
+// Keep a learnt gyro bias rather than re-learning it at every start.
 TEST_F(Plausibility, RestartKeepsTheLearntGyroBias) {
   Estimator e(p_, Calibration{});
   auto biased = [&] {

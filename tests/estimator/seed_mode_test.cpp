@@ -1,5 +1,5 @@
-// The seed mode reproduces the seed's formulas (with the two corrected signs) exactly: it is
-// compared with a direct transcription of seed eqs. 6 and 8, §1.6.1 and §2.5 written here.
+// The seed mode reproduces the commissioning report's formulas (with the two corrected signs)
+// exactly: it is compared with a direct transcription of docs/physics.md §8 written here.
 #include <gtest/gtest.h>
 
 #include <cmath>

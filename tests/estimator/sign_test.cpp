@@ -1,7 +1,8 @@
-// The signs from physics, not from the seed: a rigid body built from rotation matrices (axes in
-// the world, gravity pointing down, finite differences for acceleration and for Ω = Rᵀ·dR/dt)
-// shows that phi_dot > 0 reads omega_z < 0 and that tilting toward +x reads f_x < 0 — and that
-// the estimator, fed from that body, gets phi_dot's sign right where the seed's +omega_z does not.
+// The signs from physics, not from the commissioning report (docs/physics.md §2, §4): a rigid
+// body built from rotation matrices (axes in the world, gravity pointing down, finite
+// differences for acceleration and for Ω = Rᵀ·dR/dt) shows that phi_dot > 0 reads omega_z < 0
+// and that tilting toward +x reads f_x < 0 — and that the estimator, fed from that body, gets
+// phi_dot's sign right where the report's +omega_z does not.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -97,7 +98,7 @@ void expect_phi_dot_sign_right(Mode mode) {
     const double truth = (phi(t + h) - phi(t - h)) / (2 * h);
     if (k < 100 || !(out.status & status::valid)) continue;
     estimate_dot += out.phi_dot * truth;
-    seed_convention_dot += in.sensor[0].gyro_rad_s[2] * truth;  // the seed's phi_dot = +omega_z
+    seed_convention_dot += in.sensor[0].gyro_rad_s[2] * truth;  // the report's phi_dot = +omega_z
     truth_energy += truth * truth;
     if (mode == Mode::fused) {
       EXPECT_NEAR(out.phi_dot, truth, 0.01) << "k " << k;

@@ -24,7 +24,7 @@ inline Vec3 specific_force(const Motion& m, double r_m, double g) {
           g * std::sin(m.theta)};
 }
 
-// Gyro in the cube frame: right-handed, omega_z = −phi_dot (NOTES sign warning).
+// Gyro in the cube frame: right-handed, omega_z = −phi_dot (docs/physics.md §4).
 inline Vec3 angular_rate(const Motion& m) { return {0.0, 0.0, -m.phi_dot}; }
 
 struct Noise {
@@ -32,7 +32,7 @@ struct Noise {
 };
 
 // Both sensors as the driver hands them over, fresh and ok. chip_sign maps cube → chip axes
-// (the seed's chips: {-1, -1, 1}); noise is white Gaussian per axis.
+// (the report's chips: {-1, -1, 1}, docs/physics.md §1); noise is white Gaussian per axis.
 class SyntheticImus {
  public:
   SyntheticImus(const Params& p, Noise noise, Vec3 chip_sign = {1, 1, 1}, uint64_t seed = 1)

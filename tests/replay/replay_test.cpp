@@ -152,7 +152,7 @@ TEST(Replay, SeedModeStaysWithinTheSeedsReportedAccuracy) {
   const Errors x = compare(replay(logs.raw, estimator::Mode::seed), logs.truth);
   std::printf("seed, 4 s balance: %zu/%zu valid, phi rms %.3f max %.3f deg\n", x.valid, x.rows, x.phi_rms, x.phi_max);
   EXPECT_GT(x.valid, 700u);
-  EXPECT_LT(x.phi_max, 1.0) << "deg: seed §2, angle error below 1° after calibration";
+  EXPECT_LT(x.phi_max, 1.0) << "deg: docs/physics.md §7, angle error below 1° after calibration";
 }
 
 TEST(Replay, SameLogTwiceGivesByteIdenticalOutput) {

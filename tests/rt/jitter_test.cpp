@@ -1,5 +1,5 @@
 // JitterAccounting: metric derivation, lost edges, misses, windows and percentiles, with
-// timestamps and intervals past 2^32 ns (NOTES.md: the cactus-rt 32-bit bug).
+// timestamps and intervals past 2^32 ns (the 32-bit bug of cactusdynamics/cactus-rt#148).
 #include "rt/jitter.hpp"
 
 #include <gtest/gtest.h>

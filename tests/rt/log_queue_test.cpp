@@ -35,7 +35,7 @@ TEST(LogQueue, FullQueueRefusesCountsAndKeepsOrder) {
 
 TEST(LogQueue, KeepsArgumentKindsAndValuesPast32Bits) {
   LogQueue<4> queue;
-  const int64_t big = -4'285'135'432;  // NOTES.md: a value that 32-bit arithmetic mangles
+  const int64_t big = -4'285'135'432;  // mangled by 32-bit arithmetic (cactusdynamics/cactus-rt#148)
   ASSERT_TRUE(queue.log(Severity::warning, 5'000'000'000'123, "{} {} {}", big, uint64_t(1) << 40, 2.5));
   LogRecord r;
   ASSERT_TRUE(queue.try_pop(r));

@@ -1,5 +1,5 @@
-// The log-linear latency bins and percentiles, including values past 2^32 ns (NOTES.md:
-// a 32-bit latency bug printed -4,285,135,432 ns in cactus-rt).
+// The log-linear latency bins and percentiles, including values past 2^32 ns (a 32-bit
+// latency bug printed -4,285,135,432 ns in cactus-rt: cactusdynamics/cactus-rt#148).
 #include <cstdint>
 #include <random>
 

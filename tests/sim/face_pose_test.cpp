@@ -29,7 +29,7 @@ TEST(FacePose, SensorModelReadsGravityAlongTheGivenUpDirection) {
     EXPECT_EQ(f[1], 0.0);
     EXPECT_EQ(f[2], kG);
   }
-  // 1000 mg / 0.061 mg/LSB = 16393.4; the seed's mounting keeps z (sign +1).
+  // 1000 mg / 0.061 mg/LSB = 16393.4; the report's mounting keeps z (sign +1, docs/physics.md §1).
   EXPECT_EQ(up.convert(0, Die::accel, {}, 1), (std::array<int16_t, 3>{0, 0, 16393}));
 }
 

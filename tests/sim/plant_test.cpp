@@ -68,7 +68,7 @@ TEST(Plant, MotorTorqueReactsOnTheBodyWithOppositeSign) {
   plant.set_state({0.0, 0.0, 0.0});
   PlantInputs in;
   in.motor_torque_nm = 0.1;
-  EXPECT_LT(plant.phi_ddot(plant.state(), in), 0.0);  // the seed's "− T_M"
+  EXPECT_LT(plant.phi_ddot(plant.state(), in), 0.0);  // the report's "− T_M" (docs/physics.md §5)
   run(plant, 0.01, in);
   EXPECT_GT(plant.state().wheel_speed, 0.0);
   EXPECT_LT(plant.state().phi_dot, 0.0);

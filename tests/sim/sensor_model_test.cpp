@@ -19,8 +19,9 @@ SensorModel ideal_model() { return SensorModel(SensorModelParams::ideal(), kG, k
 TEST(SensorModel, IdealAtRestReproducesTheFormulasExactly) {
   const SensorModel m = ideal_model();
   // φ = 30°, Θ = 1.5°, at rest. By hand: f_x = −g·sin30°·cos1.5° = −499.829 mg, f_y =
-  // g·cos30°·cos1.5° = 865.728 mg, f_z = g·sin1.5° = 26.177 mg; the seed's chips invert x and
-  // y; at 0.061 mg/LSB: x = +8193.91 → 8194, y = −14192.27 → −14192, z = 429.13 → 429.
+  // g·cos30°·cos1.5° = 865.728 mg, f_z = g·sin1.5° = 26.177 mg; the commissioning report's
+  // chips invert x and y (docs/physics.md §1); at 0.061 mg/LSB: x = +8193.91 → 8194,
+  // y = −14192.27 → −14192, z = 429.13 → 429.
   for (unsigned sensor : {0u, 1u}) {
     const auto a = m.convert(sensor, Die::accel, {30.0 * kDeg, 0.0, 0.0}, 1);
     EXPECT_EQ(a[0], 8194);
@@ -55,7 +56,7 @@ TEST(SensorModel, IdealInMotionAddsTheRadiusTerms) {
 }
 
 TEST(SensorModel, TwoSensorDifferenceCancelsAllDynamicTerms) {
-  // NOTES.md: s1 − μ·s2 = (1 − μ)·g·(−sin φ cos Θ, cos φ cos Θ, sin Θ) in this frame, and
+  // docs/physics.md §3: s1 − μ·s2 = (1 − μ)·g·(−sin φ cos Θ, cos φ cos Θ, sin Θ) in this frame, and
   // f_x1 − f_x2 = (r1 − r2)·φ̈, whatever the motion.
   const SensorModel m = ideal_model();
   const double r1 = m.params().chips[0].radius_m;
@@ -139,7 +140,7 @@ TEST(SensorModel, OffsetsGainErrorsAndNoiseHaveTheConfiguredSize) {
   EXPECT_NEAR(sd_x, 32.8, 1.5);
   // y: −1.05·1000 mg/0.061 = −17213.1 LSB.
   EXPECT_NEAR(sum_y / n, -17213.1, 1.5);
-  // Gyro z: the seed's raw 55 (0.48 dps), noise 0.2 dps = 22.9 LSB.
+  // Gyro z: the report's raw 55 (0.48 dps, docs/physics.md §7), noise 0.2 dps = 22.9 LSB.
   const double mean_gz = sum_gz / n;
   EXPECT_NEAR(mean_gz, 54.86, 0.8);
   EXPECT_NEAR(std::sqrt(sum_gzz / n - mean_gz * mean_gz), 22.9, 1.0);
