@@ -1,7 +1,7 @@
 #pragma once
 // The vmstat-style table of the default mode and of --once: a header line and one line per
 // interval. Angles in degrees and rates in Hz / deg/s for the operator's eye; phi_ddot stays
-// rad/s^2 (the seed reports it so); latencies in microseconds from the Stats block's
+// rad/s^2 (as the commissioning report gives it, docs/physics.md); latencies in microseconds from the Stats block's
 // last-second summaries. `cubestat --help` documents every column.
 #include <optional>
 #include <string>

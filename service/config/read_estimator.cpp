@@ -18,7 +18,8 @@ void read_triad(TableReader& sensor, const char* key, const char* offset_unit, d
     offset[i] = triad.axis[i].offset;
   }
   t.signs3("sign", sign);
-  // The seed's fitted sensitivities were off by percent, not by factors (seed §2.2).
+  // The commissioning report's fitted sensitivities were off by percent, not by factors
+  // (docs/physics.md §7).
   t.numbers3("scale", scale, {0.5, 2.0}, "");
   t.numbers3("offset", offset, {-offset_limit, offset_limit}, offset_unit);
   t.finish();
@@ -32,7 +33,7 @@ void read_estimator(TableReader& root, Config& config) {
   TableReader geometry = root.table("geometry");
   geometry.number("r1_m", p.r1_m, {0, 1, true}, "metres");
   geometry.number("r2_m", p.r2_m, {0, 1, true}, "metres");
-  if (p.r2_m < p.r1_m + 1e-3)  // NOTES.md: r1 < r2; mu = 1 measures nothing (seed eq. 5)
+  if (p.r2_m < p.r1_m + 1e-3)  // r1 < r2; mu = 1 measures nothing (docs/physics.md §3)
     geometry.fail(geometry.has("r2_m") ? "r2_m" : "r1_m", fmt::format("{} (r1_m = {})", p.r2_m, p.r1_m),
                   "expected r2_m at least 1 mm larger than r1_m (sensor 1 is the inner one)");
   geometry.number("g_mps2", p.g_mps2, {9.7, 9.9}, "m/s^2");

@@ -12,7 +12,7 @@
 namespace cubed::config {
 
 struct ServiceParams {
-  double period_ms = 5.0;      // ms, [1, 100]: data-ready period (LSM9DS0 accel at 200 Hz, NOTES.md)
+  double period_ms = 5.0;      // ms, [1, 100]: data-ready period (LSM9DS0 accel at 200 Hz, CTRL_REG1_XM AODR)
   double deadline_ms = 1.0;    // ms, (0, period_ms]: edge to published; later counts as a miss
   int priority = 80;           // SCHED_FIFO, [1, 99]: above PREEMPT_RT's irq threads (50)
   int cpu = 1;                 // CPU to pin the loop to, [-1, 1023]; -1 = no pinning

@@ -3,7 +3,7 @@
 // (service/config/read_sim.cpp).
 // Orders of magnitude: Gajamohan et al., "The Cubli", IROS 2012 (1-D prototype, 15 cm side:
 // wheel ~0.2 kg, wheel inertia ~0.6e-3 kg m², friction coefficients ~1e-3 and ~5e-5 N m s),
-// scaled to the brief's heavier body (total ~1.5 kg).
+// scaled to this cube's heavier body (total ~1.5 kg).
 #pragma once
 
 namespace cubed::sim {

@@ -33,7 +33,7 @@ struct SensorModelParams {
   // White noise per axis and conversion, rms at the default bandwidth (≈ ODR/2). mg, [0, 50],
   // default 2.0. The LSM9DS0 datasheet gives no accelerometer noise density; ST's
   // accelerometers of the same generation give ~150 µg/√Hz, and 150 µg·√(100 Hz·π/2) ≈ 1.9 mg
-  // over BW ≈ ODR/2 (within the brief's 1–3 mg).
+  // over BW ≈ ODR/2 (within the 1–3 mg such MEMS accelerometers show at this bandwidth).
   double accel_noise_mg_rms = 2.0;
   // dps, [0, 10], default 0.2: the LSM9DS0 datasheet's rate noise density 0.03 dps/√Hz
   // over a ~45 Hz noise bandwidth (CTRL_REG1_G BW at 190 Hz ODR): 0.03·√45 ≈ 0.2 dps.

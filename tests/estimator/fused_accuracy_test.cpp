@@ -62,7 +62,7 @@ TEST(FusedAccuracy, BeatsTheSeedOnABalancingMotion) {
     EXPECT_LT(fused.phi, 0.05 * deg);
     EXPECT_LT(fused.phi, seed_mode.phi);
     EXPECT_LT(fused.phi_dot, seed_mode.phi_dot);
-    // The brief's target is a fifth; this motion (a 5 Hz component) reaches about a third.
+    // The aim was a fifth; this motion (a 5 Hz component) reaches about a third.
     EXPECT_LT(fused.phi_ddot, seed_mode.phi_ddot / 2.5);
   }
 }

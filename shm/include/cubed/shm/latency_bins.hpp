@@ -6,7 +6,7 @@
 // Below 128 ns the same 8 ns width continues linearly down to 0 (16 bins), as in
 // HdrHistogram's first bucket. Range [0, 2^33 ns) ≈ [0, 8.6 s); negative values (a clock
 // or arithmetic bug) count as underflow, >= 2^33 ns as overflow. All arithmetic is int64_t:
-// NOTES.md records a 32-bit latency bug printing -4,285,135,432 ns (cactus-rt).
+// cactus-rt printed a 32-bit latency of -4,285,135,432 ns (cactusdynamics/cactus-rt#148).
 #include <array>
 #include <cstdint>
 #include <optional>

@@ -2,8 +2,8 @@
 // Seqlock<T>: one writer, any number of readers, placed in shared memory.
 //
 // Modelled on rigtorp/Seqlock, but race-free in the C++ memory model (Boehm, "Can seqlocks
-// get along with programming language memory models?", MSPC 2012; recipe in NOTES.md
-// "Seqlock across processes"): the payload lives in std::atomic<uint64_t> words accessed
+// get along with programming language memory models?", MSPC 2012, its fence-based reader):
+// the payload lives in std::atomic<uint64_t> words accessed
 // with relaxed ordering, and fences order them against the sequence counter. A plain memcpy
 // of the payload would be a data race, and compiler-only fences tear on ARM (the cube's Pi).
 //
