@@ -16,7 +16,8 @@ add_library(cubestat_core STATIC
   watch.cpp
   table_mode.cpp
   options.cpp
-  controller_view.cpp)
+  controller_view.cpp
+  channel_table.cpp)
 target_include_directories(cubestat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cubestat_core PUBLIC cubed::shm cubed_logfmt fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus cubed_cli)
 

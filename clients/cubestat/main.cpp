@@ -44,9 +44,12 @@ int main(int argc, char** argv) {
     if (opt->watch) {
       cs::WatchOptions w;
       w.window_ns = static_cast<int64_t>(std::llround(opt->window_s * 1e9));
+      w.wide = opt->wide;
+      w.writer_user = opt->writer;
       return cs::run_watch(reader, w);
     }
     if (opt->hist) return cs::run_hist(reader, *opt);
+    if (opt->channels) return cs::run_channels(reader, *opt);
     return cs::run_table(reader, *opt);
   } catch (const cubed::shm::SegmentError& e) {
     const std::string what = e.what();

@@ -103,6 +103,23 @@ WATCH (--watch)
   every latency summary, every counter, the controller's status line (below), and a
   sparkline of phi over the last 10 s from the ring.
 
+CHANNELS (--channels; also in --watch, and as "channels" in --json)
+  Every shared-memory object of the cube, like PX4's `uorb top`: the state segment and
+  the channels named after it, <segment>.command (the controller's motor command),
+  <segment>.motor (the motor driver's report) and <segment>.controller (the
+  controller's status), one line each:
+    channel  kind  writer (pid)  state  rate Hz  age ms
+  kind: "state" or the channel's payload kind (MOTORCMD, MOTORREP, CTRLSTAT); writer:
+  the object's owner and the writer's pid; state: running | starting (nothing
+  published yet) | stopped (shut down cleanly) | gone (its process died: kill -9, a
+  crash) | absent (no such channel, or not written by a trusted user: cube-balancer for
+  the channels, and for the motor report also the --writer user, cubed on the
+  simulated cube); rate: publishes per second since the previous table (--once: over
+  --poll seconds, default 0.2); age: now minus the newest message's own time stamp.
+  A stale channel shows its age growing while its writer is "running": it hangs.
+  JSON: channels [{name, kind, carries, present, writer_user, writer_pid, writer,
+  rate_hz, age_ns, messages}] (rate_hz is null on the first object).
+
 CONTROLLER
   A controller beside cubed (cube-balancer) publishes its status on <segment>.controller;
   --once prints it under the row, --watch and --json show it:
@@ -132,6 +149,7 @@ EXAMPLES
   cubestat --once --json | jq .rate_hz
   cubestat --hist                 latency histograms
   cubestat --watch                full-screen view
+  cubestat --channels --once      who writes what, how often, how fresh
   cubestat --record run.csv --duration 60
   cubestat --shm /cubed.test 1 5  another segment
 )";
@@ -163,18 +181,22 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   auto* json = app.add_flag("--json", o.json, "One JSON object per line instead of the table");
   auto* hist = app.add_flag("--hist", o.hist, "Print the wake-up and processing histograms and exit");
   auto* watch = app.add_flag("--watch", o.watch, "Full-screen view refreshing at 10 Hz");
+  auto* channels = app.add_flag("--channels", o.channels,
+                                "Every channel beside the state: its writer, rate and age, every INTERVAL (--once: one table)");
   app.add_flag("--wide", o.wide, "The table with every column (theta, status mask, maxima, counters); default: 80 columns");
   auto* record = app.add_option("--record", o.record, "Record every published sample to FILE (CSV)")->type_name("FILE");
   app.add_option("--duration", o.duration_s, "With --record: stop after S seconds")
       ->type_name("S")->check(cubed::cli::positive())->needs(record);
   app.add_option("--samples", o.samples, "With --record: stop after N samples")
       ->type_name("N")->check(cubed::cli::positive())->needs(record);
-  app.add_option("--poll", o.poll_s, "With --record: seconds between reads of the ring (default 0.2)")
-      ->type_name("S")->check(cubed::cli::positive())->needs(record);
+  app.add_option("--poll", o.poll_s,
+                 "With --record: seconds between reads of the ring; with --channels --once: the rate's span (default 0.2)")
+      ->type_name("S")->check(cubed::cli::positive());
   auto* window = app.add_option("--window", o.window_s, "Seconds of ring history for the rate statistics (default 1)")
                      ->type_name("S")->check(cubed::cli::positive());
   watch->excludes(once)->excludes(json)->excludes(hist)->excludes(record);
   record->excludes(once)->excludes(json)->excludes(hist);
+  channels->excludes(watch)->excludes(hist)->excludes(record);
   cubed::cli::add_version_flag(app);
   if (const auto status = cubed::cli::parse(app, argc, argv)) {
     exit_status = *status;
@@ -184,7 +206,8 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   o.shm_given = shm_opt->count() > 0;
   const bool positional = app.count("interval") > 0;
   if (positional && (o.once || o.hist || o.watch || o.record)) {
-    fmt::print(stderr, "cubestat: [interval [count]] only applies to the table and --json modes; see `cubestat --help`\n");
+    fmt::print(stderr,
+               "cubestat: [interval [count]] only applies to the table, --channels and --json modes; see `cubestat --help`\n");
     exit_status = kExitUsage;
     return std::nullopt;
   }

@@ -17,6 +17,7 @@ struct Options {
   bool json = false;
   bool hist = false;
   bool watch = false;
+  bool channels = false;            // every channel's writer, rate and age (like uorb top)
   bool wide = false;                // every column of the table, not just the 80 that fit
   std::optional<std::string> record;
   std::optional<double> duration_s;

@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include <cubed/shm/clock.hpp>
 
+#include "channel_table.hpp"
 #include "controller_view.hpp"
 #include "histogram_text.hpp"
 #include "json_report.hpp"
@@ -42,6 +44,7 @@ int run_table(shm::SegmentReader& reader, const Options& opt) {
   int worst = kExitHealthy;
   Snapshot prev;
   ControllerChannel controller(reader.name());
+  ChannelTable channels(reader, opt.writer);
   const int64_t start_ns = shm::monotonic_ns();
   for (uint64_t k = 0; lines == 0 || k < lines; ++k) {
     Snapshot snap = take_snapshot(reader);
@@ -60,6 +63,7 @@ int run_table(shm::SegmentReader& reader, const Options& opt) {
     if (opt.json) {
       nlohmann::ordered_json j = json_report(reader, snap, rate, window);
       j["controller"] = ctrl ? controller_json(*ctrl) : nlohmann::ordered_json();
+      j["channels"] = channels_json(channels.look(snap.now_ns));
       print_line(j.dump());
     } else {
       if (k == 0 || (tty && k % kHeaderEvery == 0)) print_line(table_header(table));
@@ -68,6 +72,38 @@ int run_table(shm::SegmentReader& reader, const Options& opt) {
     }
     prev = snap;
     if (lines != 0 && k + 1 >= lines) break;
+    sleep_until_ns(start_ns + static_cast<int64_t>(k + 1) * interval_ns);
+    if (stop_requested()) break;
+  }
+  return worst;
+}
+
+int run_channels(shm::SegmentReader& reader, const Options& opt) {
+  const int64_t interval_ns = seconds_to_ns(opt.interval_s);
+  const uint64_t tables = opt.once ? 1 : opt.count.value_or(0);  // 0: until Ctrl-C
+  ChannelTable channels(reader, opt.writer);
+  int worst = kExitHealthy;
+  if (opt.once) {  // a first look for the rates, then the table
+    (void)channels.look(shm::monotonic_ns());
+    sleep_until_ns(shm::monotonic_ns() + seconds_to_ns(opt.poll_s));
+  }
+  const int64_t start_ns = shm::monotonic_ns();
+  for (uint64_t k = 0; tables == 0 || k < tables; ++k) {
+    Snapshot snap = take_snapshot(reader);
+    if (k > 0 && follow_restart(reader, snap)) snap = take_snapshot(reader);
+    const std::vector<ChannelRow> rows = channels.look(snap.now_ns);
+    for (const ChannelRow& r : rows)
+      if (r.present && r.writer != "running") worst = kExitUnhealthy;
+    if (opt.json) {
+      nlohmann::ordered_json j;
+      j["segment"] = reader.name();
+      j["channels"] = channels_json(rows);
+      print_line(j.dump());
+    } else {
+      if (k > 0) print_line("");
+      for (const std::string& l : channel_lines(rows)) print_line(l);
+    }
+    if (tables != 0 && k + 1 >= tables) break;
     sleep_until_ns(start_ns + static_cast<int64_t>(k + 1) * interval_ns);
     if (stop_requested()) break;
   }
