@@ -15,9 +15,13 @@ PACKAGES="crossbuild-essential-arm64 qemu-user-static lintian file dpkg-dev help
 need_arch=0
 dpkg --print-foreign-architectures | grep -qx arm64 || need_arch=1
 missing=""
+# Installed for the architecture asked for: "name:arch" for that arch, a bare name for this
+# machine's (or "all"). A bare name with a foreign arch installed beside it lists both.
+native=$(dpkg --print-architecture)
 for p in $PACKAGES; do
-  status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
-  [ "$status" = "installed" ] || missing="$missing $p"
+  case $p in *:*) want=${p#*:} ;; *) want="$native|all" ;; esac
+  dpkg-query -W -f='${Architecture} ${db:Status-Status}\n' "$p" 2>/dev/null | grep -Eqx "($want) installed" ||
+    missing="$missing $p"
 done
 [ -z "$missing" ] && [ "$need_arch" -eq 0 ] && exit 0
 
