@@ -24,6 +24,12 @@
 
 namespace cubed::shm {
 
+void LockFile::release() noexcept {
+  if (fd_.valid() && !path_.empty()) (void)::unlink(path_.c_str());  // still locked: see lock_writer
+  path_.clear();
+  fd_.reset();
+}
+
 void FileDescriptor::reset() noexcept {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
@@ -173,41 +179,50 @@ Mapping map_read_only(const std::string& name, const OpenedObject& object, std::
   return {p, length, false};
 }
 
-FileDescriptor lock_writer(const std::string& name, const std::string& lock_dir, const char* if_held) {
+LockFile lock_writer(const std::string& name, const std::string& lock_dir, const char* if_held) {
   const std::string dir = lock_dir.empty() ? default_lock_dir() : lock_dir;
   const std::string path = dir + "/" + name.substr(1) + std::string(kLockSuffix);
-  const int raw = ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0600);
-  if (raw < 0) {
-    const int err = errno;
-    if (err == ENOENT)
-      throw SegmentError(name, "the writer's lock directory " + dir +
-                                   " does not exist (expected the unit's RuntimeDirectory=, or a directory given "
-                                   "as the lock directory)");
-    if (err == ELOOP) throw SegmentError(name, "the writer's lock file " + path + " is a symbolic link; refusing it");
-    throw SegmentError(name, "cannot open the writer's lock file " + path + ": " + errno_text(err) +
-                                 " (expected a directory this user may write: the unit's RuntimeDirectory=)");
+  // A writer ending cleanly removes the file while it holds the lock (LockFile::release). One
+  // that opened it just before then gets the lock on a removed file: it tries again, on a new
+  // one. Twice is the most a single removal can cost; the rest is a margin.
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const int raw = ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0600);
+    if (raw < 0) {
+      const int err = errno;
+      if (err == ENOENT)
+        throw SegmentError(name, "the writer's lock directory " + dir +
+                                     " does not exist (expected the unit's RuntimeDirectory=, or a directory given "
+                                     "as the lock directory)");
+      if (err == ELOOP) throw SegmentError(name, "the writer's lock file " + path + " is a symbolic link; refusing it");
+      throw SegmentError(name, "cannot open the writer's lock file " + path + ": " + errno_text(err) +
+                                   " (expected a directory this user may write: the unit's RuntimeDirectory=)");
+    }
+    FileDescriptor fd(raw);
+    struct stat st {};
+    if (::fstat(raw, &st) != 0) throw SegmentError(name, "fstat of " + path + " failed: " + errno_text(errno));
+    if (!S_ISREG(st.st_mode) || st.st_uid != ::geteuid())
+      throw SegmentError(name, "the writer's lock file " + path + " is " + file_type(st.st_mode) + " owned by " +
+                                   user_text(st.st_uid) + ", expected a regular file of this user (" +
+                                   user_text(::geteuid()) + "); remove it");
+    if (::flock(raw, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      if (err != EWOULDBLOCK) throw SegmentError(name, "flock of " + path + " failed: " + errno_text(err));
+      char buf[32] = {};
+      const ssize_t n = ::pread(raw, buf, sizeof buf - 1, 0);
+      const long pid = n > 0 ? std::strtol(buf, nullptr, 10) : 0;
+      throw SegmentError(name, "already held by a live writer (pid " + std::to_string(pid) + "), lock file " + path +
+                                   "; " + if_held);
+    }
+    struct stat now {};
+    if (::stat(path.c_str(), &now) != 0 || now.st_dev != st.st_dev || now.st_ino != st.st_ino)
+      continue;  // locked a file its writer removed meanwhile
+    (void)::fchmod(raw, 0600);  // ours: whatever mode it had, nobody else may open it
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(raw, 0) != 0 || ::pwrite(raw, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
+      throw SegmentError(name, "cannot write the pid into the lock file " + path + ": " + errno_text(errno));
+    return LockFile(std::move(fd), path);
   }
-  FileDescriptor fd(raw);
-  struct stat st {};
-  if (::fstat(raw, &st) != 0) throw SegmentError(name, "fstat of " + path + " failed: " + errno_text(errno));
-  if (!S_ISREG(st.st_mode) || st.st_uid != ::geteuid())
-    throw SegmentError(name, "the writer's lock file " + path + " is " + file_type(st.st_mode) + " owned by " +
-                                 user_text(st.st_uid) + ", expected a regular file of this user (" +
-                                 user_text(::geteuid()) + "); remove it");
-  if (::flock(raw, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    if (err != EWOULDBLOCK) throw SegmentError(name, "flock of " + path + " failed: " + errno_text(err));
-    char buf[32] = {};
-    const ssize_t n = ::pread(raw, buf, sizeof buf - 1, 0);
-    const long pid = n > 0 ? std::strtol(buf, nullptr, 10) : 0;
-    throw SegmentError(name, "already held by a live writer (pid " + std::to_string(pid) + "), lock file " + path +
-                                 "; " + if_held);
-  }
-  (void)::fchmod(raw, 0600);  // ours: whatever mode it had, nobody else may open it
-  const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(raw, 0) != 0 || ::pwrite(raw, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
-    throw SegmentError(name, "cannot write the pid into the lock file " + path + ": " + errno_text(errno));
-  return fd;
+  throw SegmentError(name, "the writer's lock file " + path + " kept being removed under this writer (" + if_held + ")");
 }
 
 namespace {

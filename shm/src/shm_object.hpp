@@ -32,9 +32,10 @@ struct OpenedObject {
 [[nodiscard]] Mapping map_read_only(const std::string& name, const OpenedObject& object, std::size_t length);
 
 // The writer's lock: <lock_dir or default_lock_dir()>/<name without "/">.lock, a regular file of
-// this user, mode 0600, flock(LOCK_EX) for as long as the returned descriptor lives, holding
-// the writer's pid. A live holder is refused (naming its pid, the file, and `if_held`).
-[[nodiscard]] FileDescriptor lock_writer(const std::string& name, const std::string& lock_dir, const char* if_held);
+// this user, mode 0600, flock(LOCK_EX) for as long as the returned LockFile lives, holding the
+// writer's pid; removed when it is released. A live holder is refused (naming its pid, the
+// file, and `if_held`).
+[[nodiscard]] LockFile lock_writer(const std::string& name, const std::string& lock_dir, const char* if_held);
 // Where a header keeps what a writer stamps about itself (its pid, CLOCK_MONOTONIC creation
 // time, WriterState), so that a leftover can be told from a live writer's object.
 struct WriterStamp {

@@ -18,7 +18,7 @@ namespace cubed::shm {
 SegmentWriter SegmentWriter::create(std::string name, const WriterInfo& info, const std::string& lock_dir) {
   detail::check_segment_name(name);
   detail::check_period(name, "period_ns", info.period_ns);
-  FileDescriptor lock =
+  LockFile lock =
       detail::lock_writer(name, lock_dir, "expected no other cubed running (`systemctl status cubed`)");
   Mapping mapping = detail::create_object(
       name, sizeof(Segment),
@@ -49,7 +49,7 @@ SegmentWriter SegmentWriter::create(std::string name, const WriterInfo& info, co
   return SegmentWriter(std::move(name), std::move(lock), std::move(mapping));
 }
 
-SegmentWriter::SegmentWriter(std::string name, FileDescriptor lock, Mapping mapping) noexcept
+SegmentWriter::SegmentWriter(std::string name, LockFile lock, Mapping mapping) noexcept
     : name_(std::move(name)), lock_(std::move(lock)), mapping_(std::move(mapping)),
       seg_(static_cast<Segment*>(mapping_.address())), ring_seq_(new uint64_t[kRingCapacity]()) {}
 

@@ -28,6 +28,7 @@ cubed_add_gtest(NAME shm_writer_check_test SOURCES writer_check_test.cpp LIBS cu
 # Hostile and broken neighbours: counter flips, a reader's lock, squatters (FIFO, link, another
 # user's object), header ranges, names at NAME_MAX. Some switch users in a child (root only).
 cubed_add_gtest(NAME shm_hostile_test SOURCES hostile_test.cpp LIBS cubed::shm GTest::gmock TIMEOUT 60)
+target_include_directories(shm_hostile_test PRIVATE ${PROJECT_SOURCE_DIR}/shm/src)  # the writer's lock itself
 
 # The readers' fuzz test, a few seconds (CUBED_FUZZ_SECONDS). Label `fuzz` puts it into the
 # AddressSanitizer run of `make test` (target cubed_fuzz_tests, test preset `asan`).

@@ -14,7 +14,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstddef>
 #include <cstdio>
 #include <filesystem>
@@ -35,6 +37,7 @@
 #include <cubed/shm/writer.hpp>
 
 #include "as_user.hpp"
+#include "shm_object.hpp"  // detail::lock_writer (shm/src)
 #include "raw_mapping.hpp"
 #include "test_names.hpp"
 #include "torture.hpp"
@@ -397,6 +400,63 @@ TEST(ShmHostile, HeaderValuesThatDriveAReadersTimingAreRangeChecked) {
   const ScopedName other("ranges.writer");
   EXPECT_THAT(error_of([&] { (void)SegmentWriter::create(other.name, WriterInfo{0, 0}, locks.path); }),
               HasSubstr("period_ns is 0"));
+}
+
+// A writer that ends cleanly leaves no lock file; one killed leaves it, and the next takes it.
+// Writers starting and ending under the same name never hold it two at a time, though each
+// clean end removes the file another may just have opened (lock_writer's check).
+TEST(ShmHostile, ACleanEndRemovesTheLockFileAndWritersNeverOverlap) {
+  const LockDir locks;
+  const ScopedName seg("lockfile");
+  {
+    SegmentWriter w = SegmentWriter::create(seg.name, WriterInfo{}, locks.path);
+    EXPECT_TRUE(fs::exists(locks.lock_file(seg.name)));
+  }
+  EXPECT_FALSE(fs::exists(locks.lock_file(seg.name))) << "a clean end removes it";
+
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    try {
+      SegmentWriter w = SegmentWriter::create(seg.name, WriterInfo{}, locks.path);
+      ::raise(SIGKILL);
+    } catch (...) {
+    }
+    ::_exit(3);
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the child wrote the segment and was killed";
+  EXPECT_TRUE(fs::exists(locks.lock_file(seg.name))) << "nobody removed it";
+  { EXPECT_NO_THROW((void)SegmentWriter::create(seg.name, WriterInfo{}, locks.path)) << "a dead writer's lock"; }
+
+  // The lock alone (detail::lock_writer, what both writers take first): threads that take it,
+  // hold it briefly and release it, each end removing the file, while the others keep trying.
+  const ScopedName chan("lockrace");
+  std::atomic<int> holders{0}, most{0}, held{0};
+  const auto writer = [&] {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(800);
+    while (std::chrono::steady_clock::now() < until) {
+      try {
+        const LockFile lock = detail::lock_writer(chan.name, locks.path, "the test");
+        const int now = ++holders;
+        int seen = most.load();
+        while (now > seen && !most.compare_exchange_weak(seen, now)) {
+        }
+        ++held;
+        std::this_thread::sleep_for(std::chrono::microseconds(500));  // others try meanwhile
+        --holders;
+      } catch (const SegmentError&) {
+        // held by another thread: as it must be
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) threads.emplace_back(writer);
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(most.load(), 1) << "two writers held the lock at once";
+  EXPECT_GT(held.load(), 10) << "the writers took turns";
+  EXPECT_FALSE(fs::exists(locks.lock_file(chan.name)));
 }
 
 TEST(ShmHostile, NamesAreCheckedAgainstNameMaxWithTheLockFileIncluded) {

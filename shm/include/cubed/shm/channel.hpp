@@ -101,7 +101,7 @@ template <class T>
 namespace detail {
 // The type-independent halves (src/channel.cpp). All throw SegmentError naming the channel.
 struct ChannelMapping {
-  FileDescriptor lock;  // holds the writer's lock
+  LockFile lock;  // holds the writer's lock
   Mapping mapping;
 };
 // Takes the lock, refuses a live writer, replaces a dead one's leftover, creates, sizes, maps.

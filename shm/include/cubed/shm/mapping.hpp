@@ -1,7 +1,8 @@
 #pragma once
 // Move-only owners of what the segment's and the channels' readers and writers hold: a file
-// descriptor (the writer's lock) and one mmap of a shared-memory object.
+// descriptor, the writer's lock file and one mmap of a shared-memory object.
 #include <cstddef>
+#include <string>
 #include <utility>
 
 namespace cubed::shm {
@@ -28,6 +29,35 @@ class FileDescriptor {
 
  private:
   int fd_ = -1;
+};
+
+// A writer's lock file (detail::lock_writer): the descriptor holding flock(LOCK_EX), and the
+// path. A clean end removes the file while the lock is still held, so stopped writers leave
+// nothing behind; lock_writer checks after flock that the path still names the file it
+// locked, so a writer that opened the file just before the removal retries on a new one.
+class LockFile {
+ public:
+  LockFile() noexcept = default;
+  LockFile(FileDescriptor fd, std::string path) noexcept : fd_(std::move(fd)), path_(std::move(path)) {}
+  LockFile(LockFile&& o) noexcept : fd_(std::move(o.fd_)), path_(std::exchange(o.path_, {})) {}
+  LockFile& operator=(LockFile&& o) noexcept {
+    if (this != &o) {
+      release();
+      fd_ = std::move(o.fd_);
+      path_ = std::exchange(o.path_, {});
+    }
+    return *this;
+  }
+  LockFile(const LockFile&) = delete;
+  LockFile& operator=(const LockFile&) = delete;
+  ~LockFile() { release(); }
+
+  [[nodiscard]] const std::string& path() const noexcept { return path_; }
+  void release() noexcept;  // unlink, then close (which drops the lock)
+
+ private:
+  FileDescriptor fd_;
+  std::string path_;
 };
 
 class Mapping {

@@ -5,6 +5,7 @@
 // directory of the writer's own: readers cannot open it, so no reader can hold it), for the
 // writer's lifetime: a second live writer is refused, while a segment left behind by a dead
 // writer (kill -9: the kernel drops its lock) is unlinked and replaced with a new generation.
+// A clean end removes the segment, then the lock file (LockFile, mapping.hpp).
 // The segment is mode 0640: only the writer's user may write it, resize it or take it over.
 // The sequence counters live in the writer's own memory (seqlock.hpp). Everything after
 // create() is noexcept, allocation-free and syscall-free: it is called from the real-time loop.
@@ -59,10 +60,10 @@ class SegmentWriter {
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
 
  private:
-  SegmentWriter(std::string name, FileDescriptor lock, Mapping mapping) noexcept;
+  SegmentWriter(std::string name, LockFile lock, Mapping mapping) noexcept;
 
   std::string name_;
-  FileDescriptor lock_;  // holds the flock
+  LockFile lock_;  // holds the flock; removed at a clean end
   Mapping mapping_;
   Segment* seg_ = nullptr;
   // The writer's own copies of the sequence counters (seqlock.hpp): state, stats, ring slots.
