@@ -68,7 +68,10 @@ unit_name() {  # cubed, cubed.service -> cubed, if systemd/ ships it
   [[ -f $(unit_file "$u") ]] || die "Unit $1 not found (systemd/ ships no $u.service)" 5
   echo "$u"
 }
-unit_pid() { [[ -f $RT_STATE/$1.pid ]] && kill -0 "$(cat "$RT_STATE/$1.pid")" 2>/dev/null && cat "$RT_STATE/$1.pid"; }
+# A unit's process runs unless it is gone or a zombie (its parent, a fake, has exited: whoever
+# inherited it may be slow to reap it).
+alive() { local st; st=$(cut -d ' ' -f 3 "/proc/$1/stat" 2>/dev/null) && [[ $st != Z ]]; }
+unit_pid() { [[ -f $RT_STATE/$1.pid ]] && alive "$(cat "$RT_STATE/$1.pid")" && cat "$RT_STATE/$1.pid"; }
 # The unit's Exec line with this build's binaries and the scratch /etc/cubed.
 unit_exec() {  # unit key (ExecStart, ExecStartPre)
   sed -e "s|@CUBED_CONFDIR@|$RT_ROOT/etc/cubed|g" -e 's|@CUBED_BINDIR@/||g' "$(unit_file "$1")" |
@@ -82,12 +85,13 @@ exec_line() {  # the Exec line's program from the build tree, its arguments as t
   echo "$(tool_path "$program") ${line#* }"
 }
 wait_healthy() {  # the service publishes valid samples (at most 10 s); lying on a large face
-  local i          # the cube has no angle φ, so no sample is valid: it publishes
+  local i cubestat  # the cube has no angle φ, so no sample is valid: it publishes
+  cubestat=$(tool_path cubestat)
   for i in $(seq 200); do
     if [[ ${1:-} == face:* ]]; then
-      "$(tool_path cubestat)" --shm "$RT_SEG" --once --json 2>/dev/null | grep -q '"liveness":"running"' && return 0
+      "$cubestat" --shm "$RT_SEG" --once --json 2>/dev/null | grep -q '"liveness":"running"' && return 0
     else
-      "$(tool_path cubestat)" --shm "$RT_SEG" --once >/dev/null 2>&1 && return 0
+      "$cubestat" --shm "$RT_SEG" --once >/dev/null 2>&1 && return 0
     fi
     [[ -n $(unit_pid cubed) ]] || break
     sleep 0.05
@@ -98,10 +102,10 @@ wait_healthy() {  # the service publishes valid samples (at most 10 s); lying on
 config_scenario() { sed -n 's/^scenario = "\(.*\)"/\1/p' "$RT_ROOT/etc/cubed/cubed.toml"; }
 # Start a unit as systemd would: ExecStartPre, then ExecStart in the background, then wait for it.
 # cubed may be given a scenario (the simulated cube's pose) with a config of its own.
-start_unit() {  # unit [scenario]
-  local u=$1 scenario=${2:-} pre start
+start_unit() {  # unit [scenario]: with a scenario, the simulated cube put into a pose (no ExecStartPre)
+  local u=$1 scenario=${2:-} pre="" start
   [[ -z $(unit_pid "$u") ]] || return 0
-  pre=$(exec_line "$u" ExecStartPre)
+  [[ -n $scenario ]] || pre=$(exec_line "$u" ExecStartPre)
   if [[ -n $pre ]]; then
     # shellcheck disable=SC2086
     $pre >>"$RT_STATE/$u.log" 2>&1 || { tail -n 5 "$RT_STATE/$u.log" >&2; die "$u: ExecStartPre failed: $pre"; }
@@ -112,8 +116,10 @@ start_unit() {  # unit [scenario]
     sed "s|^scenario = .*|scenario = \"$scenario\"|" "$RT_ROOT/etc/cubed/cubed.toml" >"$RT_STATE/pose.toml"
     start=${start/$RT_ROOT\/etc\/cubed\/cubed.toml/$RT_STATE/pose.toml}
   fi
+  # RuntimeDirectory=: where the unit's writer keeps its lock files.
+  mkdir -p -m 0700 "$RT_STATE/runtime/$u"
   # shellcheck disable=SC2086
-  setsid $start >>"$RT_STATE/$u.log" 2>&1 </dev/null &
+  RUNTIME_DIRECTORY=$RT_STATE/runtime/$u setsid $start >>"$RT_STATE/$u.log" 2>&1 </dev/null &
   echo $! >"$RT_STATE/$u.pid"
   echo "${scenario:-$(config_scenario)}" >"$RT_STATE/$u.scenario"
   case $u in
@@ -130,7 +136,7 @@ stop_unit() {
   local pid
   pid=$(unit_pid "$1") || return 0
   kill -TERM "$pid" 2>/dev/null
-  for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.05; done
+  for _ in $(seq 100); do alive "$pid" || break; sleep 0.05; done
   rm -f "$RT_STATE/$1.pid"
   [[ $1 == cube-balancer ]] && rm -f "$RT_STATE/moving"
   # BindsTo=cubed.service / PartOf=cubed.service
@@ -323,15 +329,18 @@ cubecal)
     has --shm || args+=(--shm "$RT_SEG")
     if has --samples; then set_value --samples "$(min "$(value_of --samples)" 200)"; else args+=(--samples 100); fi
   fi
-  if [[ ${args[0]:-} == fit ]] && ! has --out && ! has --help; then
-    args+=(--out "$RT_ROOT/etc/cubed/cubed.toml.d/50-calibration.toml")
+  # A fit without --config or --out means the defaults, /etc/cubed/cubed.toml and its drop-in.
+  if [[ ${args[0]:-} == fit ]] && ! has --help; then
+    has --config || args+=(--config "$RT_ROOT/etc/cubed/cubed.toml")
+    has --out || args+=(--out "$RT_ROOT/etc/cubed/cubed.toml.d/50-calibration.toml")
   fi
   exec "$bin" "${args[@]}" ;;
 
 cubeid)
   rewrite_args "$@"
-  if [[ ${args[0]:-} == fit ]] && ! has --out && ! has --help; then
-    args+=(--out "$RT_ROOT/etc/cubed/cubed.toml.d/60-model.toml")
+  if [[ ${args[0]:-} == fit ]] && ! has --help; then
+    has --config || args+=(--config "$RT_ROOT/etc/cubed/cubed.toml")
+    has --out || args+=(--out "$RT_ROOT/etc/cubed/cubed.toml.d/60-model.toml")
   fi
   exec "$(tool_path cubeid)" "${args[@]}" ;;
 

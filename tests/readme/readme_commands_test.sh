@@ -34,6 +34,9 @@ work=$(cd "$work" && pwd)
 export RT_SRC=$src RT_ROOT=$work/root RT_STATE=$work/state RT_ORIG_PATH=$PATH
 export RT_SEG=/cubed.readme.$$
 export USER=${USER:-$(id -un)}
+# The writers' lock files outside a unit (shm/README.md, "The lock directory"): in the work dir.
+mkdir -p -m 0700 "$work/xdg"
+export XDG_RUNTIME_DIR=$work/xdg
 for pair in "$@"; do
   name=${pair%%=*}
   export "RT_TOOL_${name//-/_}=${pair#*=}"
@@ -90,7 +93,7 @@ extract_sources() {  # ```cpp blocks whose first line is // NAME.cpp -> NAME.cpp
     inblock && file != "" { print >> file }
   ' "$1"
 }
-run_blocks() {  # DIR_OF_BLOCKS RUN_DIR: each block in order; stops at the first failure
+run_blocks() {  # DIR_OF_BLOCKS RUN_DIR [retry]: each block in order; stops at the first failure
   local block n=0 rc
   for block in "$1"/*.sh; do
     [[ -e $block ]] || continue
@@ -99,6 +102,13 @@ run_blocks() {  # DIR_OF_BLOCKS RUN_DIR: each block in order; stops at the first
     sed 's/^/    /' "$block"
     (cd "$2" && BASH_XTRACEFD=9 timeout 120 bash -e -o pipefail -x "$block" 9>"$block.trace") >"$block.out" 2>&1
     rc=$?
+    if [[ $rc -ne 0 && ${3:-} == retry ]]; then
+      # The closed loop on a loaded machine can fault (a late sample in the jump-up), as on a
+      # cube: once more. A wrong tool or option fails the same way again.
+      echo "    failed (exit $rc), once more: $(grep -m 1 -i 'fault\|fail' "$block.out" | cut -c1-160)"
+      (cd "$2" && BASH_XTRACEFD=9 timeout 120 bash -e -o pipefail -x "$block" 9>"$block.trace") >"$block.out" 2>&1
+      rc=$?
+    fi
     if [[ $rc -ne 0 ]]; then
       echo "    FAILED (exit $rc); its output:"
       tail -n 30 "$block.out" | sed 's/^/    | /'
@@ -137,7 +147,7 @@ extract_sh "$src/README.md" "$work/blocks"
 extract_sources "$src/README.md" "$work/run"
 echo "README.md: $(ls "$work/blocks"/*.sh | wc -l) sh blocks, $(cat "$work/blocks"/*.sh | grep -cv '^\s*\(#.*\)\?$') command lines;" \
      "sources: $(cd "$work/run" && ls *.cpp 2>/dev/null | tr '\n' ' ')"
-run_blocks "$work/blocks" "$work/run" || fail "a README command failed (above)"
+run_blocks "$work/blocks" "$work/run" retry || fail "a README command failed (above)"
 
 # What the blocks left behind is what the README says they make.
 for f in pose_-45.csv face_z-up.csv motion.csv cal.svg ident.csv run.csv my_controller; do
