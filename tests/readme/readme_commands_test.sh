@@ -105,7 +105,7 @@ run_blocks() {  # DIR_OF_BLOCKS RUN_DIR [retry]: each block in order; stops at t
     if [[ $rc -ne 0 && ${3:-} == retry ]]; then
       # The closed loop on a loaded machine can fault (a late sample in the jump-up), as on a
       # cube: once more. A wrong tool or option fails the same way again.
-      echo "    failed (exit $rc), once more: $(grep -m 1 -i 'fault\|fail' "$block.out" | cut -c1-160)"
+      echo "    failed (exit $rc: $(grep -v '^\s*$' "$block.out" | tail -n 1 | cut -c1-160)), once more"
       (cd "$2" && BASH_XTRACEFD=9 timeout 120 bash -e -o pipefail -x "$block" 9>"$block.trace") >"$block.out" 2>&1
       rc=$?
     fi
