@@ -84,6 +84,9 @@ endif()
 install(FILES config/sim.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/cubed OPTIONAL)
 add_subdirectory(systemd)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} OPTIONAL)
+# The README links to docs/: install them beside it, so the links hold on the cube.
+file(GLOB CUBED_DOC_PAGES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
+install(FILES ${CUBED_DOC_PAGES} DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs OPTIONAL)
 
 # The cubed::shm package (cubedConfig.cmake, exported targets) is installed by shm/CMakeLists.txt.
 

@@ -17,4 +17,4 @@ target_link_libraries(cube-bridge PRIVATE cubed_bridge cubed_cli)
 install(TARGETS cube-bridge RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 cubed_add_manpage(cube-bridge "serve cubed's state to Foxglove over WebSocket")
 # The Foxglove layout (Layout -> Import from file) beside the README.
-install(FILES ${PROJECT_SOURCE_DIR}/docs/foxglove-layout.json DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/docs/foxglove-layout.json DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)

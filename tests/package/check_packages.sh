@@ -41,7 +41,7 @@ $(cat "$list")"; done
 expect "$work/cubed.list" /usr/bin/cubed /usr/bin/cubestat /usr/bin/cube-balancer /usr/bin/cube-balancer-lqr \
   /usr/bin/cubecal /usr/bin/cubeid /usr/bin/cube-sim /usr/bin/cube-replay /etc/cubed/cubed.toml /etc/cubed/balancer.toml /usr/share/cubed/sim.toml \
   /usr/bin/cube-bridge /etc/cubed/bridge.toml /usr/lib/systemd/system/cube-bridge.service \
-  /usr/lib/sysusers.d/cube-bridge.conf /usr/share/doc/cubed/foxglove-layout.json \
+  /usr/lib/sysusers.d/cube-bridge.conf /usr/share/doc/cubed/docs/foxglove-layout.json /usr/share/doc/cubed/docs/calibration.md \
   /usr/lib/systemd/system/cubed.service /usr/lib/systemd/system/cube-balancer.service \
   /usr/lib/sysusers.d/cubed.conf /usr/lib/udev/rules.d/60-cubed.rules \
   /usr/share/doc/cubed/copyright /usr/share/doc/cubed/changelog.Debian.gz /usr/share/doc/cubed/README.md
