@@ -2,7 +2,7 @@
 # make accuracy: runs every simulator scenario (and taps and rock again with the dies at their
 # worst sample phases, NAME@late) through cube-sim (config/sim.toml's plant and
 # datasheet-level sensor noise, its default seed), then `accuracy` replays each raw log in the
-# three estimator modes (seed, fused, model; the model mode's inputs are the drive columns cube-sim
+# three estimator modes (baseline, fused, model; the model mode's inputs are the drive columns cube-sim
 # writes into the raw log) through the service's own path and prints the error table. The
 # calibration is fitted from the static poses and, for z (theta), the two face poses.
 # Usage: scripts/accuracy.sh BUILD_DIR [OUT_DIR]   (OUT_DIR default BUILD_DIR/accuracy)

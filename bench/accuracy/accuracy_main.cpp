@@ -88,7 +88,7 @@ struct ModeRun {
   estimator::Mode mode;
   const char* color;  // its line in the plots (ColorBrewer Dark2)
 };
-const ModeRun kModes[] = {{"seed", estimator::Mode::seed, "#d95f02"},
+const ModeRun kModes[] = {{"baseline", estimator::Mode::baseline, "#d95f02"},
                           {"fused", estimator::Mode::fused, "#1b9e77"},
                           {"model", estimator::Mode::model, "#7570b3"}};
 constexpr std::size_t kModeCount = std::size(kModes);
@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
       "per in-plane accelerometer axis, gyro offsets at rest; gyro scales keep the config's) and\n"
       "the accelerometer z axes from the two --face scenarios (face:z-up, face:z-down; without\n"
       "them z keeps the config's and theta carries the z offsets), replays every\n"
-      "raw log in seed, fused and model mode through the service's own estimator path, and writes\n"
+      "raw log in baseline, fused and model mode through the service's own estimator path, and writes\n"
       "DIR/NAME.MODE.csv, DIR/NAME.QUANTITY.svg and the table (stdout and --json).\n"
       "The model mode takes the config's [estimator.model] (sim.toml: the simulated plant's values)\n"
       "and the raw log's drive columns (cube-sim writes them) as its inputs; it is not valid on\n"

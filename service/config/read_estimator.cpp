@@ -40,8 +40,13 @@ void read_estimator(TableReader& root, Config& config) {
   geometry.finish();
 
   TableReader t = root.table("estimator");
+  // The baseline mode was called "seed" up to 0.1.0: refused naming the new word rather than
+  // accepted, so an old file is corrected once instead of keeping a name the project dropped.
+  if (t.string_value("mode") == "seed")
+    t.fail("mode", "\"seed\"", "renamed: expected \"baseline\" (the same method: the commissioning report's "
+                                 "formulas), or \"fused\" or \"model\"");
   t.choice("mode", p.mode,
-           {{"fused", estimator::Mode::fused}, {"seed", estimator::Mode::seed}, {"model", estimator::Mode::model}});
+           {{"fused", estimator::Mode::fused}, {"baseline", estimator::Mode::baseline}, {"model", estimator::Mode::model}});
   p.nominal_period_s = config.service.period_ms / 1000.0;  // one source: service.period_ms
   t.number("max_gap_s", p.max_gap_s, {2 * p.nominal_period_s, 1}, "seconds (at least 2 periods)");
   t.number("accel_noise_mps2", p.accel_noise_mps2, {0, 1, true}, "m/s^2");

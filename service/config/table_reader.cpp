@@ -43,6 +43,12 @@ std::string TableReader::dotted(std::string_view key) const {
 
 bool TableReader::has(std::string_view key) const { return table_ && table_->contains(key); }
 
+std::optional<std::string> TableReader::string_value(std::string_view key) const {
+  const toml::node* node = table_ ? table_->get(key) : nullptr;
+  const auto* s = node ? node->as_string() : nullptr;
+  return s ? std::optional<std::string>(s->get()) : std::nullopt;
+}
+
 SourcePosition TableReader::position_of(std::string_view key) const {
   if (table_ == nullptr) return where_;
   // The key's own position (where an editor should jump), else the value's.

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -36,6 +37,9 @@ class TableReader {
   const std::string& name() const noexcept { return name_; }
   bool present() const noexcept { return table_ != nullptr; }
   bool has(std::string_view key) const;
+  // The key's string value without reading it (nullopt if absent or not a string): for a check
+  // that must come before the typed read.
+  std::optional<std::string> string_value(std::string_view key) const;
 
   // unit: how the message names the unit, e.g. "milliseconds" ("a number of milliseconds in
   // [1, 100]"); empty for a plain number. Integers are accepted as numbers.

@@ -3,7 +3,7 @@
 add_library(cubed_estimator STATIC
   calibration.cpp
   params.cpp
-  seed_mode.cpp
+  baseline_mode.cpp
   fused.cpp
   fused_group_delay.cpp
   model_mode.cpp

@@ -25,7 +25,7 @@ struct Estimator::Measured {
   bool gyro_saturated = false;  // a gyro was dropped for saturation (no rate from it)
   double accel_skew_s = 0;      // how far apart the two accelerometers' samples may be
   FusedMeasurement fused;       // what the filter may ingest
-  Vec3 f1{}, f2{};              // calibrated specific forces (seed mode)
+  Vec3 f1{}, f2{};              // calibrated specific forces (baseline mode)
 };
 
 Estimator::Estimator(const Params& params, const Calibration& calibration)
@@ -33,7 +33,7 @@ Estimator::Estimator(const Params& params, const Calibration& calibration)
       calibration_(calibration),
       mu_(geometry::mu(params.r1_m, params.r2_m)),
       fused_(params),
-      seed_(params),
+      baseline_(params),
       model_(params) {
   if (std::string e = check(params); !e.empty()) throw std::invalid_argument(e);
   // The model's keys are range-checked by the loader (config/read_estimator.cpp); a direct
@@ -102,7 +102,7 @@ Output Estimator::update(const Input& in, const DriveInput& drive) noexcept {
 
   switch (params_.mode) {
     case Mode::fused: run_fused(m, dt_s, out); break;
-    case Mode::seed: run_seed(m, out); break;
+    case Mode::baseline: run_baseline(m, out); break;
     case Mode::model: run_model(m, dt_s, drive, out); break;
   }
   return out;
@@ -360,12 +360,12 @@ void Estimator::run_fused(Measured& m, double dt_s, Output& out) noexcept {
   mark_warmup_and_validity(!bad, out);
 }
 
-void Estimator::run_seed(Measured& m, Output& out) noexcept {
-  // The seed mode's phi_dot is the gyro's: with it saturated there is none. It has no gyro to
+void Estimator::run_baseline(Measured& m, Output& out) noexcept {
+  // The baseline mode's phi_dot is the gyro's: with it saturated there is none. It has no gyro to
   // follow through a tap, so a suspect accelerometer pair is a bad sample here.
   bool bad = m.bad || m.accel_suspect || (m.gyro_saturated && m.fused.gyro_count == 0);
   if (restart_) {
-    seed_.reset();
+    baseline_.reset();
     initialised_ = true;
     restart_ = false;
   }
@@ -374,9 +374,9 @@ void Estimator::run_seed(Measured& m, Output& out) noexcept {
     // measure_accel_pair refused a G without x-y component, so the report's eq. 6
     // (docs/physics.md §8) is finite here; a result that is not (a calibration gone wrong) must
     // not enter the moving averages, where it would stay for good.
-    const SeedMode::Result r = seed_.peek(m.f1, m.f2, last_phi_dot_gyro_);
+    const BaselineMode::Result r = baseline_.peek(m.f1, m.f2, last_phi_dot_gyro_);
     if (std::isfinite(r.phi) && std::isfinite(r.phi_dot) && std::isfinite(r.phi_ddot) && std::isfinite(r.theta)) {
-      seed_last_ = seed_.push(r);
+      baseline_last_ = baseline_.push(r);
     } else {
       bad = true;
       out.status |= status::implausible;
@@ -384,18 +384,18 @@ void Estimator::run_seed(Measured& m, Output& out) noexcept {
   }
   if (bad) {
     ++bad_run_;
-    if (bad_run_ > params_.max_bad_samples) seed_.reset();
+    if (bad_run_ > params_.max_bad_samples) baseline_.reset();
   } else {
     bad_run_ = 0;
   }
-  out.phi = seed_last_.phi;
-  out.phi_dot = seed_last_.phi_dot;
-  out.phi_ddot = seed_last_.phi_ddot;
-  out.theta = seed_last_.theta;
+  out.phi = baseline_last_.phi;
+  out.phi_dot = baseline_last_.phi_dot;
+  out.phi_ddot = baseline_last_.phi_ddot;
+  out.theta = baseline_last_.theta;
   out.bad_sample_run = bad_run_;
-  // The seed mode's warm-up is its window filling (docs/physics.md §8).
-  if (!seed_.full()) out.status |= status::warming_up;
-  if (!bad && seed_.full()) out.status |= status::valid;
+  // The baseline mode's warm-up is its window filling (docs/physics.md §8).
+  if (!baseline_.full()) out.status |= status::warming_up;
+  if (!bad && baseline_.full()) out.status |= status::valid;
 }
 
 // The model filter, with run_fused's bookkeeping. A cycle without the drive inputs is predicted

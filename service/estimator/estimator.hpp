@@ -1,6 +1,6 @@
 // The estimator as the loop sees it: one call per data-ready edge.
 //   calibration → plausibility (sensor not ok, saturation, non-finite, stale, |G| check,
-//   gyro cross-check) → mode (fused, seed or model) → status.
+//   gyro cross-check) → mode (fused, baseline or model) → status.
 // A failing sample is flagged and never reported valid; the fused filter predicts through it
 // instead of ingesting it, and after more than max_bad_samples in a row it restarts and reports
 // warming_up until warmup_samples good samples have converged it again.
@@ -12,7 +12,7 @@
 #include "estimator/fused.hpp"
 #include "estimator/model_mode.hpp"
 #include "estimator/params.hpp"
-#include "estimator/seed_mode.hpp"
+#include "estimator/baseline_mode.hpp"
 #include "estimator/types.hpp"
 
 namespace cubed::estimator {
@@ -51,14 +51,14 @@ class Estimator {
   bool judge(const Measured& m, const CorrectResult& r, Output& out) noexcept;
   void mark_warmup_and_validity(bool usable, Output& out) const noexcept;
   void run_fused(Measured& m, double dt_s, Output& out) noexcept;
-  void run_seed(Measured& m, Output& out) noexcept;
+  void run_baseline(Measured& m, Output& out) noexcept;
   void run_model(Measured& m, double dt_s, const DriveInput& drive, Output& out) noexcept;
 
   Params params_;
   Calibration calibration_;
   double mu_;
   FusedFilter fused_;
-  SeedMode seed_;
+  BaselineMode baseline_;
   ModelFilter model_;
   bool have_edge_ = false;
   int64_t last_edge_ns_ = 0;
@@ -71,7 +71,7 @@ class Estimator {
   uint32_t excused_run_ = 0;  // samples of the current tap whose accelerometer pair was excused
   int last_gyro_count_ = 0;   // gyros the last good sample ingested (0 after a bad one)
   double last_phi_dot_gyro_ = 0;
-  SeedMode::Result seed_last_{0, 0, 0, 0};
+  BaselineMode::Result baseline_last_{0, 0, 0, 0};
 };
 
 }  // namespace cubed::estimator

@@ -8,9 +8,9 @@
 namespace cubed::estimator {
 
 enum class Mode : uint8_t {
-  fused,  // Kalman filter fusing G, the gyro and the tangential difference (fused.hpp)
-  seed,   // the commissioning report's own formulas with n = 5 moving averages (seed_mode.hpp)
-  model,  // an EKF on the identified body dynamics; needs wheel speed and torque (model_mode.hpp)
+  fused,     // Kalman filter fusing G, the gyro and the tangential difference (fused.hpp)
+  baseline,  // the commissioning report's own formulas with n = 5 moving averages (baseline_mode.hpp)
+  model,     // an EKF on the identified body dynamics; needs wheel speed and torque (model_mode.hpp)
 };
 
 // [estimator.model]: the body equation cubeid identifies (docs/physics.md §5, sim/plant.hpp),
@@ -39,7 +39,7 @@ struct Params {
   double r2_m = 0.12;        // m, (0, 1]
   double g_mps2 = 9.80665;   // m/s², [9.7, 9.9]; local gravity (standard gravity by default)
 
-  Mode mode = Mode::fused;   // "fused" | "seed" | "model"
+  Mode mode = Mode::fused;   // "fused" | "baseline" | "model"
   ModelParams model{};       // [estimator.model], Mode::model only
 
   // --- Sample timing. dt comes from consecutive edge timestamps; a gap longer than

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
       "Reads a raw log as cubed's ring, cube-sim --out or a recording on the cube writes it and feeds\n"
       "every row through exactly the code the service loop runs each cycle: the LSM9DS0 driver's\n"
       "decode (datasheet sensitivity, saturation flag), the loop's estimator input, the Estimator\n"
-      "(calibration, plausibility checks, fused, seed or model mode) and the published status bits.\n"
+      "(calibration, plausibility checks, fused, baseline or model mode) and the published status bits.\n"
       "The geometry ([geometry]), filter tuning ([estimator], [estimator.model]), calibration\n"
       "([calibration.*]) and period (service.period_ms) come from --config, so replaying a log\n"
       "recorded by the service with the service's configuration reproduces what it published.\n\n"
@@ -37,13 +37,13 @@ int main(int argc, char** argv) {
       "  wheel_speed,motor_torque_nm[,brake,drive_fresh]  (rad/s wheel vs body, N m over the period\n"
       "  ending at the row, 0/1, 0/1). Only --mode model uses them, as its inputs on rows with\n"
       "  drive_fresh = 1 (under the brake, its unmeasured torque is the model's disturbance); without\n"
-      "  them the model mode has no inputs and publishes no valid sample. Seed and fused ignore them.\n"
+      "  them the model mode has no inputs and publishes no valid sample. Baseline and fused ignore them.\n"
       "Output (--out):\n"
       "  t_ns,phi,phi_dot,phi_ddot,theta,status   (rad, rad/s, rad/s^2, rad; status = the shared\n"
       "  segment's status bits, bit 0 = valid; see shm/include/cubed/shm/layout.hpp)\n\n"
       "Example:\n"
       "  cube-sim --config config/sim.toml --scenario balance --duration 10 --out raw.csv --truth truth.csv\n"
-      "  cube-replay --config config/sim.toml --in raw.csv --out est.csv --mode seed\n"
+      "  cube-replay --config config/sim.toml --in raw.csv --out est.csv --mode baseline\n"
       "  cube-replay --config config/sim.toml --in raw.csv --out est.csv --mode model\n\n"
       "Exit status: 0 on success, 1 on a malformed log or an I/O error (the message names file,\n"
       "line and column), 2 on bad arguments or a bad configuration.",
@@ -56,11 +56,11 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--in", in_path, "Raw log CSV to read")->required();
   app.add_option("--out", out_path, "Estimate CSV to write (replaced)")->required();
-  app.add_option("--mode", mode, "Estimator mode: fused (Kalman filter), seed (the commissioning report's "
+  app.add_option("--mode", mode, "Estimator mode: fused (Kalman filter), baseline (the commissioning report's "
                                  "formulas) or model (EKF on [estimator.model]'s dynamics, needs the drive "
                                  "columns); default: the file's estimator.mode")
-      ->check(CLI::IsMember({"fused", "seed", "model"}))
-      ->type_name("fused|seed|model");
+      ->check(CLI::IsMember({"fused", "baseline", "model"}))
+      ->type_name("fused|baseline|model");
   cubed::cli::add_version_flag(app);
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     std::cerr << "cube-replay: " << e.what() << '\n';
     return config::kConfigErrorExitStatus;
   }
-  if (mode == "seed") cfg.estimator.mode = estimator::Mode::seed;
+  if (mode == "baseline") cfg.estimator.mode = estimator::Mode::baseline;
   if (mode == "fused") cfg.estimator.mode = estimator::Mode::fused;
   if (mode == "model") cfg.estimator.mode = estimator::Mode::model;
 

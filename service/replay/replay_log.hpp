@@ -2,7 +2,7 @@
 // extra column `status`: the shm::StatusBit bits the service would have published), row by row
 // through replay_sample, with each row's drive columns (when the log has them) as the model
 // mode's inputs (replay/drive_input.hpp). Deterministic: the same log and parameters give
-// byte-identical output; seed and fused ignore the drive columns, so their output is the same
+// byte-identical output; baseline and fused ignore the drive columns, so their output is the same
 // with or without them.
 #pragma once
 

@@ -22,7 +22,7 @@ struct ReplayedSample {
 // Real-time safe like the loop's own call: no allocation, no exception, no system call.
 // raw: [sensor][ax ay az gx gy gz] register values; flags: per-die ZYXDA / ZYXOR of the log;
 // edge_time_ns: the data-ready edge (CLOCK_MONOTONIC); drive: the motor driver's values for this
-// edge (replay/drive_input.hpp; only Mode::model reads them, seed and fused ignore them; they set
+// edge (replay/drive_input.hpp; only Mode::model reads them, baseline and fused ignore them; they set
 // the status bits kDriveFresh and kBrakeHolding as in the loop). A
 // replayed log has no edge or deadline misses to report (the raw log does not record them), so
 // those status bits stay clear.

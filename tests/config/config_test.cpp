@@ -264,5 +264,13 @@ TEST(Calibration, SignsScalesAndArrayShapes) {
   EXPECT_EQ(c.calibration.sensor[0].gyro.axis[1].sign, 1.0);  // the other sensor untouched
 }
 
+// The baseline mode's old name is refused with the new one, not taken for something else.
+TEST(Estimator, ModeBaselineAndTheOldNameRefusedNamingTheNewOne) {
+  EXPECT_EQ(parse_config(kMinimal + "[estimator]\nmode = \"baseline\"\n", "test.toml").estimator.mode,
+            estimator::Mode::baseline);
+  const std::string e = error_of(kMinimal + "[estimator]\nmode = \"seed\"\n");
+  EXPECT_CONTAINS(e, "test.toml:6:1: estimator.mode = \"seed\": renamed: expected \"baseline\"");
+}
+
 }  // namespace
 }  // namespace cubed::config

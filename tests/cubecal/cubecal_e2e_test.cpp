@@ -316,7 +316,7 @@ TEST_F(CubecalEndToEnd, RecoversTheGyroOffsetsAndTheZSignAndScaleFromMotion) {
 // pose must be below 0.02°, on the fitted poses and on three the fit never saw; without the fit
 // (datasheet, signs only) the simulated errors give several degrees, so the check has something
 // to catch.
-TEST_F(CubecalEndToEnd, AngleErrorAfterCalibrationIsFarBelowTheSeeds) {
+TEST_F(CubecalEndToEnd, AngleErrorAfterCalibrationIsFarBelowTheReports) {
   ASSERT_EQ(fit_.status, 0) << fit_.output;
   const double mu = estimator::geometry::mu(cfg_.estimator.r1_m, cfg_.estimator.r2_m);
   const estimator::Calibration before = cubecal::signs_only(fitted_.calibration);

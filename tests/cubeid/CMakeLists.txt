@@ -8,7 +8,7 @@ cubed_add_gtest(NAME cubeid_test SOURCES cubeid_test.cpp
 cubed_add_gtest(NAME cubeid_cli_test SOURCES cubeid_cli_test.cpp LIBS cubeid_test_support cubed_config cubed_test_support
                 TIMEOUT 120)
 add_dependencies(cubeid_cli_test cubeid)
-# The model-based estimator mode against fused and seed, with the drive inputs it needs.
+# The model-based estimator mode against fused and baseline, with the drive inputs it needs.
 cubed_add_gtest(NAME cubeid_model_mode_test SOURCES model_mode_test.cpp
                 LIBS cubeid_test_support cubed_config cubed_estimator cubed_pipeline cubed_replay cubed_sim TIMEOUT 300)
 # Its own executable: the allocation counter (tests/support) replaces the global allocator.

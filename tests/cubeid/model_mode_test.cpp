@@ -1,4 +1,4 @@
-// The model-based estimator mode (service/estimator/model_mode.hpp) against the fused and seed
+// The model-based estimator mode (service/estimator/model_mode.hpp) against the fused and baseline
 // modes on the identification experiment (tests/cubeid/id_experiment.hpp: free falls and torque
 // steps, simulated sensors with noise and free-running clocks), with the motor driver's wheel
 // speed and torque as its inputs; its process model against the plant's own equation; and what
@@ -102,16 +102,16 @@ TEST_F(ModelMode, ItsProcessModelIsThePlantsEquation) {
 // φ and φ̇ (0.013° against 0.025°).
 TEST_F(ModelMode, FollowsTorqueSteps) {
   const Errors fused = run(estimator::Mode::fused, true);
-  const Errors seed = run(estimator::Mode::seed, true);
+  const Errors baseline = run(estimator::Mode::baseline, true);
   const Errors model = run(estimator::Mode::model, true);
   std::printf("mode   valid   phi deg  phi_dot rad/s  phi_ddot rad/s^2   (RMS vs truth, 60 s falls + torque steps)\n");
-  for (const auto& [name, e] : {std::pair{"fused", fused}, std::pair{"seed ", seed}, std::pair{"model", model}}) {
+  for (const auto& [name, e] : {std::pair{"fused", fused}, std::pair{"base ", baseline}, std::pair{"model", model}}) {
     std::printf("%s  %6zu   %7.4f  %13.4f  %16.4f\n", name, e.valid, e.phi_deg, e.phi_dot, e.phi_ddot);
   }
   ASSERT_GT(model.valid, rows_.size() * 9 / 10);
   EXPECT_LT(model.phi_ddot, 0.3) << "rad/s^2";
   EXPECT_LT(model.phi_ddot, 1.3 * fused.phi_ddot);
-  EXPECT_LT(model.phi_ddot, 0.25 * seed.phi_ddot);
+  EXPECT_LT(model.phi_ddot, 0.25 * baseline.phi_ddot);
   EXPECT_LT(model.phi_deg, fused.phi_deg);
   EXPECT_LT(model.phi_dot, fused.phi_dot);
 }

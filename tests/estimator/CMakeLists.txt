@@ -1,4 +1,4 @@
-set(_est_tests geometry sign calibration seed_mode plausibility fused_accuracy robustness)
+set(_est_tests geometry sign calibration baseline_mode plausibility fused_accuracy robustness)
 foreach(_t IN LISTS _est_tests)
   cubed_add_gtest(NAME estimator_${_t}_test SOURCES ${_t}_test.cpp LIBS cubed_estimator)
 endforeach()

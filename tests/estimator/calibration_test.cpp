@@ -60,7 +60,7 @@ TEST(Calibration, EstimatorRejectsBadParamsByKey) {
 
 // The report's chips read x and y inverted (a 180° turn about z): with sign −1 on x and y the
 // estimator reads phi right; without it the same chips read phi 180° off.
-TEST(Calibration, UndoesTheSeedsInvertedChips) {
+TEST(Calibration, UndoesTheReportsInvertedChips) {
   const Params p;
   Calibration inverted;
   for (auto& sensor : inverted.sensor) {

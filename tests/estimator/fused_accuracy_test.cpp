@@ -1,4 +1,4 @@
-// Accuracy of the fused filter against the seed mode on a synthetic balancing motion with the
+// Accuracy of the fused filter against the baseline mode on a synthetic balancing motion with the
 // default (datasheet-level) noise, and the filter's group delay from its steady-state response.
 // Bounds are loose against the figures printed (a different noise seed must pass too).
 #include <gtest/gtest.h>
@@ -49,21 +49,21 @@ Rms run(Mode mode, uint64_t seed, double seconds = 20.0) {
   return rms.done();
 }
 
-TEST(FusedAccuracy, BeatsTheSeedOnABalancingMotion) {
+TEST(FusedAccuracy, BeatsTheBaselineOnABalancingMotion) {
   for (uint64_t seed : {1u, 2u}) {
     const Rms fused = run(Mode::fused, seed);
-    const Rms seed_mode = run(Mode::seed, seed);
+    const Rms baseline_mode = run(Mode::baseline, seed);
     std::printf("noise seed %lu        phi [deg]  phi_dot [rad/s]  phi_ddot [rad/s^2]  theta [deg]\n",
                 static_cast<unsigned long>(seed));
     std::printf("  fused RMS error  %9.4f  %15.4f  %18.4f  %11.4f\n", fused.phi / deg,
                 fused.phi_dot, fused.phi_ddot, fused.theta / deg);
-    std::printf("  seed  RMS error  %9.4f  %15.4f  %18.4f  %11.4f\n", seed_mode.phi / deg,
-                seed_mode.phi_dot, seed_mode.phi_ddot, seed_mode.theta / deg);
+    std::printf("  base  RMS error  %9.4f  %15.4f  %18.4f  %11.4f\n", baseline_mode.phi / deg,
+                baseline_mode.phi_dot, baseline_mode.phi_ddot, baseline_mode.theta / deg);
     EXPECT_LT(fused.phi, 0.05 * deg);
-    EXPECT_LT(fused.phi, seed_mode.phi);
-    EXPECT_LT(fused.phi_dot, seed_mode.phi_dot);
+    EXPECT_LT(fused.phi, baseline_mode.phi);
+    EXPECT_LT(fused.phi_dot, baseline_mode.phi_dot);
     // The aim was a fifth; this motion (a 5 Hz component) reaches about a third.
-    EXPECT_LT(fused.phi_ddot, seed_mode.phi_ddot / 2.5);
+    EXPECT_LT(fused.phi_ddot, baseline_mode.phi_ddot / 2.5);
   }
 }
 

@@ -92,9 +92,9 @@ TEST_F(Plausibility, SingleGyroBitFlipIsFlagged) {
   }
 }
 
-TEST_F(Plausibility, SeedModeFlagsGrossFlipsByTheGravityCheck) {
+TEST_F(Plausibility, BaselineModeFlagsGrossFlipsByTheGravityCheck) {
   Params p = p_;
-  p.mode = Mode::seed;
+  p.mode = Mode::baseline;
   Estimator e(p, Calibration{});
   converge(e, 20);
   Input in = next();
@@ -151,7 +151,7 @@ TEST_F(Plausibility, TorqueStepIsFollowed) {
 TEST_F(Plausibility, TorqueStepWithClockSkewIsNotFlagged) { run_torque_step(p_, 0.0025, 20); }
 
 TEST_F(Plausibility, NonFiniteValueIsFlagged) {
-  for (Mode mode : {Mode::fused, Mode::seed}) {
+  for (Mode mode : {Mode::fused, Mode::baseline}) {
     Params p = p_;
     p.mode = mode;
     Estimator e(p, Calibration{});
@@ -190,10 +190,10 @@ TEST_F(Plausibility, SaturatedOrFailedSensorIsNotValid) {
 // The jump-up's rise passes the gyros' ±245 dps (~6 rad/s against 4.28 rad/s) while the
 // accelerometers read well: a saturated gyro costs only itself. With both saturated the fused
 // filter carries phi_dot on G and the tangential difference, flagged saturated, and valid as
-// long as its own phi_dot uncertainty stays within max_phi_dot_sigma_rad_s; the seed mode,
+// long as its own phi_dot uncertainty stays within max_phi_dot_sigma_rad_s; the baseline mode,
 // whose phi_dot is the gyro's, has none then.
 TEST_F(Plausibility, SaturatedGyrosLeaveTheAccelerometersInUse) {
-  for (Mode mode : {Mode::fused, Mode::seed}) {
+  for (Mode mode : {Mode::fused, Mode::baseline}) {
     Params p = p_;
     p.mode = mode;
     Estimator e(p, Calibration{});
@@ -215,9 +215,9 @@ TEST_F(Plausibility, SaturatedGyrosLeaveTheAccelerometersInUse) {
       EXPECT_EQ(valid, 20) << "fused: phi_dot from the accelerometers stays within its bound";
       EXPECT_LT(worst_phi, 0.1 * deg);
     } else {
-      EXPECT_EQ(valid, 0) << "seed: no gyro, no phi_dot";
+      EXPECT_EQ(valid, 0) << "baseline: no gyro, no phi_dot";
     }
-    bool back = false;  // the seed mode refills its n = 5 window after a bad run
+    bool back = false;  // the baseline mode refills its n = 5 window after a bad run
     for (int k = 0; k < 10 && !back; ++k) back = e.update(next()).status & status::valid;
     EXPECT_TRUE(back) << "and back with the gyros";
   }

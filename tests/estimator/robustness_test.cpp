@@ -207,9 +207,9 @@ TEST(NumericalSafety, ANonFiniteCovarianceRestartsTheFilter) {
 }
 
 // Lying on a large face, G has no x-y component: phi is undefined. No mode publishes an angle as
-// valid then, and the seed mode's averages take no NaN (they would keep it for good).
+// valid then, and the baseline mode's averages take no NaN (they would keep it for good).
 TEST(NumericalSafety, NoAngleIsValidWhenGravityHasNoInPlaneComponent) {
-  for (Mode mode : {Mode::fused, Mode::seed, Mode::model}) {
+  for (Mode mode : {Mode::fused, Mode::baseline, Mode::model}) {
     Params p;
     p.mode = mode;
     Estimator e(p, Calibration{});

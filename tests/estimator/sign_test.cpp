@@ -83,7 +83,7 @@ void expect_phi_dot_sign_right(Mode mode) {
   p.mode = mode;
   Estimator estimator(p, Calibration{});
   const Trajectory phi = [](double t) { return 5 * deg * std::sin(2 * std::numbers::pi * t); };
-  double seed_convention_dot = 0, estimate_dot = 0, truth_energy = 0;
+  double report_convention_dot = 0, estimate_dot = 0, truth_energy = 0;
   for (int k = 0; k < 400; ++k) {
     const double t = k * 0.005;
     Input in;
@@ -98,7 +98,7 @@ void expect_phi_dot_sign_right(Mode mode) {
     const double truth = (phi(t + h) - phi(t - h)) / (2 * h);
     if (k < 100 || !(out.status & status::valid)) continue;
     estimate_dot += out.phi_dot * truth;
-    seed_convention_dot += in.sensor[0].gyro_rad_s[2] * truth;  // the report's phi_dot = +omega_z
+    report_convention_dot += in.sensor[0].gyro_rad_s[2] * truth;  // the report's phi_dot = +omega_z
     truth_energy += truth * truth;
     if (mode == Mode::fused) {
       EXPECT_NEAR(out.phi_dot, truth, 0.01) << "k " << k;
@@ -106,11 +106,11 @@ void expect_phi_dot_sign_right(Mode mode) {
   }
   ASSERT_GT(truth_energy, 0.0);
   EXPECT_NEAR(estimate_dot / truth_energy, 1.0, 0.1);       // in phase, right size
-  EXPECT_NEAR(seed_convention_dot / truth_energy, -1.0, 1e-3);  // +omega_z is anti-phase
+  EXPECT_NEAR(report_convention_dot / truth_energy, -1.0, 1e-3);  // +omega_z is anti-phase
 }
 
 TEST(Signs, FusedEstimatorGetsPhiDotSignRight) { expect_phi_dot_sign_right(Mode::fused); }
-TEST(Signs, SeedModeWithCorrectedSignGetsPhiDotRight) { expect_phi_dot_sign_right(Mode::seed); }
+TEST(Signs, BaselineModeWithCorrectedSignGetsPhiDotRight) { expect_phi_dot_sign_right(Mode::baseline); }
 
 }  // namespace
 }  // namespace cubed::estimator

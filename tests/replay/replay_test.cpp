@@ -147,10 +147,10 @@ TEST(Replay, FusedModeReproducesTheSimulatorsTruth) {
   EXPECT_LT(x.phi_ddot_rms, 1.5) << "rad/s^2";
 }
 
-TEST(Replay, SeedModeStaysWithinTheSeedsReportedAccuracy) {
+TEST(Replay, BaselineModeStaysWithinTheReportsAccuracy) {
   const Logs logs = simulate("balance", 4.0);
-  const Errors x = compare(replay(logs.raw, estimator::Mode::seed), logs.truth);
-  std::printf("seed, 4 s balance: %zu/%zu valid, phi rms %.3f max %.3f deg\n", x.valid, x.rows, x.phi_rms, x.phi_max);
+  const Errors x = compare(replay(logs.raw, estimator::Mode::baseline), logs.truth);
+  std::printf("baseline, 4 s balance: %zu/%zu valid, phi rms %.3f max %.3f deg\n", x.valid, x.rows, x.phi_rms, x.phi_max);
   EXPECT_GT(x.valid, 700u);
   EXPECT_LT(x.phi_max, 1.0) << "deg: docs/physics.md §7, angle error below 1° after calibration";
 }
@@ -218,7 +218,7 @@ TEST_P(ReplayGlue, EqualsDecodeAndEstimatorByHand) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllModes, ReplayGlue,
-                         ::testing::Values(estimator::Mode::seed, estimator::Mode::fused, estimator::Mode::model));
+                         ::testing::Values(estimator::Mode::baseline, estimator::Mode::fused, estimator::Mode::model));
 
 // --- The model mode and the drive columns.
 
@@ -274,12 +274,12 @@ TEST(ReplayDrive, ModelModeWithoutDriveColumnsIsNeverValid) {
   EXPECT_EQ(rows, 400u);
 }
 
-// Seed and fused estimate exactly the same with or without the drive columns; the columns only
+// Baseline and fused estimate exactly the same with or without the drive columns; the columns only
 // add the status bits the loop publishes from the driver's report (M, and H under the brake).
-TEST(ReplayDrive, SeedAndFusedIgnoreTheDriveColumnsWhichOnlySetTheirStatusBits) {
+TEST(ReplayDrive, BaselineAndFusedIgnoreTheDriveColumnsWhichOnlySetTheirStatusBits) {
   const Logs logs = simulate("jumpup", 3.0);  // torque steps and the brake
   constexpr uint32_t kDriveBits = shm::kDriveFresh | shm::kBrakeHolding;
-  for (estimator::Mode mode : {estimator::Mode::seed, estimator::Mode::fused}) {
+  for (estimator::Mode mode : {estimator::Mode::baseline, estimator::Mode::fused}) {
     std::istringstream without_in(replay(logs.raw, mode)), with_in(replay(logs.raw_with_drive, mode));
     logfmt::StateLogReader without(without_in, "without"), with(with_in, "with");
     logfmt::StateRow a, b;

@@ -35,7 +35,7 @@ Trace trace(const char* spec, double seconds, uint64_t seed = 1) {
   return r;
 }
 
-TEST(Scenario, StaticPosesAreHeldAtTheSeedsAngles) {
+TEST(Scenario, StaticPosesAreHeldAtTheReportsAngles) {
   for (int deg : {-45, -30, -15, 0, 15, 30, 45}) {
     const std::string spec = "static:" + std::to_string(deg);
     const Trace r = trace(spec.c_str(), 1.0);

@@ -79,17 +79,17 @@ TEST(SensorModel, GyroSignIsRightHanded) {
   EXPECT_GT(m.convert(1, Die::gyro, {0.0, -0.5, 0.0}, 1)[2], 0);
 }
 
-TEST(SensorModel, SeedChipsReadXAndYInverted) {
+TEST(SensorModel, ReportsChipsReadXAndYInverted) {
   SensorModelParams upright = SensorModelParams::ideal();
   for (ChipModelParams& chip : upright.chips) {
     chip.axis_sign = {1, 1, 1};
   }
   const SensorModel straight(upright, kG, kTheta);
-  const SensorModel seed = ideal_model();
+  const SensorModel report = ideal_model();  // the commissioning report's mounting
   const Kinematics k{20.0 * kDeg, 1.0, 3.0};
   for (Die die : {Die::accel, Die::gyro}) {
     const auto s = straight.convert(0, die, k, 1);
-    const auto i = seed.convert(0, die, k, 1);
+    const auto i = report.convert(0, die, k, 1);
     EXPECT_EQ(i[0], -s[0]);
     EXPECT_EQ(i[1], -s[1]);
     EXPECT_EQ(i[2], s[2]);

@@ -16,7 +16,7 @@
 
 namespace cubed::estimator {
 
-class SeedMode {
+class BaselineMode {
  public:
   static constexpr std::size_t window = 5;  // docs/physics.md §7, §8
 
@@ -24,7 +24,7 @@ class SeedMode {
     double phi, phi_dot, phi_ddot, theta;
   };
 
-  explicit SeedMode(const Params& params) noexcept;
+  explicit BaselineMode(const Params& params) noexcept;
 
   // f1, f2: calibrated specific forces (cube frame); phi_dot_gyro = −omega_z.
   Result update(const Vec3& f1, const Vec3& f2, double phi_dot_gyro) noexcept;
