@@ -1,8 +1,16 @@
 # cubed_config: cubed.toml read with toml++ and validated key by key (unit, range, type,
 # unknown keys) into the components' parameter structs, before anything is opened.
-add_library(cubed_config STATIC
+# cubed_config_files: reading a TOML file safely and layering its drop-ins (config_layers.hpp),
+# without the components: cubestat links it to find [shm] name the way the service does.
+add_library(cubed_config_files STATIC
   config_error.cpp
   config_file.cpp
+  config_layers.cpp
+)
+target_include_directories(cubed_config_files PUBLIC ${PROJECT_SOURCE_DIR}/service)
+target_link_libraries(cubed_config_files PUBLIC tomlplusplus::tomlplusplus)
+
+add_library(cubed_config STATIC
   shm_names.cpp
   table_reader.cpp
   read_service.cpp
@@ -14,4 +22,4 @@ add_library(cubed_config STATIC
 target_include_directories(cubed_config PUBLIC ${PROJECT_SOURCE_DIR}/service)
 # cubed_estimator for its check() of what spans keys, cubed_sim for SensorModelParams' defaults;
 # lsm9ds0/ contributes headers only.
-target_link_libraries(cubed_config PUBLIC tomlplusplus::tomlplusplus cubed_estimator cubed_sim cubed::shm PRIVATE fmt::fmt)
+target_link_libraries(cubed_config PUBLIC cubed_config_files tomlplusplus::tomlplusplus cubed_estimator cubed_sim cubed::shm PRIVATE fmt::fmt)

@@ -6,15 +6,17 @@
 #include <toml++/toml.h>
 
 #include "config/config_file.hpp"
+#include "config/config_layers.hpp"
 #include "config/shm_names.hpp"
 #include "config/sections.hpp"
 
 namespace cubed::config {
 namespace {
 
-Config read_document(const toml::table& document, const std::string& name) {
+Config read_document(const toml::table& document, const std::string& name, std::vector<std::string> files) {
   Config config;
   config.path = name;
+  config.files = std::move(files);
   TableReader root(name, &document, "", SourcePosition{1, 1});
   read_service(root, config);
   read_lsm9ds0(root, config);
@@ -29,14 +31,7 @@ Config read_document(const toml::table& document, const std::string& name) {
 }  // namespace
 
 Config parse_config(std::string_view text, const std::string& name) {
-  toml::table document;
-  try {
-    document = toml::parse(text, name);
-  } catch (const toml::parse_error& error) {
-    throw ConfigError(name, position_of(error.source()), {}, {},
-                      "TOML syntax error: " + std::string(error.description()));
-  }
-  return read_document(document, name);
+  return read_document(parse_toml(text, name), name, {name});
 }
 
 void check_shm_names(const Config& config) {
@@ -49,16 +44,23 @@ void check_shm_names(const Config& config) {
   check_shm_names(config.path, uses);
 }
 
-Config load_config(const std::string& path) { return parse_config(read_config_file(path), path); }
+Config load_config(const std::string& path) {
+  LayeredToml layered = read_layered_toml(path);
+  return read_document(layered.document, path, std::move(layered.files));
+}
 
 int check_config(const std::string& path, std::ostream& out) {
+  Config config;
   try {
-    load_config(path);
+    config = load_config(path);
   } catch (const ConfigError& error) {
     out << error.what() << '\n';
     return kConfigErrorExitStatus;
   }
+  // Which files made it: a drop-in the operator forgot (or one that is not there) shows here.
   out << path << ": ok\n";
+  for (const std::string& file : config.files) out << "  read " << file << '\n';
+  if (config.files.size() == 1) out << "  (no drop-ins: no *.toml in " << dropin_directory(path) << "/)\n";
   return 0;
 }
 

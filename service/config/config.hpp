@@ -1,5 +1,6 @@
-// The whole configuration of cubed: one TOML file (default /etc/cubed/cubed.toml), read and
-// validated completely before anything is opened. Aggregates the components' own parameter
+// The whole configuration of cubed: one TOML file (default /etc/cubed/cubed.toml) and its
+// drop-ins (/etc/cubed/cubed.toml.d/*.toml, e.g. the fitted calibration), read and validated
+// completely before anything is opened. Aggregates the components' own parameter
 // structs; section by section, see config/sections.hpp and the documented shipped files
 // config/cubed.toml (the cube) and config/sim.toml (the simulated cube).
 //
@@ -10,6 +11,7 @@
 
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "config/config_error.hpp"
 #include "config/service_params.hpp"
@@ -35,7 +37,8 @@ struct Config {
   SimParams sim;                    // [sim] scenario
   sim::PlantParams plant;           // [sim.plant]
   sim::SensorModelParams sensors;   // [sim.sensors], [sim.sensors.chip1|chip2]
-  std::string path;                 // the file it came from
+  std::string path;                 // the main file it came from
+  std::vector<std::string> files;   // every file read: path, then its drop-ins in order
 
   // The simulated driver's command channel: sim.command_channel, or shm.name + ".command".
   [[nodiscard]] std::string sim_command_channel() const {
@@ -43,10 +46,13 @@ struct Config {
   }
 };
 
-// Throws ConfigError for a missing or unreadable file, a syntax error, an unknown key, a wrong
-// type, a value out of range, or inconsistent values.
+// Reads `path` and then its drop-ins, every *.toml in `path`.d/ in byte order of the names,
+// merged (a later key wins, tables merge key by key, arrays are replaced whole;
+// config/config_layers.hpp). Throws ConfigError for a missing or unreadable file, a syntax
+// error, an unknown key, a wrong type, a value out of range, or inconsistent values, naming
+// the file (main or drop-in) that set the key.
 Config load_config(const std::string& path);
-// Parses TOML text as if it were the file `name` (for tests and --check-config on stdin).
+// Parses TOML text as if it were the file `name`, without drop-ins (for tests).
 Config parse_config(std::string_view text, const std::string& name);
 
 // Every shared-memory name the service will open or create (shm.name, the motor channel, on the
@@ -54,8 +60,8 @@ Config parse_config(std::string_view text, const std::string& name);
 // load_config runs it; main again after --shm. Throws ConfigError naming the key.
 void check_shm_names(const Config& config);
 
-// `cubed --check-config FILE`: writes "FILE: ok" or the error to `out`; returns the exit status
-// (0, or kConfigErrorExitStatus).
+// `cubed --check-config FILE`: writes "FILE: ok" and a line per file read (FILE, its drop-ins),
+// or the error, to `out`; returns the exit status (0, or kConfigErrorExitStatus).
 int check_config(const std::string& path, std::ostream& out);
 
 }  // namespace cubed::config

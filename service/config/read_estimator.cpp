@@ -3,6 +3,7 @@
 // estimator's own check() runs last for what spans keys (r1 vs r2).
 #include <fmt/format.h>
 
+#include "config/config_layers.hpp"
 #include "config/sections.hpp"
 
 namespace cubed::config {
@@ -94,8 +95,11 @@ void read_calibration(TableReader& root, Config& config) {
     sensor.finish();
   }
   calibration.finish();
+  // A check over all the sections names the layer that changed them last (e.g. cubecal's drop-in).
   if (const std::string error = estimator::check(config.calibration); !error.empty())
-    throw ConfigError(config.path, {}, "calibration", {}, error);
+    throw ConfigError(calibration.present() ? last_file_in(*calibration.node(), config.files, config.path)
+                                            : config.path,
+                      {}, "calibration", {}, error);
 }
 
 }  // namespace cubed::config

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "config/config_layers.hpp"
+
 namespace cubed::config {
 
 std::string NumberRange::text() const {
@@ -60,8 +62,19 @@ SourcePosition TableReader::position_of(std::string_view key) const {
   return config::position_of(table_->source());
 }
 
+std::string TableReader::file_of(std::string_view key) const {
+  if (table_ == nullptr) return file_;
+  // A drop-in's key carries that file's source (config_layers.hpp): name the file that set it.
+  for (const auto& [k, node] : *table_)
+    if (k.str() == key) {
+      if (k.source().path && !k.source().path->empty()) return *k.source().path;
+      return config::file_of(node, file_);
+    }
+  return config::file_of(*table_, file_);
+}
+
 void TableReader::fail(std::string_view key, std::string found, std::string expected) const {
-  throw ConfigError(file_, position_of(key), dotted(key), std::move(found), std::move(expected));
+  throw ConfigError(file_of(key), position_of(key), dotted(key), std::move(found), std::move(expected));
 }
 
 const toml::node* TableReader::lookup(std::string_view key) {
@@ -166,12 +179,13 @@ TableReader TableReader::table(std::string_view key) {
   const toml::node* node = lookup(key);
   if (node == nullptr) return TableReader(file_, nullptr, dotted(key), position_of(key));
   if (!node->is_table()) fail(key, describe(*node), "expected a table");
-  return TableReader(file_, node->as_table(), dotted(key), config::position_of(node->source()));
+  return TableReader(config::file_of(*node, file_), node->as_table(), dotted(key), config::position_of(node->source()));
 }
 
 void TableReader::require(std::string_view key, std::string_view expected) const {
   if (!has(key))
-    throw ConfigError(file_, table_ ? config::position_of(table_->source()) : where_, dotted(key), {},
+    throw ConfigError(table_ ? config::file_of(*table_, file_) : file_,
+                      table_ ? config::position_of(table_->source()) : where_, dotted(key), {},
                       fmt::format("missing; this key is required: expected {}", expected));
 }
 

@@ -2,7 +2,7 @@
 // range, and stores it into the component's parameter struct; a key that is absent keeps the
 // struct's default. finish() then rejects every key nobody read (a typo must not be ignored).
 // Every failure is a ConfigError naming file, line, column, the key's full dotted name, what was
-// found and what was expected.
+// found and what was expected; the file is the one that set the key (a drop-in's, if it did).
 #pragma once
 
 #include <array>
@@ -36,6 +36,7 @@ class TableReader {
 
   const std::string& name() const noexcept { return name_; }
   bool present() const noexcept { return table_ != nullptr; }
+  const toml::table* node() const noexcept { return table_; }  // nullptr if absent
   bool has(std::string_view key) const;
   // The key's string value without reading it (nullopt if absent or not a string): for a check
   // that must come before the typed read.
@@ -90,6 +91,8 @@ class TableReader {
 
   [[noreturn]] void fail(std::string_view key, std::string found, std::string expected) const;
   SourcePosition position_of(std::string_view key) const;
+  // The file that set the key (with drop-ins, not always the table's), else the table's.
+  std::string file_of(std::string_view key) const;
   std::string dotted(std::string_view key) const;
 
  private:

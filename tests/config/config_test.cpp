@@ -3,6 +3,8 @@
 // inconsistent values) gives one message naming file, line, column and the full dotted key.
 #include "config/config.hpp"
 
+#include <unistd.h>
+
 #include <cctype>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +13,8 @@
 #include <utility>
 
 #include <gtest/gtest.h>
+
+#include "config/config_file.hpp"
 
 namespace cubed::config {
 namespace {
@@ -270,6 +274,132 @@ TEST(Estimator, ModeBaselineAndTheOldNameRefusedNamingTheNewOne) {
             estimator::Mode::baseline);
   const std::string e = error_of(kMinimal + "[estimator]\nmode = \"seed\"\n");
   EXPECT_CONTAINS(e, "test.toml:6:1: estimator.mode = \"seed\": renamed: expected \"baseline\"");
+}
+
+// --- Drop-ins: <main>.d/*.toml after the main file, in byte order of the names, merged. ---
+
+// A main file and its .d directory in a fresh temporary directory, removed afterwards.
+class DropIns : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("cubed_dropin_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    main_ = (dir_ / "cubed.toml").string();
+    write(main_, kMinimal + "[service]\nperiod_ms = 5\ndeadline_ms = 1\npriority = 80\n");
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // Writes a drop-in NAME into cubed.toml.d/ (created if needed); returns its path.
+  std::string dropin(const std::string& name, const std::string& text) {
+    std::filesystem::create_directories(main_ + ".d");
+    const std::string path = main_ + ".d/" + name;
+    write(path, text);
+    return path;
+  }
+  static void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+  std::string error_of_main() {
+    try {
+      load_config(main_);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "loaded without error: " << main_;
+    return {};
+  }
+
+  std::filesystem::path dir_;
+  std::string main_;
+};
+
+TEST_F(DropIns, NoDirectoryIsJustTheMainFile) {
+  const Config c = load_config(main_);
+  EXPECT_EQ(c.files, std::vector<std::string>{main_});
+  EXPECT_EQ(c.service.period_ms, 5.0);
+}
+
+TEST_F(DropIns, LaterFilesOverrideEarlierKeysInByteOrderOfTheNames) {
+  const std::string b = dropin("20-b.toml", "[service]\nperiod_ms = 20\n");
+  const std::string a = dropin("10-a.toml", "[service]\nperiod_ms = 10\npriority = 70\n");
+  // Bytes, not a locale's collation: "B" (0x42) sorts before "b" (0x62).
+  const std::string upper = dropin("20-B.toml", "[service]\nperiod_ms = 30\npriority = 60\n");
+  const Config c = load_config(main_);
+  EXPECT_EQ(c.files, (std::vector<std::string>{main_, a, upper, b}));
+  EXPECT_EQ(c.service.period_ms, 20.0);   // 20-b.toml last
+  EXPECT_EQ(c.service.priority, 60);      // 20-B.toml over 10-a.toml over the main file
+  EXPECT_EQ(c.service.deadline_ms, 1.0);  // only the main file sets it
+}
+
+TEST_F(DropIns, TablesMergeKeyByKeyAndArraysAreReplacedWhole) {
+  write(main_, kMinimal +
+                   "[estimator.model]\ninertia_kg_m2 = 0.01\nmass_distance_kg_m = 0.15\n"
+                   "[calibration.sensor1.accel]\nsign = [-1, -1, 1]\nscale = [1.0, 1.0, 1.0]\n");
+  dropin("50-calibration.toml", "[calibration.sensor1.accel]\nscale = [1.01, 0.99, 1.0]\n");
+  dropin("60-model.toml", "[estimator.model]\ninertia_kg_m2 = 0.02\n");
+  const Config c = load_config(main_);
+  EXPECT_EQ(c.estimator.model.inertia_kg_m2, 0.02);
+  EXPECT_EQ(c.estimator.model.mass_distance_kg_m, 0.15);  // kept from the main file
+  const auto& accel = c.calibration.sensor[0].accel.axis;
+  EXPECT_EQ(accel[0].sign, -1.0);  // the main file's sign, beside the drop-in's scale
+  EXPECT_EQ(accel[0].scale, 1.01);
+  EXPECT_EQ(accel[1].scale, 0.99);
+}
+
+TEST_F(DropIns, ASyntaxErrorNamesTheDropInAndItsLine) {
+  const std::string bad = dropin("30-bad.toml", "# comment\n[service\npriority = 70\n");
+  const std::string e = error_of_main();
+  EXPECT_EQ(e.rfind(bad + ":2:", 0), 0U) << e;
+  EXPECT_CONTAINS(e, "TOML syntax error");
+}
+
+TEST_F(DropIns, AnUnknownKeyOrABadValueNamesTheDropInThatSetIt) {
+  const std::string typo = dropin("40-typo.toml", "\n[service]\nperiodms = 5\n");
+  EXPECT_CONTAINS(error_of_main(), typo + ":3:1: service.periodms: unknown key");
+  std::filesystem::remove(typo);
+  const std::string table = dropin("40-table.toml", "[servce]\nperiod_ms = 5\n");
+  EXPECT_CONTAINS(error_of_main(), table + ":1:2: servce: unknown key");
+  std::filesystem::remove(table);
+  // Overriding a key the main file sets: the drop-in's line, not the main file's.
+  const std::string range = dropin("40-range.toml", "[service]\n\npriority = 100\n");
+  EXPECT_CONTAINS(error_of_main(), range + ":3:1: service.priority = 100: expected an integer");
+  std::filesystem::remove(range);
+  // In a table the main file does not have, even one only implied by a header.
+  const std::string sensor3 = dropin("50-cal.toml", "[calibration.sensor3.accel]\nsign = [1, 1, 1]\n");
+  EXPECT_CONTAINS(error_of_main(), sensor3 + ":1:14: calibration.sensor3: unknown key");
+  std::filesystem::remove(sensor3);
+  const std::string mode = dropin("70-mode.toml", "[estimator]\nmode = \"seed\"\n");
+  EXPECT_CONTAINS(error_of_main(), mode + ":2:1: estimator.mode = \"seed\": renamed: expected \"baseline\"");
+}
+
+TEST_F(DropIns, OnlyNamesEndingInTomlAreRead) {
+  for (const char* name : {"50-calibration.toml.dpkg-old", "50-calibration.toml.dpkg-dist", "60-model.toml~",
+                           "README", "70-mode.toml.swp", "toml"})
+    dropin(name, "this is [not TOML\n");
+  const Config c = load_config(main_);
+  EXPECT_EQ(c.files, std::vector<std::string>{main_});
+}
+
+TEST_F(DropIns, WhatIsNotAFileIsRefusedByName) {
+  std::filesystem::create_directories(main_ + ".d/90-dir.toml");
+  EXPECT_CONTAINS(error_of_main(), main_ + ".d/90-dir.toml: the configuration is a directory");
+  std::filesystem::remove_all(main_ + ".d");
+  write(main_ + ".d", "not a directory\n");
+  EXPECT_CONTAINS(error_of_main(), main_ + ".d: expected a directory of drop-in *.toml files");
+  std::filesystem::remove(main_ + ".d");
+  dropin("80-big.toml", std::string(kMaxConfigBytes + 1, '#'));
+  EXPECT_CONTAINS(error_of_main(), main_ + ".d/80-big.toml: the configuration file is");
+}
+
+TEST_F(DropIns, CheckConfigListsTheFilesItRead) {
+  std::ostringstream none;
+  EXPECT_EQ(check_config(main_, none), 0);
+  EXPECT_EQ(none.str(), main_ + ": ok\n  read " + main_ + "\n  (no drop-ins: no *.toml in " + main_ + ".d/)\n");
+  const std::string cal = dropin("50-calibration.toml", "[calibration.sensor1.gyro]\noffset = [0.0, 0.0, 0.01]\n");
+  std::ostringstream one;
+  EXPECT_EQ(check_config(main_, one), 0);
+  EXPECT_EQ(one.str(), main_ + ": ok\n  read " + main_ + "\n  read " + cal + "\n");
 }
 
 }  // namespace
