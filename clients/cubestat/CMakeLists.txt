@@ -18,7 +18,7 @@ add_library(cubestat_core STATIC
   options.cpp
   controller_view.cpp)
 target_include_directories(cubestat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cubestat_core PUBLIC cubed::shm cubed_logfmt fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus cubed_cli)
+target_link_libraries(cubestat_core PUBLIC cubed::shm cubed_logfmt fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus cubed_config_files cubed_cli)
 
 add_executable(cubestat main.cpp)
 target_link_libraries(cubestat PRIVATE cubestat_core)

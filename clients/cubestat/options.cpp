@@ -24,8 +24,9 @@ DESCRIPTION
   the sleep between intervals and writing its output. When the service restarts (a new
   segment under the same name) the interval mode and --watch switch over to it.
   The segment is --shm NAME, else the [shm] name of the service's configuration (--config,
-  default /etc/cubed/cubed.toml when it exists), else /cubed.state. When it does not exist,
-  cubestat lists the cubed segments that do (and whether their writer still lives).
+  default /etc/cubed/cubed.toml when it exists, and its drop-ins FILE.d/*.toml, as the service
+  reads them), else /cubed.state. When it does not exist, cubestat lists the cubed segments
+  that do (and whether their writer still lives).
 
 COLUMNS (default and --once; the table fits 80 columns, --wide adds the ones marked *)
   seq        sample_seq of the latest sample (1, 2, 3, ... one per published sample)
@@ -151,8 +152,8 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   app.add_option("count", o.count, "Number of lines, then exit (default: until Ctrl-C)")->check(cubed::cli::positive());
   auto* shm_opt = app.add_option("--shm", o.shm, "Segment name (default: [shm] name of --config, else /cubed.state)");
   app.add_option("--config", o.config,
-                 "The service's configuration, whose [shm] name is the segment (default /etc/cubed/cubed.toml "
-                 "when it exists)")
+                 "The service's configuration, whose [shm] name (with its drop-ins FILE.d/*.toml) is the segment "
+                 "(default /etc/cubed/cubed.toml when it exists)")
       ->type_name("FILE")
       ->excludes(shm_opt);
   app.add_option("--writer", o.writer,

@@ -11,6 +11,7 @@
 #include <cubed/shm/reader.hpp>
 #include <cubed/shm/segment_error.hpp>
 
+#include "config/config_layers.hpp"
 #include "snapshot.hpp"
 
 namespace cubed::cubestat {
@@ -18,15 +19,15 @@ namespace cubed::cubestat {
 std::optional<std::string> segment_name_from_config(const std::string& path) {
   toml::table config;
   try {
-    config = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    const auto& where = e.source().begin;
-    throw std::runtime_error(path + ":" + std::to_string(where.line) + ":" + std::to_string(where.column) + ": " +
-                             std::string(e.description()) + " (the service configuration, --config)");
+    // With its drop-ins, as the service reads it: one of them may rename the segment.
+    config = config::read_layered_toml(path).document;
+  } catch (const config::ConfigError& e) {
+    throw std::runtime_error(std::string(e.what()) + " (the service configuration, --config)");
   }
   const toml::node_view<toml::node> name = config["shm"]["name"];
   if (!name) return std::nullopt;
-  if (!name.is_string()) throw std::runtime_error(path + ": shm.name: expected a string such as \"/cubed.state\"");
+  if (!name.is_string())
+    throw std::runtime_error(config::file_of(*name.node(), path) + ": shm.name: expected a string such as \"/cubed.state\"");
   return name.value<std::string>();
 }
 

@@ -11,8 +11,9 @@ namespace cubed::cubestat {
 
 inline constexpr const char* kDefaultServiceConfig = "/etc/cubed/cubed.toml";
 
-// [shm] name of a cubed TOML file. Throws std::runtime_error naming the file (and line, or key)
-// when it cannot be read or parsed, or the key is not a string; nullopt when it has no such key.
+// [shm] name of a cubed TOML file and its drop-ins (PATH.d/*.toml, as the service merges them).
+// Throws std::runtime_error naming the file (and line, or key) when one cannot be read or
+// parsed, or the key is not a string; nullopt when none has such a key.
 [[nodiscard]] std::optional<std::string> segment_name_from_config(const std::string& path);
 
 struct FoundSegment {
