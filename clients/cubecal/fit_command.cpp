@@ -7,11 +7,14 @@
 #include <fstream>
 #include <numbers>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string_view>
 
 #include "calibration_toml.hpp"
 #include "config/config.hpp"
+#include "config/config_layers.hpp"
+#include "config/dropin_writer.hpp"
 #include "estimator/two_accel_geometry.hpp"
 #include "fit_report.hpp"
 #include "raw_samples.hpp"
@@ -81,8 +84,6 @@ FitOutcome run_fit(const FitOptions& options, std::ostream& report) {
   }
   print_fit_report(report, poses, outcome.fit, outcome.motion, outcome.errors);
 
-  std::ofstream out(options.out_path, std::ios::trunc);
-  if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", options.out_path));
   std::string header = fmt::format("Written by cubecal fit from {} poses (config {}).\n", poses.size(),
                                    options.config_path);
   for (const PoseArg& arg : options.poses) header += fmt::format("  pose {:+.2f} deg: {}\n", arg.phi_deg, arg.path);
@@ -95,9 +96,26 @@ FitOutcome run_fit(const FitOptions& options, std::ostream& report) {
               "were given (fit --face=z-up:FILE --face=z-down:FILE): scale 1, offset 0; theta stays uncalibrated.\n";
   }
   if (!options.motion_path) header += "Gyro z sign and scale are the config's (no motion recording).\n";
-  header += "Paste these sections over the [calibration.*] sections of cubed.toml.";
-  write_calibration_toml(out, outcome.fit.calibration, header);
-  if (!out.flush()) throw std::runtime_error(fmt::format("{}: write failed", options.out_path));
+  if (options.out_path.empty()) {
+    header += fmt::format("A drop-in of {}: its sections override the main file's [calibration.*]\n"
+                          "key by key; `cubecal fit` replaces this file, `systemctl restart cubed` applies it.",
+                          options.config_path);
+  } else {
+    header += fmt::format("Copy it to {} to use it (a drop-in: it overrides the main file's\n"
+                          "[calibration.*] key by key), then `systemctl restart cubed`.",
+                          config::dropin_directory(options.config_path) + "/" + config::kCalibrationDropIn);
+  }
+  std::ostringstream text;  // complete before a file is touched: a refusal above writes nothing
+  write_calibration_toml(text, outcome.fit.calibration, header);
+  if (options.out_path.empty()) {
+    outcome.written = config::write_dropin(options.config_path, config::kCalibrationDropIn, text.str());
+  } else {
+    std::ofstream out(options.out_path, std::ios::trunc);
+    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", options.out_path));
+    out << text.str();
+    if (!out.flush()) throw std::runtime_error(fmt::format("{}: write failed", options.out_path));
+    outcome.written = options.out_path;
+  }
 
   if (options.plot_path) write_fit_svg(*options.plot_path, poses, outcome.fit, outcome.errors);
   return outcome;

@@ -38,7 +38,7 @@ struct FitOptions {
   std::string config_path;          // geometry, g and the mounting signs to compare against
   std::vector<PoseArg> poses;
   std::vector<FaceArg> faces;       // none, or one z-up and one z-down: the accelerometer z axes
-  std::string out_path;             // CAL.toml
+  std::string out_path;             // CAL.toml; empty: the drop-in CONFIG.d/50-calibration.toml
   std::optional<std::string> motion_path;
   std::optional<std::string> plot_path;
 };
@@ -47,6 +47,7 @@ struct FitOutcome {
   PoseFit fit;
   std::optional<GyroMotionFit> motion;
   std::vector<PoseErrors> errors;  // per pose, in the order given
+  std::string written;             // the calibration file written (out_path or the drop-in)
 };
 
 // Throws config::ConfigError for a bad config, std::invalid_argument when the data cannot

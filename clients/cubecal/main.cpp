@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "cli/command_line.hpp"
+#include "config/config.hpp"
 #include "config/config_error.hpp"
 #include "fit_command.hpp"
 #include "logfmt/format_error.hpp"
@@ -26,9 +27,10 @@ int main(int argc, char** argv) {
       "     as tilt: 20 mg on sensor 1 is about 2 deg of theta).\n"
       "  3. Optionally record the cube rocked slowly by hand through +-20 deg for ~20 s\n"
       "     (cubecal record --moving --samples 4000 --out motion.csv) for the gyro z sign and scale.\n"
-      "  4. cubecal fit --config /etc/cubed/cubed.toml --pose=-45:pose_-45.csv ... \\\n"
-      "       --face=z-up:face_z-up.csv --face=z-down:face_z-down.csv --out cal.toml\n"
-      "     and paste cal.toml's sections into the config. See docs/calibration.md.\n\n"
+      "  4. sudo cubecal fit --pose=-45:pose_-45.csv ... \\\n"
+      "       --face=z-up:face_z-up.csv --face=z-down:face_z-down.csv\n"
+      "     writes the drop-in /etc/cubed/cubed.toml.d/50-calibration.toml (replacing an older one);\n"
+      "     sudo systemctl restart cubed applies it. See docs/calibration.md.\n\n"
       "Exit status: 0 ok, 1 refused or failed (the message says why), 2 bad arguments.",
       "cubecal"};
   app.require_subcommand(1);
@@ -63,8 +65,11 @@ int main(int argc, char** argv) {
   std::vector<std::string> pose_texts;
   std::string motion, plot;
   CLI::App* fit_cmd = app.add_subcommand("fit", "Fit the calibration from recorded poses and faces");
-  fit_cmd->add_option("--config", fit.config_path, "The service's TOML config (geometry, g, mounting signs)")
-      ->required();
+  fit.config_path = cubed::config::kDefaultConfigPath;
+  auto* fit_config = fit_cmd->add_option("--config", fit.config_path,
+                                         "The service's TOML config and its drop-ins (geometry, g, mounting signs); "
+                                         "the calibration drop-in goes beside it")
+                         ->capture_default_str();
   fit_cmd->add_option("--pose", pose_texts, "DEG:FILE, one per pose; write --pose=-45:FILE for negative angles")
       ->required();
   std::vector<std::string> face_texts;
@@ -72,8 +77,8 @@ int main(int argc, char** argv) {
                                             "each): fit the accelerometer z axes, so theta is calibrated; "
                                             "without them z keeps scale 1, offset 0")
       ->type_name("z-up|z-down:FILE");
-  fit_cmd->add_option("--out", fit.out_path, "Calibration TOML to write ([calibration.sensorN.accel|gyro])")
-      ->required();
+  fit_cmd->add_option("--out", fit.out_path, "Write the calibration TOML ([calibration.sensorN.accel|gyro]) here "
+                                             "instead of the drop-in CONFIG.d/50-calibration.toml");
   fit_cmd->add_option("--motion", motion, "Raw log of the cube rocked by hand: fits gyro z sign and scale");
   fit_cmd->add_option("--plot", plot, "SVG of raw means with fitted lines and angle error per pose");
 
@@ -84,11 +89,19 @@ int main(int argc, char** argv) {
       if (!face_text.empty()) rec.face = face_from_name(face_text);
       return run_record(rec, std::cerr, std::cerr);  // progress is not data: stdout stays clean
     }
+    if (const auto status = cubed::cli::check_default_config(app, fit_config->count() > 0, fit.config_path))
+      return *status;
     for (const std::string& t : pose_texts) fit.poses.push_back(parse_pose_arg(t));
     for (const std::string& t : face_texts) fit.faces.push_back(parse_face_arg(t));
     if (!motion.empty()) fit.motion_path = motion;
     if (!plot.empty()) fit.plot_path = plot;
-    (void)run_fit(fit, std::cout);
+    const FitOutcome outcome = run_fit(fit, std::cout);
+    if (fit.out_path.empty())
+      std::cout << fmt::format("Wrote {}: `sudo systemctl restart cubed` applies it (`cubed --check-config {}` "
+                               "lists the files it reads).\n",
+                               outcome.written, fit.config_path);
+    else
+      std::cout << fmt::format("Wrote {}.\n", outcome.written);
     return 0;
   } catch (const cubed::config::ConfigError& e) {
     std::cerr << "cubecal: " << e.what() << '\n';

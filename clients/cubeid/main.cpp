@@ -9,6 +9,8 @@
 
 #include "cli/command_line.hpp"
 #include "config/config.hpp"
+#include "config/config_layers.hpp"
+#include "config/dropin_writer.hpp"
 #include "dynamics_fit.hpp"
 #include "id_log.hpp"
 #include "model_toml.hpp"
@@ -69,10 +71,17 @@ int main(int argc, char** argv) {
   double settle_ms = 100.0;
   double step_nm = 0.02;
   CLI::App* fit_cmd = app.add_subcommand("fit", "Fit J, m l, C_b, C_w from logs");
-  fit_cmd->add_option("--config", config_path, "The service's TOML config (for geometry.g_mps2)")->required();
+  config_path = config::kDefaultConfigPath;
+  auto* config_opt = fit_cmd->add_option("--config", config_path,
+                                         "The service's TOML config and its drop-ins (for geometry.g_mps2); the model "
+                                         "drop-in goes beside it")
+                         ->capture_default_str();
   fit_cmd->add_option("--in", inputs, "Recording(s) or log(s) to fit, concatenated (e.g. two identification runs)")
       ->required();
-  fit_cmd->add_option("--out", out_path, "Write the [estimator.model] table here");
+  bool no_write = false;
+  auto* out_opt = fit_cmd->add_option("--out", out_path, "Write the [estimator.model] table here instead of the drop-in "
+                                                         "CONFIG.d/60-model.toml");
+  fit_cmd->add_flag("--no-write", no_write, "Print the fit only; write no table")->excludes(out_opt);
   fit_cmd->add_option("--max-phi-deg", max_phi_deg, "Leave out rows with |phi| above this (the floor is at 45 deg)")
       ->check(CLI::Range(1.0, 44.0));
   fit_cmd->add_option("--settle-ms", settle_ms, "Leave out rows this long after a torque step (an estimated phi_ddot "
@@ -82,6 +91,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 5.0));
   cubed::cli::add_version_flag(app);
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
+  if (const auto status = cli::check_default_config(app, config_opt->count() > 0, config_path)) return *status;
   try {
     const config::Config cfg = config::load_config(config_path);
     std::vector<cubeid::IdSample> samples;
@@ -96,17 +106,30 @@ int main(int argc, char** argv) {
     options.step_threshold_nm = step_nm;
     const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, options);
     print_report(std::cout, fit);
-    if (!out_path.empty()) {
+    if (!no_write) {
+      const std::string dropin = config::dropin_directory(config_path) + "/" + config::kModelDropIn;
       std::string header = fmt::format("Written by cubeid fit (config {}) from:\n", config_path);
       for (const std::string& path : inputs) header += "  " + path + "\n";
-      header += "Paste this table into cubed.toml and set estimator.mode = \"model\" to use it.";
+      if (!out_path.empty()) header += fmt::format("Copy it to {} to use it (a drop-in).\n", dropin);
+      // The mode stays the operator's decision: the model mode is switched on in the main file
+      // or its own drop-in (70-mode.toml), not as a side effect of a fit (docs/calibration.md).
+      header += "The table takes effect with [estimator] mode = \"model\" (in the main file or a drop-in\n"
+                "such as 70-mode.toml) and `systemctl restart cubed`.";
       std::ostringstream table;  // complete before the file is touched: a refusal writes nothing
       cubeid::write_model_toml(table, fit, header);
-      std::ofstream out(out_path, std::ios::trunc);
-      if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", out_path));
-      out << table.str();
       for (const std::string& note : cubeid::model_table_notes(fit)) std::cout << "Note: " << note << '\n';
-      if (!out.flush()) throw std::runtime_error(fmt::format("{}: write failed", out_path));
+      if (out_path.empty()) {
+        const std::string written = config::write_dropin(config_path, config::kModelDropIn, table.str());
+        std::cout << fmt::format("Wrote {}: with [estimator] mode = \"model\", `sudo systemctl restart cubed` "
+                                 "applies it (`cubed --check-config {}` lists the files it reads).\n",
+                                 written, config_path);
+      } else {
+        std::ofstream out(out_path, std::ios::trunc);
+        if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", out_path));
+        out << table.str();
+        if (!out.flush()) throw std::runtime_error(fmt::format("{}: write failed", out_path));
+        std::cout << fmt::format("Wrote {}.\n", out_path);
+      }
     }
     return 0;
   } catch (const std::exception& e) {

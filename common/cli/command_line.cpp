@@ -1,5 +1,7 @@
 #include "cli/command_line.hpp"
 
+#include <unistd.h>
+
 #include <iostream>
 #include <string>
 #include <vector>
@@ -44,6 +46,13 @@ std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {
     std::cerr << app.get_name() << ": " << message << "\nRun `" << app.get_name() << " --help` for more information.\n";
     return kExitUsage;
   }
+}
+
+std::optional<int> check_default_config(const CLI::App& app, bool given, const std::string& path) {
+  if (given || ::access(path.c_str(), F_OK) == 0) return std::nullopt;
+  std::cerr << app.get_name() << ": " << path << ": no such file (the default configuration); pass --config FILE\n"
+            << "Run `" << app.get_name() << " --help` for more information.\n";
+  return kExitUsage;
 }
 
 }  // namespace cubed::cli

@@ -31,4 +31,10 @@ const CLI::Validator& positive();
 // and "Run `PROGRAM --help` for more information.").
 std::optional<int> parse(CLI::App& app, int argc, const char* const* argv);
 
+// For a --config that defaults to a file under /etc/cubed (given: whether the option was on
+// the command line): when it was not given and the default does not exist, says so on stderr
+// ("PROGRAM: PATH: no such file (the default configuration); pass --config FILE") and returns
+// kExitUsage; otherwise nothing, and the loader reports whatever else is wrong with the file.
+std::optional<int> check_default_config(const CLI::App& app, bool given, const std::string& path);
+
 }  // namespace cubed::cli

@@ -6,6 +6,7 @@ add_library(cubed_config_files STATIC
   config_error.cpp
   config_file.cpp
   config_layers.cpp
+  dropin_writer.cpp
 )
 target_include_directories(cubed_config_files PUBLIC ${PROJECT_SOURCE_DIR}/service)
 target_link_libraries(cubed_config_files PUBLIC tomlplusplus::tomlplusplus)

@@ -75,6 +75,7 @@ class CubecalEndToEnd : public ::testing::Test {
     for (int deg : kPoses) cmd += " --pose=" + std::to_string(deg) + ":" + pose_path(deg);
     cmd += " --motion " + (dir_ / "motion.csv").string();
     // Without the faces (as before the z calibration existed), then with them.
+    fit_args_ = cmd.substr(cmd.find(" --pose")) + faces_args();
     fit_no_faces_ = run(cmd + " --out " + (dir_ / "cal_no_faces.toml").string());
     fit_ = run(cmd + faces_args() + " --out " + (dir_ / "cal.toml").string() + " --plot " + (dir_ / "fit.svg").string());
     if (fit_.status == 0) fitted_ = merged("cal.toml");
@@ -131,7 +132,7 @@ class CubecalEndToEnd : public ::testing::Test {
     return mean_theta(est, true) * kRadToDeg;
   }
 
-  static inline std::string config_path_, cube_sim_, cubecal_, cube_replay_;
+  static inline std::string config_path_, cube_sim_, cubecal_, cube_replay_, fit_args_;
   static inline fs::path dir_;
   static inline config::Config cfg_, fitted_, fitted_no_faces_;
   static inline CommandRun fit_, fit_no_faces_;
@@ -371,6 +372,41 @@ TEST_F(CubecalEndToEnd, RefusesAMalformedPoseArgument) {
                     (dir_ / "never.toml").string());
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("expected an angle in degrees"), std::string::npos) << r.output;
+}
+
+// Without --out the fit writes its drop-in beside the config (the operator's /etc/cubed/cubed.toml
+// then /etc/cubed/cubed.toml.d/50-calibration.toml), and the service's loader reads the main
+// file with it: the same calibration as the --out file pasted in. A second fit replaces it.
+TEST_F(CubecalEndToEnd, WithoutOutTheFitWritesTheDropInThatTheLoaderReads) {
+  ASSERT_EQ(fit_.status, 0) << fit_.output;
+  const fs::path etc = dir_ / "etc";
+  fs::create_directories(etc);
+  const std::string main = (etc / "cubed.toml").string();
+  fs::copy_file(config_path_, main, fs::copy_options::overwrite_existing);
+  const std::string dropin = main + ".d/50-calibration.toml";
+  for (int round = 0; round < 2; ++round) {
+    const CommandRun r = run(cubecal_ + " fit --config " + main + fit_args_);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("Wrote " + dropin + ": `sudo systemctl restart cubed` applies it"), std::string::npos)
+        << r.output;
+  }
+  EXPECT_EQ(fs::status(dropin).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read);
+  std::size_t entries = 0;  // the drop-in only: no temporary left behind
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(main + ".d")) ++entries;
+  EXPECT_EQ(entries, 1U);
+  const config::Config loaded = config::load_config(main);
+  ASSERT_EQ(loaded.files, (std::vector<std::string>{main, dropin}));
+  for (std::size_t s = 0; s < 2; ++s)
+    for (std::size_t a = 0; a < 3; ++a) {
+      const auto& got = loaded.calibration.sensor[s];
+      const auto& want = fitted_.calibration.sensor[s];
+      EXPECT_DOUBLE_EQ(got.accel.axis[a].scale, want.accel.axis[a].scale);
+      EXPECT_DOUBLE_EQ(got.accel.axis[a].offset, want.accel.axis[a].offset);
+      EXPECT_DOUBLE_EQ(got.gyro.axis[a].scale, want.gyro.axis[a].scale);
+      EXPECT_DOUBLE_EQ(got.gyro.axis[a].offset, want.gyro.axis[a].offset);
+    }
+  EXPECT_NE(read_text(dropin).find("A drop-in of " + main), std::string::npos);
 }
 
 }  // namespace

@@ -77,6 +77,30 @@ TEST_F(CubeidCli, FitsATruthLogAndWritesTheModelTable) {
   EXPECT_NEAR(fitted.estimator.model.wheel_friction_nm_s, p.wheel_friction_nm_s, 1e-7);
 }
 
+// Without --out the table becomes the drop-in CONFIG.d/60-model.toml, which the service's loader
+// reads with the main file; the mode stays the main file's until the operator switches it.
+TEST_F(CubeidCli, WithoutOutWritesTheModelDropInBesideTheConfig) {
+  const std::string log = write_log("run_dropin.csv", 1);
+  const std::string main = (dir_ / "cubed.toml").string();
+  fs::copy_file(source_ + "/config/sim.toml", main, fs::copy_options::overwrite_existing);
+  const CommandRun r = run(cubeid_ + " fit --config " + main + " --in " + log + " --settle-ms 0");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string dropin = main + ".d/60-model.toml";
+  EXPECT_NE(r.output.find("Wrote " + dropin), std::string::npos) << r.output;
+  const config::Config loaded = config::load_config(main);
+  ASSERT_EQ(loaded.files, (std::vector<std::string>{main, dropin}));
+  const sim::PlantParams& p = cfg_.plant;
+  EXPECT_NEAR(loaded.estimator.model.inertia_kg_m2,
+              p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m, 1e-7);
+  EXPECT_EQ(loaded.estimator.mode, cfg_.estimator.mode);
+  EXPECT_EQ(loaded.estimator.model.max_torque_nm, cfg_.estimator.model.max_torque_nm);  // the main file's
+  // --no-write prints the fit and leaves the drop-in alone.
+  fs::remove(dropin);
+  const CommandRun dry = run(cubeid_ + " fit --config " + main + " --in " + log + " --settle-ms 0 --no-write");
+  ASSERT_EQ(dry.status, 0) << dry.output;
+  EXPECT_FALSE(fs::exists(dropin));
+}
+
 TEST_F(CubeidCli, RefusesALogWithoutTorqueSteps) {
   const std::string log = write_log("fall.csv", 0);
   const CommandRun r = run(cubeid_ + " fit --config " + source_ + "/config/sim.toml --in " + log);
@@ -115,7 +139,8 @@ TEST_F(CubeidCli, FitsACubestatRecordingAndLeavesOutInvalidAndStaleRows) {
           << r.truth.wheel_speed << ',' << r.torque_nm << ",0," << (fresh ? 1 : 0) << '\n';
     }
   }
-  const CommandRun r = run(cubeid_ + " fit --config " + source_ + "/config/sim.toml --in " + path + " --settle-ms 0");
+  const CommandRun r =
+      run(cubeid_ + " fit --config " + source_ + "/config/sim.toml --in " + path + " --settle-ms 0 --no-write");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("J = Theta_K + m_w l^2 = 0.01424"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(std::to_string(rows.size() / 10) + " left out"), std::string::npos) << r.output;
