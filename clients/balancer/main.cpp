@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
   bool safe_off = false;
   uint64_t cycles = 0;
   double wait_s = 10.0;
-  app.add_option("-c,--config", config_path, "Configuration file (TOML, see config/balancer.toml)")->capture_default_str();
+  auto* config_opt = app.add_option("-c,--config", config_path, "Configuration file (TOML, see config/balancer.toml)")->capture_default_str();
   app.add_option("--check-config", check_path, "Validate FILE, print 'FILE: ok' or the error, exit 0 or 2");
   app.add_option("--shm", shm_name,
                  "State segment name, overriding [channels] state (the derived command/motor channel names follow)");
@@ -182,6 +182,7 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (const auto status = cubed::cli::check_default_config(app, config_opt->count() > 0, config_path)) return *status;
   balancer::BalancerConfig cfg;
   try {
     cfg = balancer::load_balancer_config(config_path);

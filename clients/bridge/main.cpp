@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   std::string listen;
   std::string shm_name;
   cli::add_version_flag(app);
-  app.add_option("-c,--config", config_path, "Configuration file (TOML, see config/bridge.toml)")->capture_default_str();
+  auto* config_opt = app.add_option("-c,--config", config_path, "Configuration file (TOML, see config/bridge.toml)")->capture_default_str();
   app.add_option("--check-config", check_path, "Validate FILE, print 'FILE: ok' or the error, exit 0 or 2");
   app.add_option("--listen", listen,
                  "ADDRESS:PORT to listen on, overriding [server] listen (e.g. 0.0.0.0:8765; port 0 = any\n"
@@ -112,6 +112,7 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (const auto status = cli::check_default_config(app, config_opt->count() > 0, config_path)) return *status;
   bridge::BridgeConfig cfg;
   try {
     cfg = bridge::load_bridge_config(config_path);

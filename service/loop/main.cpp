@@ -110,9 +110,12 @@ int main(int argc, char** argv) {
   std::string shm_name;
   bool allow_non_rt = false;
   uint64_t max_cycles = 0;
-  app.add_option("-c,--config", config_path, "Configuration file (TOML)")->capture_default_str();
+  auto* config_opt =
+      app.add_option("-c,--config", config_path, "Configuration file (TOML), then its drop-ins FILE.d/*.toml")
+          ->capture_default_str();
   app.add_option("--check-config", check_path,
-                 "Validate FILE and exit: 0 if valid, 2 with file:line: key: message otherwise");
+                 "Validate FILE and its drop-ins FILE.d/*.toml and exit: 0 (listing the files read) if valid, "
+                 "2 with file:line: key: message otherwise");
   app.add_option("--shm", shm_name, "Segment name, overriding [shm] name (e.g. /cubed.test)");
   app.add_flag("--allow-non-rt", allow_non_rt,
                "Run degraded when a real-time set-up step is not permitted (the segment header "
@@ -131,6 +134,7 @@ int main(int argc, char** argv) {
   }
 
   // 1. Configuration.
+  if (const auto status = cubed::cli::check_default_config(app, config_opt->count() > 0, config_path)) return *status;
   config::Config cfg;
   try {
     cfg = config::load_config(config_path);

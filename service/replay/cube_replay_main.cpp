@@ -28,8 +28,9 @@ int main(int argc, char** argv) {
       "decode (datasheet sensitivity, saturation flag), the loop's estimator input, the Estimator\n"
       "(calibration, plausibility checks, fused, baseline or model mode) and the published status bits.\n"
       "The geometry ([geometry]), filter tuning ([estimator], [estimator.model]), calibration\n"
-      "([calibration.*]) and period (service.period_ms) come from --config, so replaying a log\n"
-      "recorded by the service with the service's configuration reproduces what it published.\n\n"
+      "([calibration.*]) and period (service.period_ms) come from --config (default\n"
+      "/etc/cubed/cubed.toml) and its drop-ins, so replaying a log recorded by the service with the\n"
+      "service's configuration reproduces what it published.\n\n"
       "Input (--in), one row per data-ready edge, int16 register values in chip axes:\n"
       "  t_ns,s1_ax,s1_ay,s1_az,s1_gx,s1_gy,s1_gz,s2_ax,...,s2_gz[,s1_a_fresh,s1_g_fresh,s2_a_fresh,s2_g_fresh]\n"
       "  Without the four fresh columns every sample counts as a new conversion.\n"
@@ -52,8 +53,10 @@ int main(int argc, char** argv) {
   std::string in_path;
   std::string out_path;
   std::string mode;
-  app.add_option("--config", config_path, "cubed TOML configuration (e.g. config/sim.toml, /etc/cubed/cubed.toml)")
-      ->required();
+  config_path = config::kDefaultConfigPath;
+  auto* config_opt = app.add_option("--config", config_path,
+                                    "cubed TOML configuration, with its drop-ins FILE.d/*.toml (e.g. config/sim.toml)")
+                         ->capture_default_str();
   app.add_option("--in", in_path, "Raw log CSV to read")->required();
   app.add_option("--out", out_path, "Estimate CSV to write (replaced)")->required();
   app.add_option("--mode", mode, "Estimator mode: fused (Kalman filter), baseline (the commissioning report's "
@@ -64,6 +67,7 @@ int main(int argc, char** argv) {
   cubed::cli::add_version_flag(app);
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 
+  if (const auto status = cli::check_default_config(app, config_opt->count() > 0, config_path)) return *status;
   config::Config cfg;
   try {
     cfg = config::load_config(config_path);

@@ -3,6 +3,7 @@
 // true state and inputs at that edge.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
@@ -78,11 +79,12 @@ int main(int argc, char** argv) {
       "values in chip axes) and one truth row (the plant's state at the edge time).\n"
       "Accelerometers at 1/period (200 Hz at the default 5 ms; +-2 g, 0.061 mg/LSB), gyros at\n"
       "190 Hz (+-245 dps, 8.75 mdps/LSB).\n"
-      "Parameters are the built-in defaults of PlantParams and SensorModelParams, or with\n"
-      "--config FILE the file's [sim.plant] and [sim.sensors.*] tables (the same cubed.toml /\n"
-      "sim.toml the service reads), its [sim] scenario and its service.period_ms, so cube-sim and\n"
-      "cube-replay --config FILE agree on geometry, mounting and sensor parameters. Options given\n"
-      "on the command line override the file.\n"
+      "Parameters come from --config FILE and its drop-ins FILE.d/*.toml (default\n"
+      "/etc/cubed/cubed.toml when it exists): the file's [sim.plant] and [sim.sensors.*] tables (the\n"
+      "same cubed.toml / sim.toml the service reads), its [sim] scenario and its service.period_ms,\n"
+      "so cube-sim and cube-replay --config FILE agree on geometry, mounting and sensor parameters.\n"
+      "Without --config and without that file: the built-in defaults of PlantParams and\n"
+      "SensorModelParams. Options given on the command line override the file.\n"
       "Edge times start at 10 s of virtual CLOCK_MONOTONIC.\n\n"
       "Scenarios (--scenario):\n" +
       std::string(sim::scenario_help()) +
@@ -107,7 +109,9 @@ int main(int argc, char** argv) {
   uint64_t seed = 1;
   double period_ms = 5.0;
   bool ideal = false;
-  app.add_option("--config", config_path, "cubed TOML configuration (e.g. config/sim.toml) for plant, sensors, scenario, period");
+  auto* config_opt = app.add_option("--config", config_path,
+                                    "cubed TOML configuration (e.g. config/sim.toml) for plant, sensors, scenario, "
+                                    "period; default /etc/cubed/cubed.toml when it exists, else built-in defaults");
   auto* scenario_opt =
       app.add_option("--scenario", scenario_spec, "Scenario NAME[:DEG], see above (e.g. static:15, balance, jumpup); "
                                                   "required without --config");
@@ -127,6 +131,10 @@ int main(int argc, char** argv) {
 
   sim::PlantParams plant_params;
   sim::SensorModelParams sensor_params;
+  // As cubestat: the installed configuration if there is one, so on the cube cube-sim simulates
+  // the cube the service is configured for; elsewhere the defaults the tests and docs use.
+  if (config_opt->count() == 0 && ::access(config::kDefaultConfigPath, F_OK) == 0)
+    config_path = config::kDefaultConfigPath;
   if (!config_path.empty()) {
     try {
       const config::Config cfg = config::load_config(config_path);

@@ -30,6 +30,7 @@ expect record cubecal rec
 expect fit cubeid f
 expect --face cubecal record --fa
 expect --config cubeid fit --con
+expect --no-write cubeid fit --no-w
 expect --scenario cube-sim --scen
 expect --identify cube-balancer --ident
 exit $((failures > 0))
