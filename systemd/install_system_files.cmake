@@ -4,7 +4,7 @@
 #   - the configuration: /etc/cubed for a system install (prefix /usr or /usr/local, where the
 #     binaries' default /etc/cubed/cubed.toml looks), <prefix>/etc/cubed otherwise; a file that
 #     is already there is an operator's (its calibration) and is never overwritten: the shipped
-#     one goes beside it as <name>.new;
+#     one goes beside it as <name>.new; the drop-in directory cubed.toml.d/ with its README;
 #   - the systemd units, filled in with this install's paths, in <prefix>/lib/systemd/system;
 #   - the sysusers files (the users cubed and cube-bridge) and the udev rules, in <prefix>/lib/{sysusers,udev}.
 # DESTDIR (staging) applies to everything, as for every install() rule.
@@ -30,6 +30,10 @@ foreach(config cubed.toml balancer.toml bridge.toml)
     file(INSTALL DESTINATION "${confdir}" TYPE FILE FILES "${CUBED_SOURCE_DIR}/config/${config}")
   endif()
 endforeach()
+
+# The drop-in directory of cubed.toml (cubecal fit and cubeid fit write theirs there), with a
+# README that says how it is read; the README does not end in .toml, so it is not configuration.
+file(INSTALL DESTINATION "${confdir}/cubed.toml.d" TYPE FILE FILES "${CUBED_SOURCE_DIR}/config/cubed.toml.d/README")
 
 foreach(unit cubed cube-balancer cube-bridge)
   set(filled "${CUBED_BINARY_DIR}/systemd/install/${unit}.service")

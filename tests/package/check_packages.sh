@@ -40,6 +40,7 @@ $(cat "$list")"; done
 }
 expect "$work/cubed.list" /usr/bin/cubed /usr/bin/cubestat /usr/bin/cube-balancer /usr/bin/cube-balancer-lqr \
   /usr/bin/cubecal /usr/bin/cubeid /usr/bin/cube-sim /usr/bin/cube-replay /etc/cubed/cubed.toml /etc/cubed/balancer.toml /usr/share/cubed/sim.toml \
+  /etc/cubed/cubed.toml.d /etc/cubed/cubed.toml.d/README \
   /usr/bin/cube-bridge /etc/cubed/bridge.toml /usr/lib/systemd/system/cube-bridge.service \
   /usr/lib/sysusers.d/cube-bridge.conf /usr/share/doc/cubed/foxglove-layout.json \
   /usr/lib/systemd/system/cubed.service /usr/lib/systemd/system/cube-balancer.service \
@@ -69,7 +70,7 @@ for d in libc6 libgpiod libsystemd0 libfmt systemd; do
 done
 dpkg-deb -f "$dev" Depends | grep -q libboost-dev || fail "cubed-dev: Depends has no libboost-dev"
 dpkg-deb --ctrl-tarfile "$deb" | tar -x -O ./conffiles >"$work/conffiles" || fail "cubed: no conffiles"
-for c in /etc/cubed/cubed.toml /etc/cubed/balancer.toml /etc/cubed/bridge.toml; do
+for c in /etc/cubed/cubed.toml /etc/cubed/balancer.toml /etc/cubed/bridge.toml /etc/cubed/cubed.toml.d/README; do
   grep -qx "$c" "$work/conffiles" || fail "cubed: $c is not a conffile: $(cat "$work/conffiles")"
 done
 dpkg-deb --ctrl-tarfile "$deb" | tar -t | grep -qx './postinst' || fail "cubed: no postinst"
@@ -135,6 +136,7 @@ if [ "${CUBED_PACKAGE_INSTALL_TEST:-0}" = 1 ] && [ "$arch" = "$(dpkg --print-arc
   grep -q "calibrated on this cube" /etc/cubed/cubed.toml || fail "reinstall overwrote the edited /etc/cubed/cubed.toml"
   dpkg --purge cubed >"$work/purge.log" 2>&1 || { cat "$work/purge.log"; fail "dpkg --purge cubed"; }
   [ ! -e /etc/cubed/cubed.toml ] || fail "purge left /etc/cubed/cubed.toml"
+  [ ! -e /etc/cubed/cubed.toml.d ] || fail "purge left /etc/cubed/cubed.toml.d: $(ls -A /etc/cubed/cubed.toml.d)"
   [ ! -e /usr/bin/cubed ] || fail "purge left /usr/bin/cubed"
   say "installed: user cubed (groups $(id -nG cubed)), nothing enabled; reinstall kept the edited conffile; purged"
 fi

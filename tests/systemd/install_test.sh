@@ -38,7 +38,8 @@ for f in usr/bin/cubed usr/bin/cubestat usr/bin/cube-balancer etc/cubed/cubed.to
          usr/bin/cube-bridge etc/cubed/bridge.toml usr/lib/systemd/system/cube-bridge.service \
          usr/lib/sysusers.d/cube-bridge.conf \
          usr/lib/systemd/system/cubed.service usr/lib/systemd/system/cube-balancer.service \
-         usr/lib/sysusers.d/cubed.conf usr/lib/udev/rules.d/60-cubed.rules usr/share/doc/cubed/README.md; do
+         usr/lib/sysusers.d/cubed.conf usr/lib/udev/rules.d/60-cubed.rules usr/share/doc/cubed/README.md \
+         etc/cubed/cubed.toml.d/README; do
   [ -e "$root/$f" ] || fail "--prefix /usr: /$f not installed"
 done
 [ ! -e "$root/usr/etc" ] || fail "--prefix /usr: something went to /usr/etc: $(ls -R "$root/usr/etc")"

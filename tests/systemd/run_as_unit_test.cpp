@@ -1,7 +1,8 @@
 // The real `cubed` started the way systemd starts it from the shipped unit: as a user that is
 // not root, with exactly the unit's capabilities (AmbientCapabilities=, CapabilityBoundingSet=,
 // NoNewPrivileges=, UMask=, CPUScheduling*= if it had any), read from systemd/cubed.service.in,
-// on the shipped config/cubed.toml with only the bus and the data-ready swapped for the fakes.
+// on the shipped config/cubed.toml with only the bus and the data-ready swapped for the fakes,
+// and its segment name set by a drop-in in cubed.toml.d/ (which the service's user must read).
 // It must start and publish at SCHED_FIFO on its loop thread alone, make its segment 0640 in
 // its group, be readable by a member of that group and refused (exit 2) for anyone else; the
 // latency knob it cannot open is a warning, and the shipped udev rule gives it that knob.
@@ -129,17 +130,27 @@ class RunAsUnit : public ::testing::Test {
     const std::string run_mode = unit_.count("RuntimeDirectoryMode") ? unit_["RuntimeDirectoryMode"].front() : "0755";
     ASSERT_EQ(::chmod(run_dir_.c_str(), static_cast<mode_t>(std::stoul(run_mode, nullptr, 8))), 0);
     name_ = "/cubed.unit." + std::to_string(getpid());
-    // The shipped cube's config, the bus and the data-ready swapped for the fakes (and a
-    // segment name of the test's own).
+    // The shipped cube's config, the bus and the data-ready swapped for the fakes. The segment
+    // name of the test's own comes from a drop-in, root's file in a root-owned cubed.toml.d/ as
+    // in /etc/cubed: the service publishes under it only if its user read the drop-in.
     config_ = write_config_copy("config/cubed.toml",
-                                {{"bus.kind", "\"fake\""}, {"data_ready.kind", "\"timer\""}, {"shm.name", "\"" + name_ + "\""}},
+                                {{"bus.kind", "\"fake\""}, {"data_ready.kind", "\"timer\""},
+                                 {"shm.name", "\"" + name_ + ".main\""}},
                                 dir_ + "/cubed.toml", {"data_ready.chip", "data_ready.line"});
+    const std::string dropins = config_ + ".d";
+    fs::create_directories(dropins);
+    fs::permissions(dropins, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                 fs::perms::others_read | fs::perms::others_exec);
+    std::ofstream(dropins + "/50-test.toml") << "[shm]\n# The test's own segment.\nname = \"" << name_ << "\"\n";
+    fs::permissions(dropins + "/50-test.toml",
+                    fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read);
   }
 
   void TearDown() override {
     stop_service();
     if (!dir_.empty()) fs::remove_all(dir_);
     if (!name_.empty()) {
+      for (const char* suffix : {".main", ".main.motor", ".main.command"}) fs::remove("/dev/shm" + name_ + suffix);
       fs::remove("/dev/shm" + name_);
       fs::remove("/dev/shm" + name_ + ".motor");
       fs::remove("/dev/shm" + name_ + ".command");
