@@ -49,7 +49,7 @@ void run_without_allocating(Mode mode) {
 }
 
 TEST(NoAllocation, FusedUpdate) { run_without_allocating(Mode::fused); }
-TEST(NoAllocation, SeedUpdate) { run_without_allocating(Mode::seed); }
+TEST(NoAllocation, BaselineUpdate) { run_without_allocating(Mode::baseline); }
 
 }  // namespace
 }  // namespace cubed::estimator
