@@ -19,7 +19,7 @@ add_library(cubestat_core STATIC
   controller_view.cpp
   channel_table.cpp)
 target_include_directories(cubestat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cubestat_core PUBLIC cubed::shm cubed_logfmt fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus cubed_cli)
+target_link_libraries(cubestat_core PUBLIC cubed::shm cubed_logfmt fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus cubed_config_files cubed_cli)
 
 add_executable(cubestat main.cpp)
 target_link_libraries(cubestat PRIVATE cubestat_core)

@@ -3,6 +3,7 @@
 // estimator's own check() runs last for what spans keys (r1 vs r2).
 #include <fmt/format.h>
 
+#include "config/config_layers.hpp"
 #include "config/sections.hpp"
 
 namespace cubed::config {
@@ -40,8 +41,13 @@ void read_estimator(TableReader& root, Config& config) {
   geometry.finish();
 
   TableReader t = root.table("estimator");
+  // The baseline mode was called "seed" up to 0.1.0: refused naming the new word rather than
+  // accepted, so an old file is corrected once instead of keeping a name the project dropped.
+  if (t.string_value("mode") == "seed")
+    t.fail("mode", "\"seed\"", "renamed: expected \"baseline\" (the same method: the commissioning report's "
+                                 "formulas), or \"fused\" or \"model\"");
   t.choice("mode", p.mode,
-           {{"fused", estimator::Mode::fused}, {"seed", estimator::Mode::seed}, {"model", estimator::Mode::model}});
+           {{"fused", estimator::Mode::fused}, {"baseline", estimator::Mode::baseline}, {"model", estimator::Mode::model}});
   p.nominal_period_s = config.service.period_ms / 1000.0;  // one source: service.period_ms
   t.number("max_gap_s", p.max_gap_s, {2 * p.nominal_period_s, 1}, "seconds (at least 2 periods)");
   t.number("accel_noise_mps2", p.accel_noise_mps2, {0, 1, true}, "m/s^2");
@@ -89,8 +95,11 @@ void read_calibration(TableReader& root, Config& config) {
     sensor.finish();
   }
   calibration.finish();
+  // A check over all the sections names the layer that changed them last (e.g. cubecal's drop-in).
   if (const std::string error = estimator::check(config.calibration); !error.empty())
-    throw ConfigError(config.path, {}, "calibration", {}, error);
+    throw ConfigError(calibration.present() ? last_file_in(*calibration.node(), config.files, config.path)
+                                            : config.path,
+                      {}, "calibration", {}, error);
 }
 
 }  // namespace cubed::config
