@@ -258,6 +258,12 @@ usermod)
   done
   exit 0 ;;
 
+tee)
+  # Writing into /etc/cubed (a drop-in) needs root, as on the cube; the path is the scratch root's.
+  rewrite_args "$@"
+  for a in "$@"; do [[ $a == /etc/* ]] && need_root "tee $a"; done
+  exec /usr/bin/tee "${args[@]}" ;;
+
 make)
   # Check that the targets exist, without recursing: make -n in the source tree.
   out=$(env PATH="$RT_ORIG_PATH" make -n -C "$RT_SRC" "$@" 2>&1) || { echo "$out" | tail -n 5 >&2; die "make -n $*: failed"; }
@@ -329,10 +335,10 @@ cubecal)
     has --shm || args+=(--shm "$RT_SEG")
     if has --samples; then set_value --samples "$(min "$(value_of --samples)" 200)"; else args+=(--samples 100); fi
   fi
-  # A fit without --config or --out means the defaults, /etc/cubed/cubed.toml and its drop-in.
+  # A fit without --config means the default /etc/cubed/cubed.toml, here the scratch root's;
+  # without --out the tool itself writes the drop-in beside it.
   if [[ ${args[0]:-} == fit ]] && ! has --help; then
     has --config || args+=(--config "$RT_ROOT/etc/cubed/cubed.toml")
-    has --out || args+=(--out "$RT_ROOT/etc/cubed/cubed.toml.d/50-calibration.toml")
   fi
   exec "$bin" "${args[@]}" ;;
 
@@ -340,7 +346,6 @@ cubeid)
   rewrite_args "$@"
   if [[ ${args[0]:-} == fit ]] && ! has --help; then
     has --config || args+=(--config "$RT_ROOT/etc/cubed/cubed.toml")
-    has --out || args+=(--out "$RT_ROOT/etc/cubed/cubed.toml.d/60-model.toml")
   fi
   exec "$(tool_path cubeid)" "${args[@]}" ;;
 

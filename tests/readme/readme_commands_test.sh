@@ -42,7 +42,7 @@ for pair in "$@"; do
   export "RT_TOOL_${name//-/_}=${pair#*=}"
   ln -s "$here/fake_bin.sh" "$work/bin/$name"
 done
-for name in sudo systemctl journalctl apt apt-get usermod make; do ln -s "$here/fake_bin.sh" "$work/bin/$name"; done
+for name in sudo systemctl journalctl apt apt-get usermod make tee; do ln -s "$here/fake_bin.sh" "$work/bin/$name"; done
 
 cleanup() {
   local f pid
@@ -153,7 +153,7 @@ run_blocks "$work/blocks" "$work/run" retry || fail "a README command failed (ab
 for f in pose_-45.csv face_z-up.csv motion.csv cal.svg ident.csv run.csv my_controller; do
   [[ -s $work/run/$f ]] || fail "the README's commands did not make $f"
 done
-for f in 50-calibration.toml 60-model.toml; do
+for f in 50-calibration.toml 60-model.toml 70-mode.toml; do
   [[ -s $RT_ROOT/etc/cubed/cubed.toml.d/$f ]] || fail "no /etc/cubed/cubed.toml.d/$f"
 done
 # The controller example reads the simulated service's samples.

@@ -95,7 +95,11 @@ class PoseCalibration : public ::testing::Test {
 TEST_F(PoseCalibration, WithTheFacesTheEstimatorsThetaIsThePrintTilt) {
   const config::Config cfg = sim_config();
   const estimator::Calibration with = replay::fit_static_poses(poses_, faces_, cfg.calibration, cfg.estimator.g_mps2);
-  const estimator::Calibration without = replay::fit_static_poses(poses_, cfg.calibration, cfg.estimator.g_mps2);
+  // Without the faces z keeps what the starting calibration has: here z uncalibrated (scale 1,
+  // offset 0), as before the face poses existed (sim.toml's own calibration has z fitted).
+  estimator::Calibration z_uncalibrated = cfg.calibration;
+  for (auto& sensor : z_uncalibrated.sensor) sensor.accel.axis[2] = {sensor.accel.axis[2].sign, 1.0, 0.0};
+  const estimator::Calibration without = replay::fit_static_poses(poses_, z_uncalibrated, cfg.estimator.g_mps2);
   for (std::size_t s = 0; s < 2; ++s) {
     SCOPED_TRACE("sensor" + std::to_string(s + 1));
     const sim::ChipModelParams& chip = cfg.sensors.chips[s];
@@ -106,7 +110,7 @@ TEST_F(PoseCalibration, WithTheFacesTheEstimatorsThetaIsThePrintTilt) {
     EXPECT_NEAR(z.offset * 1000.0 / 9.80665, -chip.accel_offset_mg[2] * z.scale, 25.0);
     // x and y are the same fit either way.
     for (std::size_t a = 0; a < 2; ++a) EXPECT_EQ(with.sensor[s].accel.axis[a].offset, without.sensor[s].accel.axis[a].offset);
-    EXPECT_EQ(without.sensor[s].accel.axis[2].offset, cfg.calibration.sensor[s].accel.axis[2].offset);
+    EXPECT_EQ(without.sensor[s].accel.axis[2].offset, 0.0);
   }
   for (const replay::StaticPose& pose : {poses_[0], poses_[3], poses_[5]}) {
     SCOPED_TRACE(pose.raw_log);
