@@ -8,6 +8,7 @@
 
 #include "config/config_error.hpp"
 #include "config/config_file.hpp"
+#include "config/config_layers.hpp"
 #include "config/shm_names.hpp"
 #include "config/table_reader.hpp"
 
@@ -187,12 +188,7 @@ void check_channel_names(const BalancerConfig& c) {
 }
 
 BalancerConfig parse_balancer_config(std::string_view text, const std::string& name) {
-  try {
-    const toml::table t = toml::parse(text, name);
-    return read(t, name);
-  } catch (const toml::parse_error& e) {
-    throw config::ConfigError(name, config::position_of(e.source()), {}, {}, std::string(e.description()));
-  }
+  return read(config::parse_toml(text, name), name);
 }
 
 BalancerConfig load_balancer_config(const std::string& path) {

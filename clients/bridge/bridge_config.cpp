@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include "config/config_error.hpp"
+#include "config/config_layers.hpp"
 #include "config/table_reader.hpp"
 
 namespace cubed::bridge {
@@ -64,12 +65,7 @@ std::optional<ListenAddress> parse_listen(const std::string& text) {
 }
 
 BridgeConfig parse_bridge_config(std::string_view text, const std::string& name) {
-  try {
-    const toml::table t = toml::parse(text, name);
-    return read(t, name);
-  } catch (const toml::parse_error& e) {
-    throw config::ConfigError(name, config::position_of(e.source()), {}, {}, std::string(e.description()));
-  }
+  return read(config::parse_toml(text, name), name);
 }
 
 BridgeConfig load_bridge_config(const std::string& path) {

@@ -16,10 +16,6 @@ bool ends_with_toml(const std::string& name) {
   return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-SourcePosition begin_of(const toml::source_region& region) {
-  return SourcePosition{uint32_t(region.begin.line), uint32_t(region.begin.column)};
-}
-
 // Index in `files` of the last file that set a value inside `node`, or -1.
 long last_index(const toml::node& node, const std::vector<std::string>& files) {
   long last = -1;
@@ -40,6 +36,10 @@ long last_index(const toml::node& node, const std::vector<std::string>& files) {
 }
 
 }  // namespace
+
+SourcePosition position_of(const toml::source_region& region) {
+  return SourcePosition{uint32_t(region.begin.line), uint32_t(region.begin.column)};
+}
 
 std::string dropin_directory(const std::string& main_path) { return main_path + ".d"; }
 
@@ -67,7 +67,7 @@ toml::table parse_toml(std::string_view text, const std::string& name) {
   try {
     return toml::parse(text, name);
   } catch (const toml::parse_error& error) {
-    throw ConfigError(name, begin_of(error.source()), {}, {},
+    throw ConfigError(name, position_of(error.source()), {}, {},
                       "TOML syntax error: " + std::string(error.description()));
   }
 }

@@ -27,6 +27,9 @@ namespace cubed::config {
 // directory when it exists but is not a directory or cannot be listed.
 [[nodiscard]] std::vector<std::string> dropin_files(const std::string& main_path);
 
+// Where a region of a TOML document begins (line, column; 0, 0 if toml++ knows none).
+[[nodiscard]] SourcePosition position_of(const toml::source_region& region);
+
 // toml::parse with a syntax error as a ConfigError naming `name`, line and column.
 [[nodiscard]] toml::table parse_toml(std::string_view text, const std::string& name);
 

@@ -19,10 +19,6 @@ bool NumberRange::contains(double value) const noexcept {
   return (lo_open ? value > lo : value >= lo) && (hi_open ? value < hi : value <= hi);
 }
 
-SourcePosition position_of(const toml::source_region& region) {
-  return SourcePosition{uint32_t(region.begin.line), uint32_t(region.begin.column)};
-}
-
 std::string describe(const toml::node& node) {
   if (node.is_table()) return "a table";
   if (const auto* s = node.as_string()) return "\"" + s->get() + "\"";

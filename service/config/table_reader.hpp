@@ -108,6 +108,5 @@ class TableReader {
 
 // What a value looks like in a message: 0, 2.5, "fake", a table, an array [1, 2].
 std::string describe(const toml::node& node);
-SourcePosition position_of(const toml::source_region& region);
 
 }  // namespace cubed::config
