@@ -1,13 +1,12 @@
 #include "bridge_config.hpp"
 
 #include <charconv>
-#include <fstream>
-#include <sstream>
 
 #include <boost/asio/ip/address.hpp>
 #include <toml++/toml.h>
 
 #include "config/config_error.hpp"
+#include "config/config_file.hpp"
 #include "config/config_layers.hpp"
 #include "config/table_reader.hpp"
 
@@ -68,12 +67,9 @@ BridgeConfig parse_bridge_config(std::string_view text, const std::string& name)
   return read(config::parse_toml(text, name), name);
 }
 
+// As cubed's and cube-balancer's: a regular file below the size limit, never a FIFO or /dev/zero.
 BridgeConfig load_bridge_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw config::ConfigError(path, {}, {}, {}, "cannot open the file (expected a readable TOML file)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_bridge_config(text.str(), path);
+  return parse_bridge_config(config::read_config_file(path), path);
 }
 
 }  // namespace cubed::bridge

@@ -15,8 +15,8 @@ target_include_directories(balancer_gpio_output_test PRIVATE ${PROJECT_SOURCE_DI
 cubed_add_gtest(NAME balancer_channel_test SOURCES channel_test.cpp LIBS cubed::shm LABELS concurrency TIMEOUT 60)
 cubed_add_gtest(NAME balancer_binaries_test SOURCES binaries_test.cpp LIBS cubed::shm TIMEOUT 60)
 target_compile_definitions(balancer_binaries_test PRIVATE CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>"
-                           CUBED_EXE="$<TARGET_FILE:cubed>")
-add_dependencies(balancer_binaries_test cube-balancer cubed)
+                           CUBED_EXE="$<TARGET_FILE:cubed>" CUBE_BRIDGE_EXE="$<TARGET_FILE:cube-bridge>")
+add_dependencies(balancer_binaries_test cube-balancer cubed cube-bridge)
 # make demo's chain end to end: the real cubed and the real cube-balancer.
 include(${PROJECT_SOURCE_DIR}/bench/latency/probe.cmake)
 cubed_add_gtest(NAME balancer_jump_up_test SOURCES jump_up_test.cpp LIBS cubed_latency_probe cubed::shm TIMEOUT 90)

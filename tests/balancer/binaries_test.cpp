@@ -102,7 +102,8 @@ int wait_exit_within(pid_t pid, int seconds) {
 }
 
 // A configuration path that is not a TOML file (/dev/zero, a FIFO nobody writes, a directory,
-// a file beyond 1 MiB) is refused at once by both programs, --config and --check-config alike:
+// a file beyond 1 MiB) is refused at once by cubed, cube-balancer and cube-bridge, --config and
+// --check-config alike:
 // exit 2 with the file named, no hang, no std::bad_alloc.
 TEST(Binaries, AConfigPathThatIsNotARegularFileIsRefusedAtOnce) {
   const std::string fifo = work_dir() + "/config.fifo." + std::to_string(::getpid());
@@ -118,7 +119,7 @@ TEST(Binaries, AConfigPathThatIsNotARegularFileIsRefusedAtOnce) {
                         Case{fifo, "is a FIFO, expected a regular TOML file"},
                         Case{work_dir(), "is a directory, expected a regular TOML file"},
                         Case{huge, "expected at most 1048576 (1 MiB)"}}) {
-    for (const char* exe : {CUBED_EXE, CUBE_BALANCER_EXE}) {
+    for (const char* exe : {CUBED_EXE, CUBE_BALANCER_EXE, CUBE_BRIDGE_EXE}) {
       for (const char* option : {"--config", "--check-config"}) {
         const int64_t t0 = shm::monotonic_ns();
         const int status = wait_exit_within(spawn({exe, option, c.path}, log), 5);
