@@ -1,6 +1,7 @@
 // cubestat: the operator's monitor of the cubed state segment. `cubestat --help` is its
 // manual; every mode lives in its own file, this one only dispatches and maps errors to
 // the documented exit status (2: usage or segment errors).
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <filesystem>
@@ -65,7 +66,11 @@ int main(int argc, char** argv) {
         fmt::print(stderr, "cubestat: a cubed segment exists: {} (writer {}, pid {}); cubestat --shm {}\n",
                    found[i].name, found[i].state, found[i].pid, found[i].name);
       }
-      if (found.size() > kShown) fmt::print(stderr, "cubestat: ... and {} more in /dev/shm\n", found.size() - kShown);
+      if (found.size() > kShown) {
+        const auto dead = std::count_if(found.begin() + kShown, found.end(), [](const cs::FoundSegment& f) { return f.gone; });
+        fmt::print(stderr, "cubestat: ... and {} more in /dev/shm ({} of them left by writers that are dead)\n",
+                   found.size() - kShown, dead);
+      }
     }
     return cs::kExitUsage;
   } catch (const std::exception& e) {

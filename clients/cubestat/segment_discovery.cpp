@@ -44,12 +44,14 @@ std::vector<FoundSegment> find_segments(const std::string& shm_dir) {
       const shm::WriterCheck check = reader.check_writer();
       const std::string state = check == shm::WriterCheck::gone ? std::string("gone (its process is dead)")
                                                                 : writer_state_name(reader.writer_state());
-      found.push_back({name, state, static_cast<int>(reader.header().writer_pid)});
+      found.push_back({name, state, static_cast<int>(reader.header().writer_pid), check == shm::WriterCheck::gone});
     } catch (const shm::SegmentError&) {
       // Not a cubed state segment (another program's, a channel, an older ABI): not listed.
     }
   }
-  std::sort(found.begin(), found.end(), [](const FoundSegment& a, const FoundSegment& b) { return a.name < b.name; });
+  std::sort(found.begin(), found.end(), [](const FoundSegment& a, const FoundSegment& b) {
+    return a.gone != b.gone ? !a.gone : a.name < b.name;
+  });
   return found;
 }
 

@@ -20,10 +20,13 @@ struct FoundSegment {
   std::string name;   // e.g. "/cubed.state"
   std::string state;  // the writer's state as cubestat names it (running, stopped, ...)
   int pid = 0;        // the writer's pid from the header
+  bool gone = false;  // the header names a writer whose process is dead (killed with -9)
 };
 
 // The POSIX shared-memory objects under shm_dir (Linux: /dev/shm) that open as cubed state
-// segments (magic and ABI checked by the reader), sorted by name.
+// segments (magic and ABI checked by the reader): those whose writer lives first, each group
+// sorted by name, so the segment an operator is looking for is not hidden behind the debris of
+// killed writers.
 [[nodiscard]] std::vector<FoundSegment> find_segments(const std::string& shm_dir = "/dev/shm");
 
 // True when no object of that name exists (as opposed to one that exists but is refused).

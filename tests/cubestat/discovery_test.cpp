@@ -1,11 +1,14 @@
 // Which segment cubestat shows: --config's [shm] name, and the cubed segments it lists when the
 // one it looks for does not exist.
+#include <sys/mman.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -62,6 +65,34 @@ TEST(CubestatDiscovery, AMissingSegmentListsTheOnesThatExist) {
   EXPECT_TRUE(contains(o.err, "does not exist")) << o.err;
   EXPECT_TRUE(contains(o.err, "a cubed segment exists: " + seg.name)) << o.err;
   EXPECT_TRUE(contains(o.err, "cubestat --shm " + seg.name)) << o.err;
+}
+
+// Writers killed with -9 leave their segments behind, more than cubestat lists: the one whose
+// writer lives is listed still, ahead of them, though their names sort first.
+TEST(CubestatDiscovery, ALiveWriterIsListedAheadOfDeadOnes) {
+  std::vector<std::string> dead;
+  for (int i = 0; i < 10; ++i) {
+    dead.push_back(unique_name("a.dead." + std::to_string(i)));
+    const pid_t child = ::fork();
+    if (child == 0) {
+      // A writer that dies without unlinking its segment, as kill -9 leaves it.
+      shm::SegmentWriter w = FixedSegment::create(dead.back(), kHour);
+      w.set_running();
+      ::_exit(0);
+    }
+    ASSERT_GT(child, 0);
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the dying writer failed";
+  }
+  const FixedSegment live("z.live");
+  const Output o = run({"--shm", unique_name("absent"), "--once"});
+  for (const std::string& name : dead) ::shm_unlink(name.c_str());
+  EXPECT_EQ(o.exit_status, 2);
+  EXPECT_TRUE(contains(o.err, "a cubed segment exists: " + live.name + " (writer running")) << o.err;
+  EXPECT_TRUE(contains(o.err, "left by writers that are dead")) << o.err;
+  EXPECT_TRUE(contains(o.err, "(writer gone (its process is dead)")) << o.err;
+  EXPECT_LT(o.err.find(live.name), o.err.find(dead.front() + " ")) << "the live writer is not listed first:\n" << o.err;
 }
 
 }  // namespace
