@@ -74,7 +74,7 @@ class BridgeEndToEnd : public ::testing::Test {
     ASSERT_TRUE(up) << "cubed did not come up: " << cubed_->finish(5000).err;
     std::string config = CUBED_BRIDGE_CONFIG;
     if (queue_messages_ > 0) {  // a shorter queue than the shipped one: drops come sooner
-      config = binary_dir() + "/bridge_e2e_" + std::to_string(::getpid()) + ".toml";
+      config = own_config_ = binary_dir() + "/bridge_e2e_" + std::to_string(::getpid()) + ".toml";
       std::ofstream(config) << "[server]\nqueue_messages = " << queue_messages_ << "\n";
     }
     bridge_ = std::make_unique<Child>(CUBE_BRIDGE_BINARY, std::vector<std::string>{
@@ -97,6 +97,7 @@ class BridgeEndToEnd : public ::testing::Test {
       cubed_->signal(SIGTERM);
       (void)cubed_->finish(20'000);
     }
+    if (!own_config_.empty()) std::remove(own_config_.c_str());
   }
 
   // Runs the Foxglove client for `seconds` (plus its 1 s warm-up); calls `meanwhile` every
@@ -120,6 +121,7 @@ class BridgeEndToEnd : public ::testing::Test {
   }
 
   int queue_messages_ = 0;  // 0: the shipped config's
+  std::string own_config_;  // the shorter queue's config, removed at the end
   std::string name_;
   std::string url_;
   std::unique_ptr<Child> cubed_;
