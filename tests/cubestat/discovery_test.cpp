@@ -87,7 +87,10 @@ TEST(CubestatDiscovery, ALiveWriterIsListedAheadOfDeadOnes) {
   }
   const FixedSegment live("z.live");
   const Output o = run({"--shm", unique_name("absent"), "--once"});
-  for (const std::string& name : dead) ::shm_unlink(name.c_str());
+  for (const std::string& name : dead) {  // what the dead writers could not remove themselves
+    ::shm_unlink(name.c_str());
+    std::remove((shm::default_lock_dir() + name + ".lock").c_str());
+  }
   EXPECT_EQ(o.exit_status, 2);
   EXPECT_TRUE(contains(o.err, "a cubed segment exists: " + live.name + " (writer running")) << o.err;
   EXPECT_TRUE(contains(o.err, "left by writers that are dead")) << o.err;
