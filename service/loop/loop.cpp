@@ -13,8 +13,6 @@ namespace cubed::service {
 
 namespace {
 
-constexpr int64_t kFaultLogIntervalNs = 1'000'000'000;  // at most one fault line per second
-
 // After a failed wait (not a timeout), pace the polling fallback by the clock so a broken
 // data-ready fd cannot turn the SCHED_FIFO loop into a busy spin that starves the CPU.
 void sleep_until(int64_t t_ns) noexcept {
@@ -159,10 +157,7 @@ void Loop::read_drive(int64_t edge_time_ns) noexcept {
     drive_ = pipeline::drive_from_report(report, edge_time_ns, shm::monotonic_ns(), params_.period_ns, drive_);
     // A channel that stays stale may be a restarted driver's old segment: look for a new one
     // (the helper, not this thread, opens it; at most once per second).
-    if (!drive_.fresh && edge_time_ns - last_drive_reopen_ns_ >= shm::kNsPerSecond) {
-      last_drive_reopen_ns_ = edge_time_ns;
-      motor_report_->reopen();
-    }
+    if (!drive_.fresh && drive_reopen_limit_.allow(edge_time_ns)) motor_report_->reopen();
   } else {
     drive_.fresh = false;  // keep the last values: the published State says "last known"
   }
@@ -197,9 +192,11 @@ void Loop::publish_stats(bool window_rolled) noexcept {
 
 void Loop::log_faults(const lsm9ds0::BurstResult& burst, const rt::CycleVerdict& verdict, bool edge_missed,
                       int64_t now_ns) noexcept {
-  // Rate-limited: the counters in the segment are the complete record; the log says when.
-  if (now_ns - last_fault_log_ns_ < kFaultLogIntervalNs) return;
-  bool logged = true;
+  // The counters in the segment are the complete record; the log says when, at most one fault
+  // line per second, and how many it held back.
+  const bool fault = burst.error != 0 || burst.register_mismatch || edge_missed || verdict.lost_edges > 0 ||
+                     verdict.deadline_miss;
+  if (!fault || !fault_log_limit_.allow(now_ns)) return;
   using rt::Severity;
   if (burst.error != 0) {
     log_.log(Severity::warning, now_ns, "I2C burst failed: errno {} (bus errors so far {})", -burst.error,
@@ -214,13 +211,13 @@ void Loop::log_faults(const lsm9ds0::BurstResult& burst, const rt::CycleVerdict&
   } else if (verdict.lost_edges > 0) {
     log_.log(Severity::warning, now_ns, "{} data-ready edges lost before this one (missed so far {})",
              verdict.lost_edges, jitter_.counters().missed_edges);
-  } else if (verdict.deadline_miss) {
+  } else {
     log_.log(Severity::notice, now_ns, "deadline miss: edge to published {} ns > {} ns (misses so far {})",
              verdict.value_ns[shm::kTotal], params_.deadline_ns, jitter_.counters().deadline_misses);
-  } else {
-    logged = false;
   }
-  if (logged) last_fault_log_ns_ = now_ns;
+  if (fault_log_limit_.suppressed() > 0)
+    log_.log(Severity::info, now_ns, "({} fault lines held back in the second before; the counters have them all)",
+             fault_log_limit_.suppressed());
 }
 
 }  // namespace cubed::service

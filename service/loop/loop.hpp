@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include <cubed/shm/channel_follower.hpp>
+#include <cubed/shm/clock.hpp>
 #include <cubed/shm/layout.hpp>
 #include <cubed/shm/motor_messages.hpp>
 #include <cubed/shm/writer.hpp>
@@ -20,6 +21,7 @@
 #include "pipeline/drive_input.hpp"
 #include "rt/jitter.hpp"
 #include "rt/log_queue.hpp"
+#include "rt/rate_limit.hpp"
 
 namespace cubed::service {
 
@@ -84,8 +86,8 @@ class Loop {
   uint64_t saturated_samples_ = 0;
   uint64_t implausible_samples_ = 0;
   uint64_t invalid_published_ = 0;
-  int64_t last_fault_log_ns_ = 0;
-  int64_t last_drive_reopen_ns_ = 0;
+  rt::RateLimit fault_log_limit_{shm::kNsPerSecond};     // at most one fault line per second
+  rt::RateLimit drive_reopen_limit_{shm::kNsPerSecond};  // a stale driver channel looked up 1/s
   std::atomic<uint64_t> published_{0};
 };
 
