@@ -60,15 +60,6 @@ double theta_noise(const Params& p) noexcept {
 
 }  // namespace fused
 
-namespace {
-
-// Innovations of angles are taken the short way round.
-double wrap_pi(double angle) noexcept {
-  return std::remainder(angle, 2.0 * std::numbers::pi);
-}
-
-}  // namespace
-
 using namespace fused;
 
 FusedFilter::FusedFilter(const Params& params) noexcept

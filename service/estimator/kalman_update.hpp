@@ -3,10 +3,16 @@
 // gyros), only their process models differ.
 #pragma once
 
+#include <cmath>
+#include <numbers>
+
 #include <Eigen/Core>
 #include <Eigen/LU>
 
 namespace cubed::estimator {
+
+// Innovations of angles are taken the short way round: into [−π, π].
+inline double wrap_pi(double angle) noexcept { return std::remainder(angle, 2.0 * std::numbers::pi); }
 
 // Kalman update of (x, P) with an M-dimensional measurement: innovation y, its matrix H and
 // innovation covariance S = H·P·Hᵀ + R, already computed (and gated) by the caller.

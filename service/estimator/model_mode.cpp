@@ -12,12 +12,6 @@ namespace cubed::estimator {
 
 using namespace model;
 
-namespace {
-
-double wrap_pi(double angle) noexcept { return std::remainder(angle, 2.0 * std::numbers::pi); }
-
-}  // namespace
-
 ModelFilter::ModelFilter(const Params& params) noexcept
     : params_(params),
       a_(params.model.mass_distance_kg_m * params.g_mps2 / params.model.inertia_kg_m2),
