@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "config/config_layers.hpp"
+#include "hw/i2c_bus.hpp"
 
 namespace cubed::config {
 
@@ -132,7 +133,7 @@ void TableReader::i2c_address(std::string_view key, uint16_t& out) {
   const char* expected = "expected a 7-bit I2C address in [0x08, 0x77]";
   const auto* i = node->as_integer();
   if (i == nullptr) fail(key, describe(*node), expected);
-  if (i->get() < 0x08 || i->get() > 0x77)
+  if (!hw::is_device_address(i->get()))
     fail(key, i->get() >= 0 ? fmt::format("0x{:02X}", i->get()) : describe(*node), expected);
   out = uint16_t(i->get());
 }

@@ -9,6 +9,14 @@
 
 namespace cubed::hw {
 
+// The 7-bit addresses a device may have: 0x00-0x07 and 0x78-0x7F are reserved by the I²C
+// specification (UM10204 §3.1.12).
+inline constexpr uint16_t kFirstDeviceAddress = 0x08;
+inline constexpr uint16_t kLastDeviceAddress = 0x77;
+[[nodiscard]] constexpr bool is_device_address(int64_t a) noexcept {
+  return a >= kFirstDeviceAddress && a <= kLastDeviceAddress;
+}
+
 // Same field order and widths as the kernel's struct i2c_msg (<linux/i2c.h>), so the Linux
 // bus hands the caller's array to the kernel without copying (checked by static_assert there).
 struct I2cMessage {

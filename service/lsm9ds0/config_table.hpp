@@ -30,7 +30,6 @@
 #include <span>
 
 #include "lsm9ds0/registers.hpp"
-#include "lsm9ds0/sample_source.hpp"
 
 namespace cubed::lsm9ds0 {
 

@@ -15,8 +15,13 @@
 namespace cubed::lsm9ds0 {
 namespace {
 
-constexpr uint8_t kWhoAmIRegister = 0x0F;  // both dies: WHO_AM_I_G, WHO_AM_I_XM (datasheet)
-constexpr uint8_t kStatusRegister = 0x27;  // STATUS_REG_G / STATUS_REG_A, then OUT_X_L at 0x28
+// Both dies have WHO_AM_I, and STATUS followed by OUT_X_L .. OUT_Z_H, at the same sub-addresses
+// (registers.hpp), so one burst layout and one identity read serve either die.
+constexpr uint8_t kWhoAmIRegister = reg(GyroRegister::WHO_AM_I_G);
+constexpr uint8_t kStatusRegister = reg(GyroRegister::STATUS_REG_G);
+static_assert(kWhoAmIRegister == reg(AccelRegister::WHO_AM_I_XM));
+static_assert(kStatusRegister == reg(AccelRegister::STATUS_REG_A));
+static_assert(reg(GyroRegister::OUT_X_L_G) == kStatusRegister + 1 && reg(AccelRegister::OUT_X_L_A) == kStatusRegister + 1);
 
 constexpr unsigned burst_sensor(std::size_t slot) { return static_cast<unsigned>(slot / 2); }
 // Each sensor's accelerometer first: sensor 1's is the data-ready die, read nearest the edge.
@@ -39,7 +44,7 @@ Lsm9ds0Pair::Lsm9ds0Pair(hw::I2cBus& bus, const Params& params)
     for (Die die : {Die::gyro, Die::accel}) {
       const uint16_t a = address(s, die);
       const char* key = die == Die::gyro ? "gyro_address" : "accel_address";
-      if (a < 0x08 || a > 0x77) {
+      if (!hw::is_device_address(a)) {
         throw std::invalid_argument(
             fmt::format("lsm9ds0 sensor {} {} = {:#04x}: expected a 7-bit address 0x08..0x77", s + 1, key, a));
       }

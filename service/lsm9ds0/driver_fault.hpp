@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "lsm9ds0/sample_source.hpp"
+#include "lsm9ds0/registers.hpp"
 
 namespace cubed::lsm9ds0 {
 

@@ -22,6 +22,9 @@ inline constexpr uint16_t kGyroAddressSdoLow = 0x6A;
 inline constexpr uint16_t kAccelAddressSdoHigh = 0x1D;
 inline constexpr uint16_t kAccelAddressSdoLow = 0x1E;
 
+// The chip's two I²C devices: the gyroscope die (G) and the accelerometer/magnetometer die (XM).
+enum class Die : uint8_t { gyro = 0, accel = 1 };
+
 // Gyroscope die registers (register mapping table).
 enum class GyroRegister : uint8_t {
   WHO_AM_I_G = 0x0F,    // reads kGyroWhoAmI

@@ -4,9 +4,9 @@
 
 #include <cstdint>
 
-namespace cubed::lsm9ds0 {
+#include "lsm9ds0/registers.hpp"
 
-enum class Die : uint8_t { gyro = 0, accel = 1 };
+namespace cubed::lsm9ds0 {
 
 // What a die's output registers hold: its newest conversion in LSB exactly as the chip writes
 // OUT_X/Y/Z (after the chip's own full-scale, before any sign flip or calibration), and the
