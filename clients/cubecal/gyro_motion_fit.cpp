@@ -63,7 +63,7 @@ GyroMotionFit fit_gyro_motion(const std::vector<estimator::Input>& samples, cons
     }
     if (i > 0) {
       // The rate read at edge i is the gyro's newest conversion, on average half a gyro period
-      // (≈ 2.6 ms at 190 Hz) old: the best value for the interval (t_{i−1}, t_i] that ends
+      // (≈ 1.3 ms at 380 Hz) old: the best value for the interval (t_{i−1}, t_i] that ends
       // there. Taking the previous edge's value instead lags a whole period more, which on an
       // exponential fall (λ ≈ 10/s) reads the scale ~8 % high. int64 ns difference first.
       const double dt_s = static_cast<double>(in.edge_time_ns - samples[static_cast<std::size_t>(i - 1)].edge_time_ns) * 1e-9;

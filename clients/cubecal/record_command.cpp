@@ -22,7 +22,8 @@ namespace cubed::cubecal {
 namespace {
 
 // What makes a sample unusable as calibration data (shm/layout.hpp Status). kStale is not
-// among them: the gyro's 190 Hz against the 200 Hz edge repeats a conversion every ~20 cycles.
+// among them: a die that repeats its last conversion once (its own clock against the edge's)
+// still gives a true value, only an older one.
 std::optional<std::string> fault_of(uint32_t status) {
   if ((status & shm::kBusError) != 0) return "a bus error (the I2C burst failed)";
   if ((status & shm::kSaturated) != 0) return "a saturated axis";

@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
       "edges, its DRDY being the loop's data-ready), and writes one raw-log row (int16 register\n"
       "values in chip axes) and one truth row (the plant's state at the edge time).\n"
       "Accelerometers at 1/period (200 Hz at the default 5 ms; +-2 g, 0.061 mg/LSB), gyros at\n"
-      "190 Hz (+-245 dps, 8.75 mdps/LSB).\n"
+      "380 Hz (+-245 dps, 8.75 mdps/LSB).\n"
       "Parameters come from --config FILE and its drop-ins FILE.d/*.toml (default\n"
       "/etc/cubed/cubed.toml when it exists): the file's [sim.plant] and [sim.sensors.*] tables (the\n"
       "same cubed.toml / sim.toml the service reads), its [sim] scenario and its service.period_ms,\n"

@@ -35,8 +35,10 @@ struct SensorModelParams {
   // accelerometers of the same generation give ~150 µg/√Hz, and 150 µg·√(100 Hz·π/2) ≈ 1.9 mg
   // over BW ≈ ODR/2 (within the 1–3 mg such MEMS accelerometers show at this bandwidth).
   double accel_noise_mg_rms = 2.0;
-  // dps, [0, 10], default 0.2: the LSM9DS0 datasheet's rate noise density 0.03 dps/√Hz
-  // over a ~45 Hz noise bandwidth (CTRL_REG1_G BW at 190 Hz ODR): 0.03·√45 ≈ 0.2 dps.
+  // dps, [0, 10], default 0.2. The LSM9DS0 datasheet's rate noise density is 0.03 dps/√Hz;
+  // over the 100 Hz bandwidth the service configures (CTRL_REG1_G BW = 11 at 380 Hz ODR) that
+  // is 0.03·√100 ≈ 0.3 dps. The default is the figure for the ~45 Hz of the 190 Hz setting
+  // the project started with, kept so that recorded results stay comparable.
   double gyro_noise_dps_rms = 0.2;
   // Turn-on bias drawn once per run per axis on top of the constant offsets (seeded). mg, dps.
   double accel_bias_sigma_mg = 5.0;

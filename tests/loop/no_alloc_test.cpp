@@ -69,7 +69,7 @@ TEST(LoopSteadyState, NoAllocationNoPageFaultOverTenThousandCycles) {
        {"deadline_ms", "1"},
        {"emulate_bus_time", "false"},
        {"name", "\"" + shm_name + "\""},
-       // At 1 ms a die converts every ~5 cycles (200 / 190 Hz); keep that from counting as frozen.
+       // At 1 ms a die converts every ~3-5 cycles (200-380 Hz); keep that from counting as frozen.
        {"reverify_every_cycles", "200\nstale_limit_cycles = 10"}},
       binary_dir() + "/loop_no_alloc_test.toml");
   const config::Config cfg = config::load_config(config_path);
