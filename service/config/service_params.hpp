@@ -4,12 +4,17 @@
 // lsm9ds0::Params (the driver's struct), read from [bus] and [bus.sensor1] / [bus.sensor2].
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
 #include "hw/i2c_adapter_model.hpp"
 
 namespace cubed::config {
+
+// A period or deadline given in milliseconds (the configuration's unit), as the loop and the
+// segment count time: integer nanoseconds of CLOCK_MONOTONIC, rounded to the nearest.
+[[nodiscard]] inline int64_t ms_to_ns(double ms) noexcept { return static_cast<int64_t>(std::llround(ms * 1e6)); }
 
 struct ServiceParams {
   double period_ms = 5.0;      // ms, [1, 100]: data-ready period (LSM9DS0 accel at 200 Hz, CTRL_REG1_XM AODR)
@@ -19,6 +24,10 @@ struct ServiceParams {
   bool allow_non_rt = false;   // true: run degraded when RT set-up fails (header: rt_degraded)
   bool cpu_dma_latency = true; // hold /dev/cpu_dma_latency at 0 like cyclictest
   bool watchdog = true;        // send WATCHDOG=1 at half of WatchdogSec= when systemd asks for it
+
+  [[nodiscard]] int64_t period_ns() const noexcept { return ms_to_ns(period_ms); }
+  [[nodiscard]] int64_t deadline_ns() const noexcept { return ms_to_ns(deadline_ms); }
+  [[nodiscard]] double period_s() const noexcept { return period_ms * 1e-3; }
 };
 
 struct ShmParams {

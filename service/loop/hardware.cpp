@@ -15,7 +15,7 @@ namespace cubed::service {
 
 Hardware open_hardware(const config::Config& config) {
   Hardware hw;
-  const auto period_ns = static_cast<int64_t>(std::llround(config.service.period_ms * 1e6));
+  const int64_t period_ns = config.service.period_ns();
 
   if (config.bus.kind == config::BusParams::Kind::fake) {
     hw.clock = std::make_unique<lsm9ds0::MonotonicClock>();

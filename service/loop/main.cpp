@@ -147,8 +147,8 @@ int main(int argc, char** argv) {
     return config::kConfigErrorExitStatus;
   }
   allow_non_rt = allow_non_rt || cfg.service.allow_non_rt;
-  const auto period_ns = static_cast<int64_t>(std::llround(cfg.service.period_ms * 1e6));
-  const auto deadline_ns = static_cast<int64_t>(std::llround(cfg.service.deadline_ms * 1e6));
+  const int64_t period_ns = cfg.service.period_ns();
+  const int64_t deadline_ns = cfg.service.deadline_ns();
 
   try {
     // 2. Non-real-time threads first (each sets itself SCHED_OTHER; none takes stop signals).

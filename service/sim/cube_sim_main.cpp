@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
     const sim::Plant scratch(plant_params);  // for the scenario's gains
     sim::CubeSimulator sim(plant_params, sensor_params, sim::parse_scenario(scenario_spec, scratch, seed));
 
-    const auto period_ns = static_cast<int64_t>(std::llround(period_ms * 1e6));
+    const int64_t period_ns = config::ms_to_ns(period_ms);
     sim.anchor(kStartNs);
 
     std::ofstream raw_file = open_out(raw_path);

@@ -21,7 +21,7 @@ RockingStats write_rocking_log(const config::Config& cfg, double amplitude_deg, 
   const sim::Plant scratch(cfg.plant);
   sim::CubeSimulator sim(cfg.plant, sensors, sim::parse_scenario("external:0", scratch, seed));
   sim.anchor(kStartNs);
-  const auto period_ns = static_cast<int64_t>(std::llround(cfg.service.period_ms * 1e6));
+  const int64_t period_ns = cfg.service.period_ns();
 
   std::ofstream file(path, std::ios::binary | std::ios::trunc);
   if (!file) throw std::runtime_error(path + ": cannot open for writing");
