@@ -5,7 +5,6 @@ add_library(cubed_estimator STATIC
   params.cpp
   baseline_mode.cpp
   fused.cpp
-  fused_group_delay.cpp
   model_mode.cpp
   estimator.cpp
 )

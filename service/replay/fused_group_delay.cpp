@@ -1,4 +1,4 @@
-#include "estimator/fused_group_delay.hpp"
+#include "replay/fused_group_delay.hpp"
 
 #include <array>
 #include <cmath>
