@@ -238,7 +238,7 @@ void Estimator::check_radial(const Vec3 (&f)[2], const bool (&usable)[2], const 
   const double phi_dot = m.fused.phi_dot_gyro - fused_.state()(fused::gyro_bias);
   const double expected = geometry::radial_difference(phi_dot, params_.r1_m, params_.r2_m);
   const double period = m.accel_skew_s;
-  const double skew = (2.0 * std::fabs(phi_dot) * motion.phi_ddot * (params_.r2_m - params_.r1_m) +
+  const double skew = (2.0 * std::fabs(phi_dot) * motion.phi_ddot * std::fabs(params_.r2_m - params_.r1_m) +
                        params_.g_mps2 * motion.phi_dot) * period;
   const double tolerance = params_.innovation_gate_sigma * std::sqrt(2.0) * params_.accel_noise_mps2 +
                            params_.gravity_tolerance * std::fabs(expected) + skew;

@@ -1,6 +1,7 @@
 // Everything about the estimator that a configuration file may set. Field names are the TOML
-// keys (section [estimator]); units are in the names. These defaults are the single source for
-// the cube's geometry: the simulator uses the same numbers.
+// keys (sections [geometry], [estimator], [estimator.model]); units are in the names. The valid
+// ranges the comments give are declared once, in param_table.hpp. These defaults are the single
+// source for the cube's geometry: the simulator uses the same numbers.
 #pragma once
 
 #include <cstdint>
@@ -35,7 +36,7 @@ struct ModelParams {
 
 struct Params {
   // --- Geometry (docs/physics.md §1, §3): radii of the two IMUs from the pivot, same radial line.
-  double r1_m = 0.05;        // m, (0, 1], must differ from r2_m (mu = r1/r2 != 1)
+  double r1_m = 0.05;        // m, (0, 1], at least 1 mm from r2_m (mu = r1/r2 != 1)
   double r2_m = 0.12;        // m, (0, 1]
   double g_mps2 = 9.80665;   // m/s², [9.7, 9.9]; local gravity (standard gravity by default)
 
@@ -63,7 +64,7 @@ struct Params {
 
   // --- Plausibility (docs/physics.md §3; the Pi's I²C clock-stretching bug, raspberrypi/linux#254,
   // corrupts single samples).
-  double gravity_tolerance = 0.1;    // relative, (0, 1): | |G|/(|1-mu| g) - 1 | must not exceed it
+  double gravity_tolerance = 0.1;    // relative, (0, 1]: | |G|/(|1-mu| g) - 1 | must not exceed it
   double innovation_gate_sigma = 6;  // standard deviations, [3, 100]; prediction and cross-checks
   // The two gyros must agree (a rigid body) within noise, clock skew and this relative
   // sensitivity mismatch of the two chips (uncalibrated gyro scales differ by a few %).
@@ -88,8 +89,8 @@ struct Params {
 
 namespace cubed::estimator {
 
-// Empty when every field is in its documented range, otherwise a message naming the key and
-// what was expected, e.g. "estimator.r2_m: expected (0, 1] m and != r1_m, got 0.05".
+// Empty when every field is in its range (param_table.hpp), otherwise a message naming the
+// key and what was expected, e.g. "geometry.r2_m: expected (0, 1], got 1.5".
 std::string check(const Params& params);
 
 }  // namespace cubed::estimator

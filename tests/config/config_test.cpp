@@ -201,7 +201,9 @@ TEST(Errors, RequiredKeys) {
 TEST(Errors, InconsistentValues) {
   EXPECT_CONTAINS(error_of(kMinimal + "[service]\nperiod_ms = 2\ndeadline_ms = 3\n"),
                   "test.toml:7:1: service.deadline_ms = 3: expected a number of milliseconds in (0, period_ms = 2]");
-  EXPECT_CONTAINS(error_of(kMinimal + "[geometry]\nr1_m = 0.1\nr2_m = 0.05\n"), "test.toml:7:1: geometry.r2_m");
+  // Radii less than 1 mm apart: mu = 1 measures nothing. Either sensor may be the inner one.
+  EXPECT_CONTAINS(error_of(kMinimal + "[geometry]\nr1_m = 0.1\nr2_m = 0.1005\n"), "test.toml:7:1: geometry.r2_m");
+  EXPECT_DOUBLE_EQ(parse_config(kMinimal + "[geometry]\nr1_m = 0.12\nr2_m = 0.05\n", "t").estimator.r1_m, 0.12);
   EXPECT_CONTAINS(error_of("[bus]\nkind = \"linux\"\nemulate_bus_time = true\n[data_ready]\nkind = \"timer\"\n"),
                   "test.toml:3:1: bus.emulate_bus_time: applies only to bus.kind = \"fake\"");
   EXPECT_CONTAINS(error_of(kMinimal + "chip = \"gpiochip0\"\n"),

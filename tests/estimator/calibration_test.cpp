@@ -51,7 +51,7 @@ TEST(Calibration, EstimatorRejectsBadParamsByKey) {
     Estimator e(p, Calibration{});
     FAIL() << "accepted r1_m == r2_m";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("estimator.r1_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("geometry.r1_m"), std::string::npos) << e.what();
   }
   p = Params{};
   p.gravity_tolerance = -1;
