@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "config/config_file.hpp"
+#include "estimator/param_table.hpp"
 
 namespace cubed::config {
 namespace {
@@ -196,6 +197,32 @@ TEST(Errors, RequiredKeys) {
   EXPECT_CONTAINS(error_of("[data_ready]\nkind = \"timer\"\n"), "bus.kind: missing; this key is required");
   EXPECT_CONTAINS(error_of("[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"gpio\"\nline = 4\n"),
                   "test.toml:3:1: data_ready.chip: missing; this key is required");
+}
+
+// The loader and the estimator's own check() go by one list (estimator/param_table.hpp): a
+// value just past each key's upper bound is refused by both, each naming section.key.
+TEST(Errors, LoaderAndCheckRefuseTheSameValues) {
+  int keys = 0;
+  const estimator::Params defaults;
+  estimator::for_each_param(defaults, [&](const char* section, const char* key, const auto& field,
+                                                     const estimator::Range& r, const char*) {
+    ++keys;
+    const std::string name = std::string(section) + "." + key;
+    const double bad = r.hi + std::max(1.0, r.hi);  // past the upper bound, and a whole number
+    std::ostringstream text;
+    text << kMinimal << "[" << section << "]\n" << key << " = " << bad << "\n";
+    const std::string loader = error_of(text.str());
+    EXPECT_CONTAINS(loader, name + " = ");  // its value refused, not the key unknown
+    EXPECT_EQ(loader.find("unknown key"), std::string::npos) << loader;
+
+    estimator::Params p;
+    estimator::for_each_param(p, [&](const char*, const char* k, auto& f, const estimator::Range&, const char*) {
+      if (std::string(k) == key) f = static_cast<std::remove_reference_t<decltype(f)>>(bad);
+    });
+    EXPECT_CONTAINS(estimator::check(p), name + ": expected");
+    (void)field;
+  });
+  EXPECT_GE(keys, 20) << "the table lists fewer keys than the estimator has";
 }
 
 TEST(Errors, InconsistentValues) {
