@@ -132,12 +132,7 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noe
     Ha(1, phi_ddot) = 1.0 + shift.dphi_ddot_tan[1];
     Ha(1, phi_dddot) = shift.dphi_ddot_tan[2];
     ya << wrap_pi(m.phi_acc - x_(phi) - shift.phi_acc), m.phi_ddot_tan - x_(phi_ddot) - shift.phi_ddot_tan;
-    Eigen::Matrix2d R = accel_noise(params_, x_(phi), theta_);
-    R(0, 0) += shift.var[0];
-    R(1, 1) += shift.var[1];
-    R(0, 1) += shift.var[2];
-    R(1, 0) += shift.var[2];
-    Sa = Ha * P_ * Ha.transpose() + R;
+    Sa = Ha * P_ * Ha.transpose() + pair_noise(params_, x_(phi), theta_, shift);
   };
   if (m.has_accel) {
     linearise_accel();
@@ -175,33 +170,18 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noe
     gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count + timing::gyro_shift_var(m.ages, k);
     yg = m.phi_dot_gyro - (Hg * x_)(0, 0);
     const double s = (Hg * P_ * Hg.transpose())(0, 0) + gyro_var;
-    if (m.gyro_count == 1) {
-      // Two gyros are cross-checked by the Estimator; a lone one (the other not fresh) is gated
-      // here, allowing the change of rate the accelerometers report beyond the prediction.
-      const double unmodelled = apply_accel ? ya(1) * nominal_dt_s_ : 0.0;
-      if (!(yg * yg <= gate2_ * s + unmodelled * unmodelled)) {
-        result.gyro_rejected = true;
-        return result;
-      }
-    } else {
-      result.gyro_surprise = !(yg * yg <= gate2_ * s);
-    }
+    if (!gate_gyros(yg, s, m.gyro_count, apply_accel ? ya(1) * nominal_dt_s_ : 0.0, gate2_, result)) return result;
   }
 
   // Apply: the accelerometer pair and the gyro have independent noise, so sequential updates
   // equal the joint one.
-  // The gyros are still applied when two of them agree (the Estimator cross-checked them): a
-  // filter left to predict alone runs off within a few samples of an impact.
   if (result.accel_rejected) {
-    result.excused = m.gyro_count >= 2 && (excuse == Excuse::continuing || (excuse == Excuse::on_surprise && result.gyro_surprise));
     apply_accel = false;
-    if (m.gyro_count < 2) return result;
+    if (!excuse_rejected_pair(m.gyro_count, excuse, result)) return result;
   }
   if (apply_accel) {
     measurement_update(x_, P_, Ha, ya, Sa);
-    const double kt = theta_var_ / st;
-    theta_ += kt * yt;
-    theta_var_ *= 1.0 - kt;
+    theta_update(theta_, theta_var_, yt, st);
   }
   // The gyros last, from the state the accelerometer update left (kalman_update.hpp: taps).
   if (m.gyro_count > 0) gyro_update(x_, P_, Hg, phi_dot, m.phi_dot_gyro, m.gyro_count, gyro_var, gate2_, params_.nominal_period_s);

@@ -9,6 +9,9 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "estimator/fused.hpp"
+#include "estimator/sample_timing.hpp"
+
 namespace cubed::estimator {
 
 // Innovations of angles are taken the short way round: into [−π, π].
@@ -55,6 +58,46 @@ void gyro_update(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& P,
     s(0) = (H * P * H.transpose())(0, 0) + gyro_var;
   }
   measurement_update(x, P, H, y, s);
+}
+
+// The accelerometer pair's noise (fused::accel_noise) plus what the dies' sample ages add to it
+// (sample_timing.hpp accel_shift).
+inline Eigen::Matrix2d pair_noise(const Params& p, double phi, double theta, const timing::AccelShift& shift) noexcept {
+  Eigen::Matrix2d R = fused::accel_noise(p, phi, theta);
+  R(0, 0) += shift.var[0];
+  R(1, 1) += shift.var[1];
+  R(0, 1) += shift.var[2];
+  R(1, 0) += shift.var[2];
+  return R;
+}
+
+// The gyros' gate: y their innovation, s its variance. Two gyros are cross-checked by the
+// Estimator, so outside the gate they report motion the prediction did not foresee (a surprise,
+// not a fault). A lone one (the other not fresh) is gated here, allowing the change of rate the
+// accelerometers report beyond the prediction over one period (`unmodelled`; 0 without an
+// applied pair). False: the lone gyro is rejected and nothing is applied. NaN fails.
+inline bool gate_gyros(double y, double s, int gyro_count, double unmodelled, double gate2, CorrectResult& result) noexcept {
+  if (gyro_count == 1) {
+    result.gyro_rejected = !(y * y <= gate2 * s + unmodelled * unmodelled);
+    return !result.gyro_rejected;
+  }
+  result.gyro_surprise = !(y * y <= gate2 * s);
+  return true;
+}
+
+// A rejected accelerometer pair: the two gyros are still applied when they agree (a filter left
+// to predict alone runs off within a few samples of an impact), and they excuse the pair as
+// `excuse` allows. False when fewer than two gyros are left: nothing to apply.
+inline bool excuse_rejected_pair(int gyro_count, Excuse excuse, CorrectResult& result) noexcept {
+  result.excused = gyro_count >= 2 && (excuse == Excuse::continuing || (excuse == Excuse::on_surprise && result.gyro_surprise));
+  return gyro_count >= 2;
+}
+
+// Theta's scalar update (a random walk that theta_acc measures): innovation y, its variance s.
+inline void theta_update(double& theta, double& theta_var, double y, double s) noexcept {
+  const double k = theta_var / s;
+  theta += k * y;
+  theta_var *= 1.0 - k;
 }
 
 }  // namespace cubed::estimator

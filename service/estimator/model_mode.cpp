@@ -99,12 +99,7 @@ CorrectResult ModelFilter::correct(const FusedMeasurement& m, const DriveInput& 
     const timing::AccelShift shift = timing::accel_shift(geometry_, m.ages, k);
     Ha(0, phi_dot) = shift.dphi_acc[0];
     ya << wrap_pi(m.phi_acc - x_(phi) - shift.phi_acc), m.phi_ddot_tan - acc - shift.phi_ddot_tan;
-    Eigen::Matrix2d R = fused::accel_noise(params_, x_(phi), theta_);
-    R(0, 0) += shift.var[0];
-    R(1, 1) += shift.var[1];
-    R(0, 1) += shift.var[2];
-    R(1, 0) += shift.var[2];
-    Sa = Ha * P_ * Ha.transpose() + R;
+    Sa = Ha * P_ * Ha.transpose() + pair_noise(params_, x_(phi), theta_, shift);
     yt = m.theta_acc - theta_;
     st = theta_var_ + theta_meas_var_;
     apply_accel = ya(0) * ya(0) <= gate2_ * Sa(0, 0) && yt * yt <= gate2_ * st;  // NaN fails too
@@ -120,28 +115,16 @@ CorrectResult ModelFilter::correct(const FusedMeasurement& m, const DriveInput& 
     gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count + timing::gyro_shift_var(m.ages, k);
     const double y = gyro_z - (Hg * x_)(0, 0);
     const double s = (Hg * P_ * Hg.transpose())(0, 0) + gyro_var;
-    if (m.gyro_count == 1) {
-      const double unmodelled = apply_accel ? ya(1) * params_.nominal_period_s : 0.0;
-      if (!(y * y <= gate2_ * s + unmodelled * unmodelled)) {
-        result.gyro_rejected = true;
-        return result;
-      }
-    } else {
-      result.gyro_surprise = !(y * y <= gate2_ * s);
-    }
+    if (!gate_gyros(y, s, m.gyro_count, apply_accel ? ya(1) * params_.nominal_period_s : 0.0, gate2_, result))
+      return result;
   }
-  // The gyros are still applied when two of them agree (the Estimator cross-checked them): a
-  // filter left to predict alone runs off within a few samples of an impact.
   if (result.accel_rejected) {
-    result.excused = m.gyro_count >= 2 && (excuse == Excuse::continuing || (excuse == Excuse::on_surprise && result.gyro_surprise));
     apply_accel = false;
-    if (m.gyro_count < 2) return result;
+    if (!excuse_rejected_pair(m.gyro_count, excuse, result)) return result;
   }
   if (apply_accel) {
     measurement_update(x_, P_, Ha, ya, Sa);
-    const double kt = theta_var_ / st;
-    theta_ += kt * yt;
-    theta_var_ *= 1.0 - kt;
+    theta_update(theta_, theta_var_, yt, st);
   }
   if (m.gyro_count > 0) gyro_update(x_, P_, Hg, phi_dot, gyro_z, m.gyro_count, gyro_var, gate2_, params_.nominal_period_s);
   P_ = 0.5 * (P_ + P_.transpose());
