@@ -110,10 +110,7 @@ FitOutcome run_fit(const FitOptions& options, std::ostream& report) {
   if (options.out_path.empty()) {
     outcome.written = config::write_dropin(options.config_path, config::kCalibrationDropIn, text.str());
   } else {
-    std::ofstream out(options.out_path, std::ios::trunc);
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", options.out_path));
-    out << text.str();
-    if (!out.flush()) throw std::runtime_error(fmt::format("{}: write failed", options.out_path));
+    config::write_output_file(options.out_path, text.str());
     outcome.written = options.out_path;
   }
 

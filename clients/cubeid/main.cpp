@@ -124,10 +124,7 @@ int main(int argc, char** argv) {
                                  "applies it (`cubed --check-config {}` lists the files it reads).\n",
                                  written, config_path);
       } else {
-        std::ofstream out(out_path, std::ios::trunc);
-        if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", out_path));
-        out << table.str();
-        if (!out.flush()) throw std::runtime_error(fmt::format("{}: write failed", out_path));
+        config::write_output_file(out_path, table.str());
         std::cout << fmt::format("Wrote {}.\n", out_path);
       }
     }

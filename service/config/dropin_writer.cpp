@@ -32,6 +32,17 @@ std::string base_of(const std::string& path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
+// Writes all of text to fd: 0, or the errno of the failure.
+int write_all(int fd, const std::string& text) {
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return errno;
+    done += static_cast<std::size_t>(n);
+  }
+  return 0;
+}
+
 }  // namespace
 
 void write_file_atomically(const std::string& path, const std::string& text) {
@@ -49,11 +60,9 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     fail(path, std::string(what) + " " + temp, error);
   };
   if (::fchmod(fd, 0644) != 0) abandon("cannot set the mode of");
-  for (std::size_t done = 0; done < text.size();) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) abandon("cannot write");
-    done += static_cast<std::size_t>(n);
+  if (const int error = write_all(fd, text); error != 0) {
+    errno = error;
+    abandon("cannot write");
   }
   if (::fsync(fd) != 0) abandon("cannot sync");
   if (::close(fd) != 0) {
@@ -72,6 +81,19 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     (void)::fsync(dir_fd);
     ::close(dir_fd);
   }
+}
+
+void write_output_file(const std::string& path, const std::string& text) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || S_ISREG(st.st_mode)) {
+    write_file_atomically(path, text);
+    return;
+  }
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) fail(path, "cannot open for writing", errno);
+  const int error = write_all(fd, text);
+  ::close(fd);
+  if (error != 0) fail(path, "cannot write", error);
 }
 
 std::string write_dropin(const std::string& main_path, const std::string& name, const std::string& text) {

@@ -19,6 +19,11 @@ inline constexpr const char* kModelDropIn = "60-model.toml";
 // the cause (with a hint to run as root or pass --out when permission is denied).
 void write_file_atomically(const std::string& path, const std::string& text);
 
+// What a tool's --out names: a regular file (or a new one) is written atomically as above, so an
+// interrupted fit never leaves half a table; anything else that exists (/dev/stdout, a pipe) is
+// written straight through. Throws std::runtime_error naming the path and the cause.
+void write_output_file(const std::string& path, const std::string& text);
+
 // dropin_directory(main_path) + "/" + name, the directory created (0755) if missing; returns
 // the path written.
 std::string write_dropin(const std::string& main_path, const std::string& name, const std::string& text);

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "config/config_file.hpp"
+#include "config/dropin_writer.hpp"
 #include "estimator/param_table.hpp"
 
 namespace cubed::config {
@@ -429,6 +430,30 @@ TEST_F(DropIns, CheckConfigListsTheFilesItRead) {
   std::ostringstream one;
   EXPECT_EQ(check_config(main_, one), 0);
   EXPECT_EQ(one.str(), main_ + ": ok\n  read " + main_ + "\n  read " + cal + "\n");
+}
+
+// cubecal fit --out / cubeid fit --out: a file is replaced whole (no temporary left beside
+// it), a device such as /dev/null is written through and stays what it is.
+TEST_F(DropIns, OutputFilesAreReplacedWholeAndDevicesWrittenThrough) {
+  const std::string out = (dir_ / "table.toml").string();
+  write_output_file(out, "a = 1\n");
+  write_output_file(out, "b = 2\n");
+  std::ifstream in(out);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), "b = 2\n");
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir_)) ++entries;
+  EXPECT_EQ(entries, 2) << "cubed.toml and table.toml only: a temporary was left behind";
+
+  write_output_file("/dev/null", "c = 3\n");
+  EXPECT_TRUE(std::filesystem::is_character_file("/dev/null")) << "/dev/null replaced by a file";
+  try {
+    write_output_file((dir_ / "no" / "such" / "dir.toml").string(), "d = 4\n");
+    ADD_FAILURE() << "wrote into a directory that does not exist";
+  } catch (const std::runtime_error& e) {
+    EXPECT_CONTAINS(e.what(), (dir_ / "no" / "such" / "dir.toml").string());
+  }
 }
 
 }  // namespace
