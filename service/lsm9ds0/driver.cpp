@@ -195,10 +195,7 @@ void Lsm9ds0Pair::start() {
     for (Die die : {Die::gyro, Die::accel}) {
       if (DriverFault f = configure_die(s, die)) throw std::runtime_error(describe(f, bus_.name()));
     }
-    configured_[s] = true;
-    settling_[s] = true;
-    stale_run_[s] = {0, 0};
-    frozen_checked_[s] = {false, false};
+    sensor_[s] = SensorState{Phase::settling};
   }
   bus_down_ = false;
   reverify_countdown_ = params_.reverify_every_cycles;
@@ -230,10 +227,7 @@ DriverFault Lsm9ds0Pair::recover() noexcept {
       }
       if (f) return f;
     }
-    configured_[s] = true;
-    settling_[s] = true;
-    stale_run_[s] = {0, 0};
-    frozen_checked_[s] = {false, false};
+    sensor_[s] = SensorState{Phase::settling};
   }
   return {};
 }
@@ -241,8 +235,8 @@ DriverFault Lsm9ds0Pair::recover() noexcept {
 void Lsm9ds0Pair::mark_bus_down() noexcept {
   if (!bus_down_) retry_countdown_ = 0;  // first attempt on the next cycle
   bus_down_ = true;
-  configured_ = {false, false};
-  pending_rewrite_ = {false, false};  // the recovery verifies (and rewrites) every die
+  // The recovery verifies (and rewrites) every die: no rewrite stays pending.
+  for (SensorState& state : sensor_) state.phase = Phase::unconfigured;
 }
 
 BurstResult Lsm9ds0Pair::read_burst() noexcept {
@@ -258,7 +252,7 @@ BurstResult Lsm9ds0Pair::read_burst() noexcept {
     result.reconfigured = true;
     if (const DriverFault f = recover()) {
       retry_countdown_ = params_.recovery_interval_cycles - 1;
-      configured_ = {false, false};
+      for (SensorState& state : sensor_) state.phase = Phase::unconfigured;
       result.error = f.kind == DriverFault::Kind::bus_error ? f.error : -EIO;
       result.transfers = cycle_transfers_;
       return result;
@@ -317,21 +311,22 @@ void Lsm9ds0Pair::decode_into(BurstResult& result) noexcept {
     out.saturated = out.saturated || die_saturated;
     const auto di = static_cast<std::size_t>(die);
     fresh[s][di] = st.fresh;
+    SensorState& state = sensor_[s];
     if (st.fresh) {
-      stale_run_[s][di] = 0;
-      frozen_checked_[s][di] = false;
+      state.stale_run[di] = 0;
+      state.frozen_checked[di] = false;
     } else {
       ++counters_.stale_samples;
-      if (stale_run_[s][di] < params_.stale_limit_cycles) ++stale_run_[s][di];
+      if (state.stale_run[di] < params_.stale_limit_cycles) ++state.stale_run[di];
     }
     if (st.overrun && !overrun_expected(s, die)) ++counters_.overrun_samples;
   }
   for (unsigned s = 0; s < 2; ++s) {
-    const bool both_fresh = fresh[s][0] && fresh[s][1];
-    if (both_fresh) settling_[s] = false;
-    const bool frozen = stale_run_[s][0] >= params_.stale_limit_cycles ||
-                        stale_run_[s][1] >= params_.stale_limit_cycles;
-    result.sensor[s].ok = configured_[s] && !settling_[s] && !frozen;
+    SensorState& state = sensor_[s];
+    if (state.phase == Phase::settling && fresh[s][0] && fresh[s][1]) state.phase = Phase::ok;
+    const bool frozen = state.stale_run[0] >= params_.stale_limit_cycles ||
+                        state.stale_run[1] >= params_.stale_limit_cycles;
+    result.sensor[s].ok = state.phase == Phase::ok && !frozen;
   }
 }
 
@@ -342,8 +337,9 @@ void Lsm9ds0Pair::check_frozen(BurstResult& result) noexcept {
   for (unsigned s = 0; s < 2 && !bus_down_; ++s) {
     for (Die die : {Die::gyro, Die::accel}) {
       const auto di = static_cast<std::size_t>(die);
-      if (stale_run_[s][di] < params_.stale_limit_cycles || frozen_checked_[s][di]) continue;
-      frozen_checked_[s][di] = true;
+      SensorState& state = sensor_[s];
+      if (state.stale_run[di] < params_.stale_limit_cycles || state.frozen_checked[di]) continue;
+      state.frozen_checked[di] = true;
       const DriverFault f = verify_die(s, die);
       if (f.kind == DriverFault::Kind::bus_error) {
         result.error = f.error;
@@ -353,8 +349,7 @@ void Lsm9ds0Pair::check_frozen(BurstResult& result) noexcept {
       if (f.kind != DriverFault::Kind::mismatch) continue;  // configured right: truly frozen
       result.register_mismatch = true;
       result.sensor[s].ok = false;
-      configured_[s] = false;
-      if (!pending_rewrite_[s]) rewrite(s, die, result);
+      if (state.phase != Phase::rewrite_pending) rewrite(s, die, result);
     }
   }
 }
@@ -379,21 +374,19 @@ void Lsm9ds0Pair::check_reverify(BurstResult& result) noexcept {
   last_fault_ = f;
   result.register_mismatch = true;
   result.sensor[s].ok = false;  // this cycle's data came from the misconfigured die
-  configured_[s] = false;
 
   // Rewrite that die now: extra transfers only on this fault cycle (unless a rewrite that
   // did not verify is already pending: its own rate-limited retry handles it).
-  if (!pending_rewrite_[s]) rewrite(s, e.die, result);
+  if (sensor_[s].phase != Phase::rewrite_pending) rewrite(s, e.die, result);
 }
 
 void Lsm9ds0Pair::rewrite(unsigned s, Die die, BurstResult& result) noexcept {
   ++counters_.reconfigurations;
   result.reconfigured = true;
+  sensor_[s].phase = Phase::unconfigured;
   const DriverFault g = configure_die(s, die);
   if (!g) {
-    pending_rewrite_[s] = false;
-    configured_[s] = true;
-    settling_[s] = true;  // ok again once both dies deliver conversions made after the rewrite
+    sensor_[s].phase = Phase::settling;  // ok again once both dies deliver conversions made after the rewrite
     return;
   }
   if (g.kind == DriverFault::Kind::bus_error) {
@@ -402,19 +395,20 @@ void Lsm9ds0Pair::rewrite(unsigned s, Die die, BurstResult& result) noexcept {
     return;
   }
   // The register did not take the value: try again later, rate-limited.
-  pending_rewrite_[s] = true;
-  pending_die_[s] = die;
-  rewrite_countdown_[s] = params_.recovery_interval_cycles;
+  sensor_[s].phase = Phase::rewrite_pending;
+  sensor_[s].pending_die = die;
+  sensor_[s].rewrite_countdown = params_.recovery_interval_cycles;
 }
 
 void Lsm9ds0Pair::retry_pending_rewrites(BurstResult& result) noexcept {
   for (unsigned s = 0; s < 2 && !bus_down_; ++s) {
-    if (!pending_rewrite_[s]) continue;
-    if (rewrite_countdown_[s] > 0) {
-      --rewrite_countdown_[s];
+    SensorState& state = sensor_[s];
+    if (state.phase != Phase::rewrite_pending) continue;
+    if (state.rewrite_countdown > 0) {
+      --state.rewrite_countdown;
       continue;
     }
-    rewrite(s, pending_die_[s], result);
+    rewrite(s, state.pending_die, result);
   }
 }
 

@@ -118,13 +118,21 @@ class Lsm9ds0Pair {
   uint8_t block_subaddress_ = 0;
   std::array<uint8_t, kMaxConfigBlockBytes> block_{};
 
-  std::array<bool, 2> configured_{};  // configuration verified since the last fault
-  std::array<bool, 2> settling_{};    // awaiting a new conversion from both dies
-  std::array<std::array<uint32_t, 2>, 2> stale_run_{};  // [sensor][die]: cycles without new data
-  std::array<std::array<bool, 2>, 2> frozen_checked_{};  // [sensor][die]: verified since it froze
-  std::array<bool, 2> pending_rewrite_{};  // a rewrite did not verify: retried, rate-limited
-  std::array<Die, 2> pending_die_{};
-  std::array<uint32_t, 2> rewrite_countdown_{};
+  // Each sensor's small state machine (PX4's ST IMU drivers keep one per device):
+  //   unconfigured --configured and verified--> settling --both dies deliver new data--> ok
+  //   settling, ok --a register reads back wrong (re-verify, or a frozen die's check)--> rewritten
+  //     at once: verified --> settling; not --> rewrite_pending, retried every
+  //     recovery_interval_cycles
+  //   any --bus error--> unconfigured, both sensors, until recover() verifies every die
+  enum class Phase : uint8_t { unconfigured, settling, ok, rewrite_pending };
+  struct SensorState {
+    Phase phase = Phase::unconfigured;
+    Die pending_die = Die::gyro;            // rewrite_pending: the die to write again
+    uint32_t rewrite_countdown = 0;         // rewrite_pending: cycles until that attempt
+    std::array<uint32_t, 2> stale_run{};    // [die]: cycles without new data
+    std::array<bool, 2> frozen_checked{};   // [die]: verified since it froze
+  };
+  std::array<SensorState, 2> sensor_{};
   bool bus_down_ = false;
   uint32_t retry_countdown_ = 0;
   uint32_t cycle_transfers_ = 0;
