@@ -147,23 +147,25 @@ DriverFault Lsm9ds0Pair::verify_die(unsigned sensor, Die die) noexcept {
   for (const RegisterSetting& s : config_table(sensor)) {
     if (s.die != die) continue;
     const uint8_t value = block_[s.reg - block.first];
-    if (!matches(s, value)) {
-      ++counters_.register_mismatches;
-      DriverFault f;
-      f.kind = DriverFault::Kind::mismatch;
-      f.sensor = sensor;
-      f.die = die;
-      f.address = a;
-      f.reg = s.reg;
-      f.reg_name = s.name;
-      f.read = value;
-      f.expected = s.set_bits;
-      f.expected_mask = s.set_bits | s.clear_bits;
-      last_fault_ = f;
-      return f;
-    }
+    if (!matches(s, value)) return record_mismatch(sensor, s, value);
   }
   return {};
+}
+
+DriverFault Lsm9ds0Pair::record_mismatch(unsigned sensor, const RegisterSetting& s, uint8_t value) noexcept {
+  ++counters_.register_mismatches;
+  DriverFault f;
+  f.kind = DriverFault::Kind::mismatch;
+  f.sensor = sensor;
+  f.die = s.die;
+  f.address = address(sensor, s.die);
+  f.reg = s.reg;
+  f.reg_name = s.name;
+  f.read = value;
+  f.expected = s.set_bits;
+  f.expected_mask = s.set_bits | s.clear_bits;
+  last_fault_ = f;
+  return f;
 }
 
 DriverFault Lsm9ds0Pair::configure_die(unsigned sensor, Die die) noexcept {
@@ -360,18 +362,7 @@ void Lsm9ds0Pair::check_reverify(BurstResult& result) noexcept {
   reverify_slot_ = (reverify_slot_ + 1) % (2 * kConfigEntriesPerSensor);
   if (matches(e, reverify_value_)) return;
 
-  ++counters_.register_mismatches;
-  DriverFault f;
-  f.kind = DriverFault::Kind::mismatch;
-  f.sensor = s;
-  f.die = e.die;
-  f.address = address(s, e.die);
-  f.reg = e.reg;
-  f.reg_name = e.name;
-  f.read = reverify_value_;
-  f.expected = e.set_bits;
-  f.expected_mask = e.set_bits | e.clear_bits;
-  last_fault_ = f;
+  (void)record_mismatch(s, e, reverify_value_);
   result.register_mismatch = true;
   result.sensor[s].ok = false;  // this cycle's data came from the misconfigured die
 

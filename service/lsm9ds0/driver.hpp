@@ -89,6 +89,8 @@ class Lsm9ds0Pair {
   DriverFault probe(unsigned sensor, Die die) noexcept;
   DriverFault write_die(unsigned sensor, Die die) noexcept;
   DriverFault verify_die(unsigned sensor, Die die) noexcept;
+  // Counts a register that read back `value` against its setting and keeps it as last_fault_.
+  DriverFault record_mismatch(unsigned sensor, const RegisterSetting& setting, uint8_t value) noexcept;
   DriverFault configure_die(unsigned sensor, Die die) noexcept;  // write, then verify
   DriverFault recover() noexcept;
   void mark_bus_down() noexcept;
