@@ -105,6 +105,12 @@ Output Estimator::update(const Input& in, const DriveInput& drive) noexcept {
     case Mode::baseline: run_baseline(m, out); break;
     case Mode::model: run_model(m, dt_s, drive, out); break;
   }
+  // What the next cycle's checks allow for: this estimate, from whichever mode made it (only
+  // the fused filter carries a jerk).
+  last_motion_.phi_dot = std::fabs(out.phi_dot);
+  last_motion_.phi_ddot = std::fabs(out.phi_ddot);
+  last_motion_.phi_dddot = params_.mode == Mode::fused ? std::fabs(fused_.state()(fused::phi_dddot)) : 0.0;
+  last_gyro_bias_rad_s_ = out.gyro_bias_rad_s;
   return out;
 }
 
@@ -131,17 +137,10 @@ double Estimator::advance_clock(int64_t edge_time_ns, Measured& m, Output& out) 
   return dt_s;
 }
 
-// The motion the checks must allow for: the filter's prediction, which measure_accel_pair and
-// measure_gyros widen by what this cycle's tangential difference and gyros show beyond it (a
-// tap is in the measurements before the prediction knows of it).
-Estimator::Motion Estimator::predicted_motion() const noexcept {
-  Motion k;
-  const fused::State& x = fused_.state();
-  k.phi_dot = std::fabs(x(fused::phi_dot));
-  k.phi_ddot = std::fabs(x(fused::phi_ddot));
-  k.phi_dddot = std::fabs(x(fused::phi_dddot));
-  return k;
-}
+// The motion the checks must allow for: the last estimate's (update() keeps it, whatever the
+// mode), which measure_accel_pair and measure_gyros widen by what this cycle's tangential
+// difference and gyros show beyond it (a tap is in the measurements before the estimate knows).
+Estimator::Motion Estimator::predicted_motion() const noexcept { return last_motion_; }
 
 // The accelerometer pair: G, its plausibility (docs/physics.md §3), phi_acc, theta_acc, tangential.
 void Estimator::measure_accel_pair(const Input& in, const Vec3 (&f)[2], const bool (&usable)[2], Motion& motion,
@@ -235,7 +234,7 @@ void Estimator::measure_gyros(const Input& in, const Vec3 (&w)[2], const bool (&
 void Estimator::check_radial(const Vec3 (&f)[2], const bool (&usable)[2], const Motion& motion, Measured& m,
                              Output& out) noexcept {
   if (!(usable[0] && usable[1]) || m.fused.gyro_count == 0 || m.accel_suspect) return;
-  const double phi_dot = m.fused.phi_dot_gyro - fused_.state()(fused::gyro_bias);
+  const double phi_dot = m.fused.phi_dot_gyro - last_gyro_bias_rad_s_;
   const double expected = geometry::radial_difference(phi_dot, params_.r1_m, params_.r2_m);
   const double period = m.accel_skew_s;
   const double skew = (2.0 * std::fabs(phi_dot) * motion.phi_ddot * std::fabs(params_.r2_m - params_.r1_m) +

@@ -72,6 +72,10 @@ class Estimator {
   int last_gyro_count_ = 0;   // gyros the last good sample ingested (0 after a bad one)
   double last_phi_dot_gyro_ = 0;
   BaselineMode::Result baseline_last_{0, 0, 0, 0};
+  // The last estimate's motion and gyro bias, from the mode that made it: the fused filter's
+  // state stays at zero in the other modes, which never advance it.
+  Motion last_motion_{};
+  double last_gyro_bias_rad_s_ = 0;
 };
 
 }  // namespace cubed::estimator
