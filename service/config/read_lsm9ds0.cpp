@@ -1,5 +1,5 @@
 // [lsm9ds0] -> lsm9ds0::Params (bus timing and self-checks; device and addresses are in [bus]).
-// Ranges: service/lsm9ds0/params.hpp.
+// Keys and ranges: lsm9ds0::for_each_param (service/lsm9ds0/params.hpp).
 #include "config/sections.hpp"
 
 namespace cubed::config {
@@ -7,10 +7,9 @@ namespace cubed::config {
 void read_lsm9ds0(TableReader& root, Config& config) {
   lsm9ds0::Params& p = config.lsm9ds0;
   TableReader t = root.table("lsm9ds0");
-  t.integer("bus_clock_hz", p.bus_clock_hz, 100'000, 1'000'000, "Hz");
-  t.integer("reverify_every_cycles", p.reverify_every_cycles, 1, 1000, "number of cycles");
-  t.integer("recovery_interval_cycles", p.recovery_interval_cycles, 1, 10'000, "number of cycles");
-  t.integer("stale_limit_cycles", p.stale_limit_cycles, 1, 1000, "number of cycles");
+  lsm9ds0::for_each_param(p, [&](const char* key, uint32_t& field, int64_t lo, int64_t hi, const char* unit) {
+    t.integer(key, field, lo, hi, unit);
+  });
   t.finish();
 }
 

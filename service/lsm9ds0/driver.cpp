@@ -57,10 +57,9 @@ Lsm9ds0Pair::Lsm9ds0Pair(hw::I2cBus& bus, const Params& params)
       seen[s * 2 + static_cast<unsigned>(die)] = a;
     }
   }
-  check_range("bus_clock_hz", params_.bus_clock_hz, 100'000, 1'000'000);
-  check_range("reverify_every_cycles", params_.reverify_every_cycles, 1, 1000);
-  check_range("recovery_interval_cycles", params_.recovery_interval_cycles, 1, 10000);
-  check_range("stale_limit_cycles", params_.stale_limit_cycles, 1, 1000);
+  for_each_param(params_, [](const char* key, uint32_t value, int64_t lo, int64_t hi, const char*) {
+    check_range(key, value, static_cast<uint64_t>(lo), static_cast<uint64_t>(hi));
+  });
 
   for (std::size_t d = 0; d < kDies; ++d) {
     burst_subaddress_[d] = kStatusRegister | kAutoIncrement;

@@ -43,4 +43,14 @@ struct Params {
   uint32_t stale_limit_cycles = 4;
 };
 
+// The [lsm9ds0] keys with their ranges, declared once: the config loader reads by this list and
+// the driver's constructor checks by it. visit(key, field, lo, hi, unit) for each.
+template <typename P, typename Visit>
+void for_each_param(P& p, Visit&& visit) {
+  visit("bus_clock_hz", p.bus_clock_hz, 100'000, 1'000'000, "Hz");
+  visit("reverify_every_cycles", p.reverify_every_cycles, 1, 1000, "number of cycles");
+  visit("recovery_interval_cycles", p.recovery_interval_cycles, 1, 10'000, "number of cycles");
+  visit("stale_limit_cycles", p.stale_limit_cycles, 1, 1000, "number of cycles");
+}
+
 }  // namespace cubed::lsm9ds0
