@@ -216,7 +216,7 @@ void Loop::log_faults(const lsm9ds0::BurstResult& burst, const rt::CycleVerdict&
              verdict.value_ns[shm::kTotal], params_.deadline_ns, jitter_.counters().deadline_misses);
   }
   if (fault_log_limit_.suppressed() > 0)
-    log_.log(Severity::info, now_ns, "({} fault lines held back in the second before; the counters have them all)",
+    log_.log(Severity::info, now_ns, "({} fault lines held back since the last one; the counters have them all)",
              fault_log_limit_.suppressed());
 }
 
