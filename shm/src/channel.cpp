@@ -39,17 +39,20 @@ void expect(const std::string& name, const char* field, uint64_t found, uint64_t
 Mapping map_checked(const std::string& name, const ChannelLayout& layout, const std::string& writer_user) {
   check_segment_name(name);
   const std::optional<OpenedObject> object = open_trusted(name, writer_user);
-  if (!object) throw SegmentError(name, "does not exist (is its writer running?)");
+  if (!object) throw SegmentError(name, "does not exist (is its writer running?)", SegmentError::Cause::absent);
   const uint64_t size = object->size;
-  if (size < sizeof(ChannelHeader))
-    throw SegmentError(name, "size is " + std::to_string(size) + " bytes, expected " +
-                                 std::to_string(layout.total_size) + " (not a cubed channel?)");
+  if (size < sizeof(ChannelHeader))  // 0: created, not yet sized (shm_object.cpp)
+    throw SegmentError(name,
+                       "size is " + std::to_string(size) + " bytes, expected " + std::to_string(layout.total_size) +
+                           " (not a cubed channel?)",
+                       size == 0 ? SegmentError::Cause::unfinished : SegmentError::Cause::invalid);
   // Never more than the channel: the size check below refuses any other size before a read.
   Mapping region = map_read_only(name, *object, std::min<uint64_t>(size, layout.total_size));
   const auto& h = *static_cast<const ChannelHeader*>(region.address());
   const uint64_t magic = h.magic.load(std::memory_order_acquire);  // then the rest is complete
   if (magic == 0)
-    throw SegmentError(name, "is not initialised yet (magic 0): its writer is starting or died creating it; retry");
+    throw SegmentError(name, "is not initialised yet (magic 0): its writer is starting or died creating it; retry",
+                       SegmentError::Cause::unfinished);
   if (magic != kChannelMagic)
     throw SegmentError(name, "magic is " + hex(magic) + ", expected " + hex(kChannelMagic) + " (not a cubed channel)");
   if (h.abi_version != kChannelAbiVersion)

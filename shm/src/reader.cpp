@@ -21,17 +21,21 @@ namespace {
 Mapping map_validated(const std::string& name, const std::string& writer_user) {
   detail::check_segment_name(name);
   const std::optional<detail::OpenedObject> object = detail::open_trusted(name, writer_user);
-  if (!object) throw SegmentError(name, "does not exist (is cubed running? `systemctl status cubed`)");
-  if (object->size < sizeof(Header))
-    throw SegmentError(name, "size is " + std::to_string(object->size) + " bytes, expected " +
-                                 std::to_string(sizeof(Segment)) + " (not a cubed state segment?)");
+  if (!object) throw SegmentError(name, "does not exist (is cubed running? `systemctl status cubed`)",
+                       SegmentError::Cause::absent);
+  if (object->size < sizeof(Header))  // 0: created, not yet sized (shm_object.cpp)
+    throw SegmentError(name,
+                       "size is " + std::to_string(object->size) + " bytes, expected " +
+                           std::to_string(sizeof(Segment)) + " (not a cubed state segment?)",
+                       object->size == 0 ? SegmentError::Cause::unfinished : SegmentError::Cause::invalid);
   // Never more than a segment: the size check below refuses any other size before a read.
   Mapping mapping = detail::map_read_only(name, *object, std::min<uint64_t>(object->size, sizeof(Segment)));
   const auto& h = *static_cast<const Header*>(mapping.address());
   const uint64_t magic = h.magic.load(std::memory_order_acquire);  // then the rest is complete
   if (magic == 0)
     throw SegmentError(name, "is not initialised yet (magic 0, expected " + detail::hex(kMagic) +
-                                 "): the writer is starting or died while creating it; retry");
+                                 "): the writer is starting or died while creating it; retry",
+                       SegmentError::Cause::unfinished);
   if (magic != kMagic)
     throw SegmentError(name, "magic is " + detail::hex(magic) + ", expected " + detail::hex(kMagic) +
                                  " (not a cubed state segment)");

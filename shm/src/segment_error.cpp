@@ -2,7 +2,7 @@
 
 namespace cubed::shm {
 
-SegmentError::SegmentError(const std::string& segment, const std::string& what)
-    : std::runtime_error("shared-memory segment '" + segment + "': " + what), segment_(segment) {}
+SegmentError::SegmentError(const std::string& segment, const std::string& what, Cause cause)
+    : std::runtime_error("shared-memory segment '" + segment + "': " + what), segment_(segment), cause_(cause) {}
 
 }  // namespace cubed::shm

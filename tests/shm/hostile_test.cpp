@@ -289,6 +289,47 @@ TEST(ShmHostile, AFifoAtTheNameIsRefusedAtOnceNamingIt) {
   EXPECT_THAT(events.front(), HasSubstr("is a FIFO"));
 }
 
+// A writer creates its channel, then sizes and fills it: a follower polling in between sees
+// size 0 or magic 0. That is a writer starting, not a refusal for the log, unless it stays so
+// (a writer that died creating it): then it is told once, and the writer's restart is followed.
+TEST(ShmHostile, AChannelCaughtWhileItsWriterCreatesItIsToldOnlyWhenItStaysUnfinished) {
+  const ScopedName seg("unfinished");
+  const int fd = ::shm_open(seg.name.c_str(), O_RDWR | O_CREAT | O_EXCL, 0640);
+  ASSERT_GE(fd, 0);
+  ::close(fd);  // size 0: created, not yet sized
+  LoggedFollower f(seg.name);
+  MotorReport rep{};
+  // Read as the loop does, every cycle: each read hands the absent channel back to the helper.
+  const auto read_for = [&](std::chrono::nanoseconds d) {
+    const int64_t end = monotonic_ns() + d.count();
+    while (monotonic_ns() < end) {
+      EXPECT_EQ(f.follower.read(rep), FollowResult::absent);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  };
+  read_for(std::chrono::milliseconds(300));
+  EXPECT_TRUE(f.lines().empty()) << "a writer starting is not refused: " << f.lines().front();
+
+  read_for(ChannelFollower<MotorReport>::kUnfinishedGrace);
+  std::vector<std::string> events = f.lines();
+  ASSERT_EQ(events.size(), 1U) << "told once when it stays unfinished";
+  EXPECT_THAT(events.front(), HasSubstr("refused: "));
+  EXPECT_THAT(events.front(), HasSubstr("size is 0 bytes"));
+
+  // The restarted writer replaces the leftover (no live lock holder) and is followed.
+  auto writer = ChannelWriter<MotorReport>::create(seg.name, 5'000'000);
+  MotorReport fourth{};
+  fourth.seq = 4;
+  writer.publish(fourth);
+  const int64_t give_up = monotonic_ns() + 5'000'000'000;
+  while (f.follower.read(rep) != FollowResult::ok && monotonic_ns() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(rep.seq, 4U);
+  events = f.lines();
+  ASSERT_EQ(events.size(), 2U);
+  EXPECT_THAT(events.back(), HasSubstr("following " + seg.name));
+}
+
 TEST(ShmHostile, ASymbolicLinkAtTheNameIsNotFollowed) {
   const ScopedName target("link.target");
   const ScopedName seg("link");

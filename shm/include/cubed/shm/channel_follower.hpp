@@ -52,6 +52,9 @@ class ChannelFollower {
   // mid-write for ever, and a restarted writer replaces it under the same name, so the helper
   // looks for that one (20 reads: 100 ms at the loop's 200 Hz).
   static constexpr unsigned kBusyReadsBeforeReopen = 20;
+  // A writer sizes and fills its new channel within microseconds; one still unfinished after
+  // this long died creating it, and that is worth a log line.
+  static constexpr std::chrono::seconds kUnfinishedGrace{1};
 
   // Starts the helper, which tries to open `name` at once. on_event, if set, is called on the
   // helper thread with one line when the channel is found or lost (for the service's log), and
@@ -116,6 +119,8 @@ class ChannelFollower {
     std::condition_variable_any wake;
     bool connected = false;
     std::string refused;  // the last refusal told, so a squatter is logged once, not every poll
+    std::chrono::steady_clock::time_point unfinished_since{};  // of the current unfinished run
+    bool unfinished = false;
     while (!stop.stop_requested()) {
       if (owner_.load(std::memory_order_acquire) == kHelperOwns) {
         try {
@@ -128,13 +133,23 @@ class ChannelFollower {
           }
         } catch (const std::exception& e) {
           // Absent or not (yet) valid: the real-time side reads "absent"; try again next poll.
-          // Anything but plain absence is told once (a squatter, a header out of range).
+          // Anything but plain absence is told once (a squatter, a header out of range); a
+          // channel caught while its writer creates it only when it stays unfinished.
           reader_.reset();
           if (connected) event(name_ + " gone");
           connected = false;
+          const auto* segment_error = dynamic_cast<const SegmentError*>(&e);
+          const auto cause = segment_error ? segment_error->cause() : SegmentError::Cause::invalid;
+          const auto now = std::chrono::steady_clock::now();
+          if (cause == SegmentError::Cause::unfinished && !unfinished) unfinished_since = now;
+          unfinished = cause == SegmentError::Cause::unfinished;
+          const bool tell = cause == SegmentError::Cause::invalid ||
+                            (unfinished && now - unfinished_since >= kUnfinishedGrace);
           const std::string why = e.what();
-          if (why != refused && why.find("does not exist") == std::string::npos) event("refused: " + why);
-          refused = why;
+          if (tell && why != refused) {
+            event("refused: " + why);
+            refused = why;
+          }
         }
         owner_.store(kLoopOwns, std::memory_order_release);
       }
