@@ -65,6 +65,7 @@ set(CUBED_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config")
 add_subdirectory(common)
 add_subdirectory(shm)
 add_subdirectory(service)
+add_subdirectory(sim)
 add_subdirectory(clients)
 if(CUBED_BUILD_BENCH)
   find_package(benchmark REQUIRED)            # Google Benchmark for bench/

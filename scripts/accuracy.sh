@@ -16,7 +16,7 @@ build=$1
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${2:-$build/accuracy}
 config=$root/config/sim.toml
-sim=$build/service/sim/cube-sim
+sim=$build/sim/cube-sim
 tool=$build/bench/accuracy/accuracy
 for exe in "$sim" "$tool"; do
   if [[ ! -x $exe ]]; then

@@ -1,5 +1,5 @@
 // Offline design of the balancer's state-feedback gains: the cube linearised about upright
-// (service/sim/plant.hpp's equations, Gajamohan et al., "The Cubli", IROS 2012, eq. 1-2),
+// (sim/plant.hpp's equations, Gajamohan et al., "The Cubli", IROS 2012, eq. 1-2),
 // discretised with a zero-order hold over one loop period, and the discrete algebraic Riccati
 // equation solved by fixed-point iteration (Franklin, Powell & Workman, "Digital Control of
 // Dynamic Systems", §9.2). State x = [phi, phi_dot, psi_dot] (rad, rad/s, wheel relative to the

@@ -1,5 +1,5 @@
 // The actuator of the simulated cube: commands go to the simulated motor driver inside
-// `cubed` (service/sim/commanded_plant.hpp) through the command channel, which this process
+// `cubed` (sim/commanded_plant.hpp) through the command channel, which this process
 // creates and alone writes (its flock refuses a second balancer); the wheel speed comes back
 // on the driver's motor channel (read-only). Every apply() publishes a command stamped with
 // its time: that is the heartbeat the driver's watchdog checks (2 periods).

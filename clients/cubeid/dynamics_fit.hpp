@@ -1,7 +1,7 @@
 // System identification of the cube's body equation by linear least squares (docs/physics.md §5).
 //
 // The commissioning report writes (Θ_K + m_w l²)·φ̈ = (m_K l_K + m_w l)·g·sin φ − C_K·φ̇_w − T_M.
-// The plant the simulator integrates (service/sim/plant.hpp, Lagrange with ψ the wheel angle
+// The plant the simulator integrates (sim/plant.hpp, Lagrange with ψ the wheel angle
 // relative to the body; Gajamohan et al., "The Cubli", IROS 2012, eq. 1) is, off the floor and
 // brake off,
 //   J·φ̈ = m l·g·sin φ − C_b·φ̇ − T_M + C_w·ψ̇,     J = Θ_K + m_w l²,  m l = m_K l_K + m_w l

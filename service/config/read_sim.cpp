@@ -1,5 +1,5 @@
 // [sim.plant] -> sim::PlantParams, [sim.sensors] [sim.sensors.chip1|chip2] ->
-// sim::SensorModelParams. Ranges: service/sim/plant_params.hpp and sensor_model_params.hpp.
+// sim::SensorModelParams. Ranges: sim/plant_params.hpp and sensor_model_params.hpp.
 #include "config/sections.hpp"
 
 #include <stdexcept>

@@ -1,7 +1,7 @@
 // The model-based mode (the commissioning report's proposal, docs/physics.md §5: once the
 // system is identified, phi can be computed from the dynamics): an extended Kalman filter whose
 // process model is the body equation cubeid identifies (clients/cubeid/dynamics_fit.hpp,
-// service/sim/plant.hpp),
+// sim/plant.hpp),
 //   J·φ̈ = m l·g·sin φ − C_b·φ̇ − T_M + C_w·ψ̇   (+ J·d, an unmodelled acceleration)
 // state x = [phi, phi_dot, d, gyro_bias], plus theta as the fused mode keeps it. Where the
 // fused mode must infer φ̈ from the noisy tangential difference alone (a white-snap prior that

@@ -8,7 +8,7 @@
 #include "hw/gpiod_data_ready.hpp"
 #include "hw/linux_i2c_bus.hpp"
 #include "hw/timerfd_data_ready.hpp"
-#include "lsm9ds0/fake_bus.hpp"
+#include "sim/fake_bus.hpp"
 #include "sim/scenario.hpp"
 
 namespace cubed::service {

@@ -58,7 +58,7 @@ class CubecalEndToEnd : public ::testing::Test {
     const std::string source = env("CUBED_SOURCE_DIR");
     const std::string binary = env("CUBED_BINARY_DIR");
     config_path_ = source + "/tests/cubecal/poses_sim.toml";
-    cube_sim_ = binary + "/service/sim/cube-sim";
+    cube_sim_ = binary + "/sim/cube-sim";
     cubecal_ = binary + "/clients/cubecal/cubecal";
     cube_replay_ = binary + "/service/replay/cube-replay";
     dir_ = fs::temp_directory_path() / ("cubecal_e2e_" + std::to_string(getpid()));

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "hw/i2c_timing.hpp"
-#include "lsm9ds0/fake_bus.hpp"
+#include "sim/fake_bus.hpp"
 #include "test_source.hpp"
 
 namespace cubed::lsm9ds0::test {

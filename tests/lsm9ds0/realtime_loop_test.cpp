@@ -9,7 +9,7 @@
 #include "hw/timerfd_data_ready.hpp"
 #include "lsm9ds0/clock.hpp"
 #include "lsm9ds0/driver.hpp"
-#include "lsm9ds0/fake_bus.hpp"
+#include "sim/fake_bus.hpp"
 #include "test_source.hpp"
 
 namespace cubed::lsm9ds0::test {

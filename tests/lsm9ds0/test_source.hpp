@@ -5,7 +5,7 @@
 #include <array>
 #include <cstdint>
 
-#include "lsm9ds0/sample_source.hpp"
+#include "sim/sample_source.hpp"
 
 namespace cubed::lsm9ds0::test {
 

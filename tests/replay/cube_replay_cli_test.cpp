@@ -29,7 +29,7 @@ class CubeReplayCli : public ::testing::Test {
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
-  std::string sim() const { return bin_ + "/service/sim/cube-sim"; }
+  std::string sim() const { return bin_ + "/sim/cube-sim"; }
   std::string replay() const { return bin_ + "/service/replay/cube-replay"; }
   std::string path(const char* name) const { return (dir_ / name).string(); }
 

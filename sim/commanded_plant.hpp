@@ -23,7 +23,7 @@
 #include <cubed/shm/channel_follower.hpp>
 #include <cubed/shm/motor_messages.hpp>
 
-#include "lsm9ds0/sample_source.hpp"
+#include "sim/sample_source.hpp"
 #include "sim/cube_sim.hpp"
 
 namespace cubed::sim {

@@ -1,4 +1,4 @@
-#include "lsm9ds0/fake_die.hpp"
+#include "sim/fake_die.hpp"
 
 #include "lsm9ds0/config_table.hpp"
 #include "lsm9ds0/registers.hpp"

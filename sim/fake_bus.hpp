@@ -17,9 +17,9 @@
 #include "hw/i2c_adapter_model.hpp"
 #include "hw/i2c_bus.hpp"
 #include "lsm9ds0/clock.hpp"
-#include "lsm9ds0/fake_die.hpp"
+#include "sim/fake_die.hpp"
 #include "lsm9ds0/params.hpp"
-#include "lsm9ds0/sample_source.hpp"
+#include "sim/sample_source.hpp"
 
 namespace cubed::lsm9ds0 {
 

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <span>
 
-#include "lsm9ds0/sample_source.hpp"
+#include "sim/sample_source.hpp"
 
 namespace cubed::lsm9ds0 {
 

@@ -1,4 +1,4 @@
-#include "lsm9ds0/fake_bus.hpp"
+#include "sim/fake_bus.hpp"
 
 #include <cerrno>
 

@@ -18,7 +18,7 @@
 #include <memory>
 #include <utility>
 
-#include "lsm9ds0/sample_source.hpp"
+#include "sim/sample_source.hpp"
 #include "sim/die_clock.hpp"
 #include "sim/plant.hpp"
 #include "sim/scenario.hpp"

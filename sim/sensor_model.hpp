@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "lsm9ds0/sample_source.hpp"
+#include "sim/sample_source.hpp"
 #include "sim/sensor_model_params.hpp"
 
 namespace cubed::sim {
