@@ -24,6 +24,7 @@
 #include "sim/cube_sim.hpp"
 #include "sim/raw_sampler.hpp"
 #include "sim/scenario.hpp"
+#include "sim/sim_config.hpp"
 
 namespace {
 
@@ -137,12 +138,13 @@ int main(int argc, char** argv) {
     config_path = config::kDefaultConfigPath;
   if (!config_path.empty()) {
     try {
-      const config::Config cfg = config::load_config(config_path);
+      const config::Config cubed = config::load_config(config_path);
+      const sim::SimConfig cfg = sim::read_sim_config(cubed);
       plant_params = cfg.plant;
       sensor_params = cfg.sensors;
       if (scenario_opt->count() == 0) scenario_spec = cfg.sim.scenario;
       if (seed_opt->count() == 0) seed = cfg.sensors.seed;
-      if (period_opt->count() == 0) period_ms = cfg.service.period_ms;
+      if (period_opt->count() == 0) period_ms = cubed.service.period_ms;
     } catch (const config::ConfigError& e) {
       std::cerr << "cube-sim: " << e.what() << '\n';
       return config::kConfigErrorExitStatus;

@@ -31,7 +31,7 @@ install(TARGETS cube-balancer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 cubed_add_manpage(cube-balancer "jump the cube up from a face and balance it")
 
 add_executable(cube-balancer-lqr lqr_main.cpp)
-target_link_libraries(cube-balancer-lqr PRIVATE cubed_balancer cubed_cli fmt::fmt)
+target_link_libraries(cube-balancer-lqr PRIVATE cubed_balancer cubed_sim cubed_cli fmt::fmt)
 # The README has operators run it to tune the gains on the cube.
 install(TARGETS cube-balancer-lqr RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 cubed_add_manpage(cube-balancer-lqr "compute the balancer's state-feedback gains")

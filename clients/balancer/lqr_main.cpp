@@ -10,8 +10,9 @@
 #include <fmt/core.h>
 
 #include "cli/command_line.hpp"
-#include "config/config.hpp"
+#include "config/config_error.hpp"
 #include "lqr_design.hpp"
+#include "sim/sim_config.hpp"
 
 int main(int argc, char** argv) {
   using namespace cubed;
@@ -32,7 +33,7 @@ int main(int argc, char** argv) {
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
   try {
     sim::PlantParams p;
-    if (!config_path.empty()) p = config::load_config(config_path).plant;
+    if (!config_path.empty()) p = sim::load_sim_config(config_path).plant;
     const balancer::LinearPlant lin{p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m,
                                     (p.body_mass_kg * p.body_com_distance_m + p.wheel_mass_kg * p.wheel_distance_m) * p.gravity_m_s2,
                                     p.wheel_inertia_kg_m2, p.pivot_friction_nm_s, p.wheel_friction_nm_s};

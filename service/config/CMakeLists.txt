@@ -17,10 +17,9 @@ add_library(cubed_config STATIC
   read_service.cpp
   read_lsm9ds0.cpp
   read_estimator.cpp
-  read_sim.cpp
   config.cpp
 )
 target_include_directories(cubed_config PUBLIC ${PROJECT_SOURCE_DIR}/service)
-# cubed_estimator for its check() of what spans keys, cubed_sim for SensorModelParams' defaults;
-# lsm9ds0/ contributes headers only.
-target_link_libraries(cubed_config PUBLIC cubed_config_files tomlplusplus::tomlplusplus cubed_estimator cubed_sim cubed::shm PRIVATE fmt::fmt)
+# cubed_estimator for its check() of what spans keys; lsm9ds0/ contributes headers only. The
+# simulator's [sim] tables are read by cubed_sim (sim/sim_config.hpp), which links this.
+target_link_libraries(cubed_config PUBLIC cubed_config_files tomlplusplus::tomlplusplus cubed_estimator cubed::shm PRIVATE fmt::fmt)

@@ -13,16 +13,17 @@
 namespace cubed::config {
 namespace {
 
-Config read_document(const toml::table& document, const std::string& name, std::vector<std::string> files) {
+Config read_document(toml::table document, const std::string& name, std::vector<std::string> files) {
   Config config;
   config.path = name;
   config.files = std::move(files);
-  TableReader root(name, &document, "", SourcePosition{1, 1});
+  config.document = std::make_shared<const toml::table>(std::move(document));
+  TableReader root(name, config.document.get(), "", SourcePosition{1, 1});
   read_service(root, config);
   read_lsm9ds0(root, config);
   read_estimator(root, config);
   read_calibration(root, config);
-  read_sim(root, config);
+  (void)root.table("sim");  // the simulator's (sim/sim_config.hpp): only its type is checked here
   root.finish();
   check_shm_names(config);
   return config;
@@ -38,21 +39,19 @@ void check_shm_names(const Config& config) {
   std::vector<ShmNameUse> uses{{"shm.name", config.shm.name, ""}};
   uses.push_back({config.shm.motor_channel.empty() ? "shm.name" : "shm.motor_channel", config.shm.motor_channel_name(),
                   config.shm.motor_channel.empty() ? "shm.name + \".motor\"" : ""});
-  if (config.bus.kind == BusParams::Kind::fake)
-    uses.push_back({config.sim.command_channel.empty() ? "shm.name" : "sim.command_channel", config.sim_command_channel(),
-                    config.sim.command_channel.empty() ? "shm.name + \".command\"" : ""});
-  check_shm_names(config.path, uses);
+  check_shm_names(config.path, uses);  // the simulator checks its command channel (sim_config.cpp)
 }
 
 Config load_config(const std::string& path) {
   LayeredToml layered = read_layered_toml(path);
-  return read_document(layered.document, path, std::move(layered.files));
+  return read_document(std::move(layered.document), path, std::move(layered.files));
 }
 
-int check_config(const std::string& path, std::ostream& out) {
+int check_config(const std::string& path, std::ostream& out, const std::function<void(const Config&)>& also) {
   Config config;
   try {
     config = load_config(path);
+    if (also) also(config);
   } catch (const ConfigError& error) {
     out << error.what() << '\n';
     return kConfigErrorExitStatus;

@@ -9,17 +9,19 @@
 // default). Every other key may be left out and keeps the default documented beside it.
 #pragma once
 
+#include <functional>
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include <toml++/toml.h>
 
 #include "config/config_error.hpp"
 #include "config/service_params.hpp"
 #include "estimator/calibration.hpp"
 #include "estimator/params.hpp"
 #include "lsm9ds0/params.hpp"
-#include "sim/plant_params.hpp"
-#include "sim/sensor_model_params.hpp"
 
 namespace cubed::config {
 
@@ -34,16 +36,12 @@ struct Config {
   estimator::Params estimator;      // [geometry] r1_m r2_m g_mps2, [estimator] the rest;
                                     // nominal_period_s is service.period_ms, not a key
   estimator::Calibration calibration;  // [calibration.sensorN.accel|gyro]
-  SimParams sim;                    // [sim] scenario
-  sim::PlantParams plant;           // [sim.plant]
-  sim::SensorModelParams sensors;   // [sim.sensors], [sim.sensors.chip1|chip2]
   std::string path;                 // the main file it came from
   std::vector<std::string> files;   // every file read: path, then its drop-ins in order
-
-  // The simulated driver's command channel: sim.command_channel, or shm.name + ".command".
-  [[nodiscard]] std::string sim_command_channel() const {
-    return sim.command_channel.empty() ? shm.name + ".command" : sim.command_channel;
-  }
+  // The merged document (path and its drop-ins, each value with the file and line that set
+  // it). [sim] and below are the simulator's, read by its own loader (sim/sim_config.hpp);
+  // this loader checks only that [sim] is a table. Null for a Config built in code.
+  std::shared_ptr<const toml::table> document;
 };
 
 // Reads `path` and then its drop-ins, every *.toml in `path`.d/ in byte order of the names,
@@ -61,7 +59,8 @@ Config parse_config(std::string_view text, const std::string& name);
 void check_shm_names(const Config& config);
 
 // `cubed --check-config FILE`: writes "FILE: ok" and a line per file read (FILE, its drop-ins),
-// or the error, to `out`; returns the exit status (0, or kConfigErrorExitStatus).
-int check_config(const std::string& path, std::ostream& out);
+// or the error, to `out`; returns the exit status (0, or kConfigErrorExitStatus). `also`, if
+// set, checks what this loader leaves to others (the simulator's [sim]) and throws ConfigError.
+int check_config(const std::string& path, std::ostream& out, const std::function<void(const Config&)>& also = {});
 
 }  // namespace cubed::config

@@ -11,6 +11,5 @@ void read_service(TableReader& root, Config& config);      // [service] [shm] [b
 void read_lsm9ds0(TableReader& root, Config& config);      // [lsm9ds0]
 void read_estimator(TableReader& root, Config& config);    // [geometry] [estimator]
 void read_calibration(TableReader& root, Config& config);  // [calibration.*]
-void read_sim(TableReader& root, Config& config);          // [sim.plant] [sim.sensors.*]
 
 }  // namespace cubed::config

@@ -73,18 +73,4 @@ struct DataReadyParams {
   uint32_t drop_every_nth = 0;
 };
 
-// [sim]: only read when bus.kind = "fake". The plant and sensor model are [sim.plant] and
-// [sim.sensors]; this says who drives the plant's inputs.
-struct SimParams {
-  // A cube-sim scenario (sim/scenario.hpp): "balance" (a built-in law keeps it upright, with
-  // taps), "external:-45" (lying on a face; only a controller such as cube-balancer moves it
-  // through the command segment), "static:DEG", "fall:DEG", "jumpup". Default "balance".
-  std::string scenario = "balance";
-  // The simulated motor driver (sim/commanded_plant.hpp) reads the controller's MotorCommand
-  // from command_channel and reports on [shm] motor_channel. A POSIX shm name; empty (the
-  // default) = the state segment's name + ".command", so every `cubed --shm NAME` instance has
-  // its own pair.
-  std::string command_channel;
-};
-
 }  // namespace cubed::config

@@ -34,6 +34,7 @@
 #include "cli/journal_priority.hpp"
 #include "config/config.hpp"
 #include "loop/hardware.hpp"
+#include "loop/simulation_plugin.hpp"
 #include "loop/loop.hpp"
 #include "estimator/estimator.hpp"
 #include "hw/gpiod_chip.hpp"
@@ -92,6 +93,12 @@ void log_line(const std::string& line, cubed::cli::Priority priority = cubed::cl
 }
 void log_error(const std::string& line) { log_line(line, cubed::cli::Priority::err); }
 
+// On the simulated cube, the simulator's own loader checks its [sim] tables (through the
+// plug-in, loop/simulation_plugin.hpp); on the cube the plug-in is never loaded.
+void check_simulation(const cubed::config::Config& cfg) {
+  if (cfg.bus.kind == cubed::config::BusParams::Kind::fake) cubed::service::simulation_plugin().check(cfg);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -128,7 +135,13 @@ int main(int argc, char** argv) {
   if (!check_path.empty()) {
     // "FILE: ok" on stdout; an error (file:line: key: message) on stderr, like every other error.
     std::ostringstream report;
-    const int status = config::check_config(check_path, report);
+    int status = 0;
+    try {
+      status = config::check_config(check_path, report, check_simulation);
+    } catch (const std::exception& e) {  // the simulated cube's plug-in cannot be loaded
+      report << e.what() << '\n';
+      status = 1;
+    }
     (status == 0 ? std::cout : std::cerr) << report.str();
     return status;
   }
@@ -142,9 +155,13 @@ int main(int argc, char** argv) {
       cfg.shm.name = shm_name;
       config::check_shm_names(cfg);  // --shm and the names derived from it
     }
+    check_simulation(cfg);  // the simulator's [sim] tables, before anything is opened
   } catch (const config::ConfigError& e) {
     log_error(e.what());
     return config::kConfigErrorExitStatus;
+  } catch (const std::exception& e) {  // the simulated cube's plug-in cannot be loaded
+    log_error(e.what());
+    return 1;
   }
   allow_non_rt = allow_non_rt || cfg.service.allow_non_rt;
   const int64_t period_ns = cfg.service.period_ns();

@@ -17,6 +17,7 @@
 #include "config/config_file.hpp"
 #include "config/dropin_writer.hpp"
 #include "estimator/param_table.hpp"
+#include "sim/sim_config.hpp"
 
 namespace cubed::config {
 namespace {
@@ -30,9 +31,10 @@ std::string source_dir() {
 const std::string kMinimal = "[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"timer\"\n";
 
 // The error message for `text` parsed as `name`, or a test failure if it loads.
+// As cubed checks a file with bus.kind = "fake": the service's loader, then the simulator's.
 std::string error_of(const std::string& text, const std::string& name = "test.toml") {
   try {
-    parse_config(text, name);
+    (void)sim::read_sim_config(parse_config(text, name));
   } catch (const ConfigError& e) {
     return e.what();
   }
@@ -70,10 +72,12 @@ TEST(ShippedFiles, SimTomlDescribesTheSimulatedCube) {
   EXPECT_DOUBLE_EQ(c.service.period_ms, 5.0);
   EXPECT_EQ(c.service.cpu, -1);
   EXPECT_EQ(c.shm.name, "/cubed.sim");
-  EXPECT_DOUBLE_EQ(c.sensors.chips[1].radius_m, 0.12);
-  EXPECT_EQ(c.sensors.chips[0].axis_sign[0], -1);
-  EXPECT_DOUBLE_EQ(c.sensors.chips[0].gyro_zero_rate_dps[2], 0.48);
-  EXPECT_DOUBLE_EQ(c.plant.theta_deg, 1.5);
+  const sim::SimConfig simulated = sim::read_sim_config(c);
+  EXPECT_EQ(simulated.command_channel, "/cubed.sim.command");
+  EXPECT_DOUBLE_EQ(simulated.sensors.chips[1].radius_m, 0.12);
+  EXPECT_EQ(simulated.sensors.chips[0].axis_sign[0], -1);
+  EXPECT_DOUBLE_EQ(simulated.sensors.chips[0].gyro_zero_rate_dps[2], 0.48);
+  EXPECT_DOUBLE_EQ(simulated.plant.theta_deg, 1.5);
 }
 
 TEST(ShippedFiles, CheckConfigSaysOk) {
@@ -124,11 +128,12 @@ TEST(Defaults, AbsentKeysKeepTheStructsDefaults) {
   EXPECT_EQ(c.estimator.snap_psd_rad2_s9, e.snap_psd_rad2_s9);
   EXPECT_EQ(c.estimator.mode, e.mode);
   EXPECT_EQ(c.calibration.sensor[0].accel.axis[2].scale, 1.0);
+  const sim::SimConfig simulated = sim::read_sim_config(c);
   const sim::PlantParams p;
-  EXPECT_EQ(c.plant.substep_s, p.substep_s);
+  EXPECT_EQ(simulated.plant.substep_s, p.substep_s);
   const sim::SensorModelParams m;
-  EXPECT_EQ(c.sensors.chips[1].accel_offset_mg, m.chips[1].accel_offset_mg);
-  EXPECT_EQ(c.sensors.seed, m.seed);
+  EXPECT_EQ(simulated.sensors.chips[1].accel_offset_mg, m.chips[1].accel_offset_mg);
+  EXPECT_EQ(simulated.sensors.seed, m.seed);
 }
 
 TEST(Defaults, IntegersAreAcceptedAsNumbersButNotTheOtherWay) {

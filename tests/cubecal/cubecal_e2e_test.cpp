@@ -30,6 +30,7 @@
 #include "logfmt/state_log.hpp"
 #include "raw_samples.hpp"
 #include "rocking_log.hpp"
+#include "sim/sim_config.hpp"
 
 namespace {
 
@@ -64,6 +65,7 @@ class CubecalEndToEnd : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("cubecal_e2e_" + std::to_string(getpid()));
     fs::create_directories(dir_);
     cfg_ = config::load_config(config_path_);
+    sim_ = sim::read_sim_config(cfg_);
     // One seed per pose: independent noise in each, as in separate recordings. No turn-on
     // bias in this config, so the truth stays the same constant offsets throughout.
     uint64_t seed = 1;
@@ -135,6 +137,7 @@ class CubecalEndToEnd : public ::testing::Test {
   static inline std::string config_path_, cube_sim_, cubecal_, cube_replay_, fit_args_;
   static inline fs::path dir_;
   static inline config::Config cfg_, fitted_, fitted_no_faces_;
+  static inline sim::SimConfig sim_;
   static inline CommandRun fit_, fit_no_faces_;
   static inline cubecal::testing::RockingStats rocking_;
 };
@@ -160,9 +163,9 @@ TEST_F(CubecalEndToEnd, FitSucceedsAndReportsEverySection) {
 // simulated errors are 1–6 % and 20–40 mg, a hundred times larger.
 TEST_F(CubecalEndToEnd, RecoversTheSimulatedAccelerometerErrorsAndSigns) {
   ASSERT_EQ(fit_.status, 0) << fit_.output;
-  const double mg = cfg_.sensors.standard_gravity_m_s2 / 1000.0;
+  const double mg = sim_.sensors.standard_gravity_m_s2 / 1000.0;
   for (std::size_t s = 0; s < 2; ++s) {
-    const sim::ChipModelParams& chip = cfg_.sensors.chips[s];
+    const sim::ChipModelParams& chip = sim_.sensors.chips[s];
     const estimator::TriadCalibration& accel = fitted_.calibration.sensor[s].accel;
     for (std::size_t a = 0; a < 2; ++a) {
       SCOPED_TRACE("sensor" + std::to_string(s + 1) + " axis " + "xy"[a]);
@@ -189,7 +192,7 @@ TEST_F(CubecalEndToEnd, RecoversTheSimulatedAccelerometerErrorsAndSigns) {
 // from the poses alone, checked on recordings they never saw), z exactly ±g.
 TEST_F(CubecalEndToEnd, TheFacesReadGravityAlongZOnlyAfterCalibration) {
   ASSERT_EQ(fit_.status, 0) << fit_.output;
-  const double mg = cfg_.sensors.standard_gravity_m_s2 / 1000.0;
+  const double mg = sim_.sensors.standard_gravity_m_s2 / 1000.0;
   for (const char* face : {"z-up", "z-down"}) {
     const auto samples = cubecal::read_raw_samples(face_path(face));
     for (std::size_t s = 0; s < 2; ++s) {
@@ -220,7 +223,7 @@ TEST_F(CubecalEndToEnd, ThetaFromTheCalibratedEstimatorIsTheTruePrintTilt) {
   for (int deg : all) {
     SCOPED_TRACE("pose " + std::to_string(deg) + " deg");
     const double truth_deg = mean_theta(truth_path(deg), false) * kRadToDeg;
-    EXPECT_NEAR(truth_deg, cfg_.plant.theta_deg, 1e-9);
+    EXPECT_NEAR(truth_deg, sim_.plant.theta_deg, 1e-9);
     const auto samples = cubecal::read_raw_samples(pose_path(deg));
     auto theta_deg = [&](const estimator::Calibration& cal) {
       double sum = 0;
@@ -300,7 +303,7 @@ TEST_F(CubecalEndToEnd, RecoversTheGyroOffsetsAndTheZSignAndScaleFromMotion) {
   constexpr double kDps = std::numbers::pi / 180.0;
   for (std::size_t s = 0; s < 2; ++s) {
     SCOPED_TRACE("sensor" + std::to_string(s + 1));
-    const sim::ChipModelParams& chip = cfg_.sensors.chips[s];
+    const sim::ChipModelParams& chip = sim_.sensors.chips[s];
     const estimator::TriadCalibration& gyro = fitted_.calibration.sensor[s].gyro;
     for (std::size_t a = 0; a < 2; ++a) {
       EXPECT_EQ(gyro.axis[a].sign, chip.axis_sign[a]);

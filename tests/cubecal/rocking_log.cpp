@@ -10,16 +10,17 @@
 #include "sim/cube_sim.hpp"
 #include "sim/raw_sampler.hpp"
 #include "sim/scenario.hpp"
+#include "sim/sim_config.hpp"
 
 namespace cubed::cubecal::testing {
 
 RockingStats write_rocking_log(const config::Config& cfg, double amplitude_deg, double frequency_hz,
                                double duration_s, uint64_t seed, const std::string& path) {
   constexpr int64_t kStartNs = 10'000'000'000;  // past 2^32 ns, as cube-sim
-  sim::SensorModelParams sensors = cfg.sensors;
+  sim::SensorModelParams sensors = sim::read_sim_config(cfg).sensors;
   sensors.seed = seed;
-  const sim::Plant scratch(cfg.plant);
-  sim::CubeSimulator sim(cfg.plant, sensors, sim::parse_scenario("external:0", scratch, seed));
+  const sim::Plant scratch(sim::read_sim_config(cfg).plant);
+  sim::CubeSimulator sim(sim::read_sim_config(cfg).plant, sensors, sim::parse_scenario("external:0", scratch, seed));
   sim.anchor(kStartNs);
   const int64_t period_ns = cfg.service.period_ns();
 

@@ -18,7 +18,7 @@ cubed_add_gtest(NAME cubeid_model_mode_no_alloc_test SOURCES model_mode_no_alloc
 # --record, cubeid fit, then cubed in model mode with the fitted table. Real time: alone.
 include(${PROJECT_SOURCE_DIR}/bench/latency/probe.cmake)
 cubed_add_gtest(NAME cubeid_operator_chain_test SOURCES operator_chain_test.cpp
-                LIBS cubed_latency_probe cubed_logfmt cubed_config cubed_test_support cubed::shm TIMEOUT 300)
+                LIBS cubed_latency_probe cubed_logfmt cubed_config cubed_sim cubed_test_support cubed::shm TIMEOUT 300)
 target_compile_definitions(cubeid_operator_chain_test PRIVATE CUBED_EXE="$<TARGET_FILE:cubed>"
                            CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>" CUBESTAT_EXE="$<TARGET_FILE:cubestat>"
                            CUBEID_EXE="$<TARGET_FILE:cubeid>")

@@ -15,6 +15,7 @@
 #include "config/config.hpp"
 #include "id_experiment.hpp"
 #include "logfmt/state_log.hpp"
+#include "sim/sim_config.hpp"
 
 namespace {
 
@@ -33,12 +34,13 @@ class CubeidCli : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("cubeid_cli_" + std::to_string(getpid()));
     fs::create_directories(dir_);
     cfg_ = config::load_config(source_ + "/config/sim.toml");
+    sim_ = sim::read_sim_config(cfg_);
   }
   void TearDown() override { fs::remove_all(dir_); }
 
   // torque_scale 0 writes a log without any torque (a free fall only).
   std::string write_log(const std::string& name, double torque_scale) {
-    const auto rows = cubeid::testing::run_experiment(cfg_.plant, cfg_.sensors, 5'000'000, 30.0, 3);
+    const auto rows = cubeid::testing::run_experiment(sim_.plant, sim_.sensors, 5'000'000, 30.0, 3);
     const std::string path = (dir_ / name).string();
     std::ofstream out(path);
     static constexpr std::string_view kExtra[] = {"wheel_speed", "motor_torque_nm"};
@@ -54,6 +56,7 @@ class CubeidCli : public ::testing::Test {
   std::string source_, cubeid_;
   fs::path dir_;
   config::Config cfg_;
+  sim::SimConfig sim_;
 };
 
 TEST_F(CubeidCli, FitsATruthLogAndWritesTheModelTable) {
@@ -68,7 +71,7 @@ TEST_F(CubeidCli, FitsATruthLogAndWritesTheModelTable) {
       "[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"timer\"\n[estimator]\nmode = \"model\"\n" +
           read_text(dir_ / "model.toml"),
       "model.toml");
-  const sim::PlantParams& p = cfg_.plant;
+  const sim::PlantParams& p = sim_.plant;
   EXPECT_NEAR(fitted.estimator.model.inertia_kg_m2,
               p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m, 1e-7);
   EXPECT_NEAR(fitted.estimator.model.mass_distance_kg_m,
@@ -89,7 +92,7 @@ TEST_F(CubeidCli, WithoutOutWritesTheModelDropInBesideTheConfig) {
   EXPECT_NE(r.output.find("Wrote " + dropin), std::string::npos) << r.output;
   const config::Config loaded = config::load_config(main);
   ASSERT_EQ(loaded.files, (std::vector<std::string>{main, dropin}));
-  const sim::PlantParams& p = cfg_.plant;
+  const sim::PlantParams& p = sim_.plant;
   EXPECT_NEAR(loaded.estimator.model.inertia_kg_m2,
               p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m, 1e-7);
   EXPECT_EQ(loaded.estimator.mode, cfg_.estimator.mode);
@@ -122,7 +125,7 @@ TEST_F(CubeidCli, RefusesALogWithoutTheMotorColumnsNamingTheColumn) {
 // motor report was stale, left out — here every tenth row is such a row and carries a garbage
 // phi_ddot that would ruin the fit if it were used.
 TEST_F(CubeidCli, FitsACubestatRecordingAndLeavesOutInvalidAndStaleRows) {
-  const auto rows = cubeid::testing::run_experiment(cfg_.plant, cfg_.sensors, 5'000'000, 30.0, 3);
+  const auto rows = cubeid::testing::run_experiment(sim_.plant, sim_.sensors, 5'000'000, 30.0, 3);
   const std::string path = (dir_ / "recording.csv").string();
   {
     std::ofstream out(path);

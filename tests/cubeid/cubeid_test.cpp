@@ -19,6 +19,7 @@
 #include "model_toml.hpp"
 #include "pipeline/estimator_input.hpp"
 #include "replay/replay_sample.hpp"
+#include "sim/sim_config.hpp"
 
 namespace {
 
@@ -47,9 +48,11 @@ class CubeidFit : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     cfg_ = config::load_config(std::string(std::getenv("CUBED_SOURCE_DIR")) + "/config/sim.toml");
-    rows_ = cubeid::testing::run_experiment(cfg_.plant, cfg_.sensors, 5'000'000, 60.0, 5);
+    sim_ = sim::read_sim_config(cfg_);
+    rows_ = cubeid::testing::run_experiment(sim_.plant, sim_.sensors, 5'000'000, 60.0, 5);
   }
   static inline config::Config cfg_;
+  static inline sim::SimConfig sim_;
   static inline std::vector<cubeid::testing::ExperimentRow> rows_;
 };
 
@@ -102,8 +105,8 @@ TEST_F(CubeidFit, TheExperimentExercisesEveryRegressor) {
 }
 
 TEST_F(CubeidFit, RecoversThePlantsParametersFromItsTrueState) {
-  const Truth want = plant_truth(cfg_.plant);
-  const cubeid::DynamicsFit fit = cubeid::fit_dynamics(from_truth(rows_), {cfg_.plant.gravity_m_s2, 0.7});
+  const Truth want = plant_truth(sim_.plant);
+  const cubeid::DynamicsFit fit = cubeid::fit_dynamics(from_truth(rows_), {sim_.plant.gravity_m_s2, 0.7});
   // The truth obeys the model exactly (RK4 at 4 kHz, floor and brake never touched): only
   // rounding is left.
   EXPECT_NEAR(fit.inertia_kg_m2.value, want.J, 1e-6 * want.J);
@@ -121,7 +124,7 @@ TEST_F(CubeidFit, RecoversThePlantsParametersFromItsTrueState) {
 // the parameters fall within 2 standard errors ~95 % of the time and the stated error matches
 // the spread.
 TEST_F(CubeidFit, StandardErrorsDescribeTheSpreadUnderNoise) {
-  const Truth want = plant_truth(cfg_.plant);
+  const Truth want = plant_truth(sim_.plant);
   std::mt19937_64 rng(11);
   std::normal_distribution<double> noise(0.0, 0.5);
   constexpr int kDraws = 40;
@@ -130,7 +133,7 @@ TEST_F(CubeidFit, StandardErrorsDescribeTheSpreadUnderNoise) {
   for (int d = 0; d < kDraws; ++d) {
     std::vector<cubeid::IdSample> samples = from_truth(rows_);
     for (auto& s : samples) s.phi_ddot += noise(rng);
-    const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, {cfg_.plant.gravity_m_s2, 0.7});
+    const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, {sim_.plant.gravity_m_s2, 0.7});
     within_J += std::fabs(fit.inertia_kg_m2.value - want.J) < 2 * fit.inertia_kg_m2.standard_error ? 1 : 0;
     within_ml += std::fabs(fit.mass_distance_kg_m.value - want.ml) < 2 * fit.mass_distance_kg_m.standard_error ? 1 : 0;
     sum_J += fit.inertia_kg_m2.value;
@@ -149,7 +152,7 @@ TEST_F(CubeidFit, RefusesAFreeFallAloneAndSaysWhichExperimentIsMissing) {
     if (s.torque_nm == 0.0) fall.push_back(s);
   }
   try {
-    (void)cubeid::fit_dynamics(fall, {cfg_.plant.gravity_m_s2, 0.7});
+    (void)cubeid::fit_dynamics(fall, {sim_.plant.gravity_m_s2, 0.7});
     FAIL() << "a fit without torque must be refused";
   } catch (const std::invalid_argument& e) {
     const std::string why = e.what();
@@ -167,9 +170,9 @@ TEST_F(CubeidFit, LeavesOutRowsOnTheFloorAndBraked) {
   braked.brake = true;
   braked.phi_ddot = -300;
   samples.push_back(braked);
-  const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, {cfg_.plant.gravity_m_s2, 0.7});
+  const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, {sim_.plant.gravity_m_s2, 0.7});
   EXPECT_EQ(fit.rows_excluded, 2u);
-  EXPECT_NEAR(fit.inertia_kg_m2.value, plant_truth(cfg_.plant).J, 1e-6);
+  EXPECT_NEAR(fit.inertia_kg_m2.value, plant_truth(sim_.plant).J, 1e-6);
 }
 
 }  // namespace
@@ -180,7 +183,7 @@ namespace {
 // estimator_input → Estimator (fused). The chips keep their noise and clocks but no offsets
 // or gain errors (calibration is cubecal's test), so the calibration is the mounting's signs.
 std::vector<cubeid::IdSample> from_estimator(const config::Config& cfg) {
-  sim::SensorModelParams sensors = cfg.sensors;
+  sim::SensorModelParams sensors = sim::read_sim_config(cfg).sensors;
   estimator::Calibration cal;
   for (std::size_t c = 0; c < 2; ++c) {
     auto& chip = sensors.chips[c];
@@ -190,7 +193,7 @@ std::vector<cubeid::IdSample> from_estimator(const config::Config& cfg) {
     }
   }
   sensors.accel_bias_sigma_mg = sensors.gyro_bias_sigma_dps = 0;
-  const auto rows = cubeid::testing::run_experiment(cfg.plant, sensors, 5'000'000, 60.0, 5);
+  const auto rows = cubeid::testing::run_experiment(sim::read_sim_config(cfg).plant, sensors, 5'000'000, 60.0, 5);
   estimator::Estimator est(cfg.estimator, cal);
   std::vector<cubeid::IdSample> out;
   for (const auto& r : rows) {
@@ -215,10 +218,10 @@ std::vector<cubeid::IdSample> from_estimator(const config::Config& cfg) {
 // phi_dot errors. Without the settling J comes out further off (0.56 % against 0.37 % when
 // this was written; ~1 % before the fused filter followed torque steps).
 TEST_F(CubeidFit, FromTheEstimatorsPhiAndPhiDdotWithinASmallMultipleOfTheStandardErrors) {
-  const Truth want = plant_truth(cfg_.plant);
+  const Truth want = plant_truth(sim_.plant);
   const std::vector<cubeid::IdSample> samples = from_estimator(cfg_);
   ASSERT_GT(samples.size(), 10'000u);
-  const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, {cfg_.plant.gravity_m_s2, 0.7, 100'000'000, 0.02});
+  const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, {sim_.plant.gravity_m_s2, 0.7, 100'000'000, 0.02});
   std::printf("estimator-based fit: J %.6g +- %.2g (true %.6g), m l %.6g +- %.2g (true %.6g), C_b %.3g +- %.2g "
               "(true %.3g), C_w %.3g +- %.2g (true %.3g); residual %.3g rad/s^2, rho %.2f\n",
               fit.inertia_kg_m2.value, fit.inertia_kg_m2.standard_error, want.J, fit.mass_distance_kg_m.value,
@@ -240,6 +243,6 @@ TEST_F(CubeidFit, FromTheEstimatorsPhiAndPhiDdotWithinASmallMultipleOfTheStandar
   EXPECT_NEAR(fit.mass_distance_kg_m.value, want.ml, 0.01 * want.ml);
   EXPECT_NEAR(fit.wheel_friction_nm_s.value, want.C_w, 0.05 * want.C_w);
 
-  const cubeid::DynamicsFit unsettled = cubeid::fit_dynamics(samples, {cfg_.plant.gravity_m_s2, 0.7, 0, 0.02});
+  const cubeid::DynamicsFit unsettled = cubeid::fit_dynamics(samples, {sim_.plant.gravity_m_s2, 0.7, 0, 0.02});
   EXPECT_GT(std::fabs(unsettled.inertia_kg_m2.value - want.J), std::fabs(fit.inertia_kg_m2.value - want.J));
 }

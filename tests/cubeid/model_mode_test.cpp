@@ -15,6 +15,7 @@
 #include "pipeline/estimator_input.hpp"
 #include "replay/replay_sample.hpp"
 #include "sim/plant.hpp"
+#include "sim/sim_config.hpp"
 
 namespace {
 
@@ -29,9 +30,10 @@ class ModelMode : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     cfg_ = config::load_config(std::string(std::getenv("CUBED_SOURCE_DIR")) + "/config/sim.toml");
+    sim_ = sim::read_sim_config(cfg_);
     // Chips with noise and clocks but no offsets or gain errors: the comparison is of the
     // modes, not of a calibration (cubecal's tests cover that).
-    sensors_ = cfg_.sensors;
+    sensors_ = sim_.sensors;
     for (std::size_t c = 0; c < 2; ++c) {
       auto& chip = sensors_.chips[c];
       chip.accel_offset_mg = chip.accel_gain_error = chip.gyro_zero_rate_dps = chip.gyro_gain_error = {0, 0, 0};
@@ -40,7 +42,7 @@ class ModelMode : public ::testing::Test {
       }
     }
     sensors_.accel_bias_sigma_mg = sensors_.gyro_bias_sigma_dps = 0;
-    rows_ = cubeid::testing::run_experiment(cfg_.plant, sensors_, 5'000'000, 60.0, 5);
+    rows_ = cubeid::testing::run_experiment(sim_.plant, sensors_, 5'000'000, 60.0, 5);
   }
 
   static Errors run(estimator::Mode mode, bool with_drive, double inertia_scale = 1.0) {
@@ -72,6 +74,8 @@ class ModelMode : public ::testing::Test {
   }
 
   static inline config::Config cfg_;
+
+  static inline sim::SimConfig sim_;
   static inline sim::SensorModelParams sensors_;
   static inline estimator::Calibration calibration_;
   static inline std::vector<cubeid::testing::ExperimentRow> rows_;
@@ -82,7 +86,7 @@ class ModelMode : public ::testing::Test {
 TEST_F(ModelMode, ItsProcessModelIsThePlantsEquation) {
   estimator::Params p = cfg_.estimator;
   estimator::ModelFilter filter(p);
-  const sim::Plant plant(cfg_.plant);
+  const sim::Plant plant(sim_.plant);
   for (int i = 0; i < 50; ++i) {
     const double phi = 0.6 * std::sin(1.3 * i), phi_dot = 2.0 * std::cos(0.7 * i), wheel = 150.0 * std::sin(0.4 * i),
                  torque = 0.3 * std::cos(2.1 * i);

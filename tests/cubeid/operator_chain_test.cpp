@@ -30,6 +30,7 @@
 #include "config/config.hpp"
 #include "config_copy.hpp"
 #include "logfmt/raw_log.hpp"
+#include "sim/sim_config.hpp"
 
 namespace cubed::test {
 namespace {
@@ -172,7 +173,7 @@ TEST(OperatorChain, IdentifyWithTheBalancerFitWithCubeidThenRunTheModelModeLive)
   const config::Config fitted = config::parse_config(
       "[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"timer\"\n[estimator]\nmode = \"model\"\n" + read_text(table),
       table);
-  const sim::PlantParams& p = sim.plant;
+  const sim::PlantParams p = sim::read_sim_config(sim).plant;
   const double true_j = p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m;
   const double true_ml = p.body_mass_kg * p.body_com_distance_m + p.wheel_mass_kg * p.wheel_distance_m;
   const double j = fitted.estimator.model.inertia_kg_m2, ml = fitted.estimator.model.mass_distance_kg_m;

@@ -12,3 +12,14 @@ cubed_tests_spawn(loop_syscall_test)
 
 # A lost data-ready edge polled a quarter period late, the fake line's level kept high meanwhile.
 cubed_add_gtest(NAME loop_lost_edge_test SOURCES lost_edge_test.cpp LIBS cubed_service cubed_test_support TIMEOUT 60)
+
+# The production binaries contain no simulator; cube-sim (which does) is the check's control.
+add_test(NAME loop_no_simulator_in_production_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/no_simulator.sh ${CMAKE_NM} $<TARGET_FILE:cubed-sim-hardware>
+                 $<TARGET_FILE:cube-sim> $<TARGET_FILE:cubed> $<TARGET_FILE:cube-balancer> $<TARGET_FILE:cubestat>
+                 $<TARGET_FILE:cube-bridge> $<TARGET_FILE:cubecal> $<TARGET_FILE:cubeid> $<TARGET_FILE:cube-replay>)
+# These two run the loop in their own process: they load the simulated cube's plug-in by path.
+foreach(t loop_no_alloc_test loop_lost_edge_test)
+  target_compile_definitions(${t} PRIVATE CUBED_SIM_PLUGIN="$<TARGET_FILE:cubed-sim-hardware>")
+  add_dependencies(${t} cubed-sim-hardware)
+endforeach()

@@ -21,6 +21,7 @@
 #include "config_copy.hpp"
 #include "estimator/estimator.hpp"
 #include "loop/hardware.hpp"
+#include "loop/simulation_plugin.hpp"
 #include "loop/loop.hpp"
 #include "lsm9ds0/driver.hpp"
 #include "rt/log_queue.hpp"
@@ -36,6 +37,7 @@ TEST(LostEdge, EveryLostEdgeIsPolledAQuarterPeriodLateAndNoSampleIsLost) {
       write_sim_config_copy({{"name", "\"" + shm_name + "\""}, {"drop_every_nth", "7"}},
                             binary_dir() + "/loop_lost_edge_test.toml");
   const config::Config cfg = config::load_config(config_path);
+  service::load_simulation_plugin(CUBED_SIM_PLUGIN);  // as cubed finds it beside itself
   ASSERT_EQ(cfg.data_ready.drop_every_nth, 7u);
   ASSERT_EQ(cfg.data_ready.timeout_periods, 1.25);
   const int64_t period_ns = 5'000'000;

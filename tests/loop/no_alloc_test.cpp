@@ -21,6 +21,7 @@
 #include "config/config.hpp"
 #include "estimator/estimator.hpp"
 #include "loop/hardware.hpp"
+#include "loop/simulation_plugin.hpp"
 #include "loop/loop.hpp"
 #include "lsm9ds0/driver.hpp"
 #include "rt/log_drain.hpp"
@@ -73,6 +74,7 @@ TEST(LoopSteadyState, NoAllocationNoPageFaultOverTenThousandCycles) {
        {"reverify_every_cycles", "200\nstale_limit_cycles = 10"}},
       binary_dir() + "/loop_no_alloc_test.toml");
   const config::Config cfg = config::load_config(config_path);
+  service::load_simulation_plugin(CUBED_SIM_PLUGIN);  // as cubed finds it beside itself
   ASSERT_EQ(cfg.service.period_ms, 1.0);
   ASSERT_FALSE(cfg.bus.emulate_bus_time);
   const int64_t period_ns = 1'000'000;

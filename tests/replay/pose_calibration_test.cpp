@@ -25,6 +25,7 @@
 #include "sim/cube_sim.hpp"
 #include "sim/raw_sampler.hpp"
 #include "sim/scenario.hpp"
+#include "sim/sim_config.hpp"
 
 namespace cubed {
 namespace {
@@ -54,8 +55,8 @@ class PoseCalibration : public ::testing::Test {
   // the same chips (the same turn-on biases), as on one cube.
   static std::string simulate(const std::string& scenario) {
     const config::Config cfg = sim_config();
-    const sim::Plant scratch(cfg.plant);
-    sim::CubeSimulator sim(cfg.plant, cfg.sensors, sim::parse_scenario(scenario, scratch, cfg.sensors.seed));
+    const sim::Plant scratch(sim::read_sim_config(cfg).plant);
+    sim::CubeSimulator sim(sim::read_sim_config(cfg).plant, sim::read_sim_config(cfg).sensors, sim::parse_scenario(scenario, scratch, sim::read_sim_config(cfg).sensors.seed));
     sim.anchor(kStartNs);
     std::string name = scenario;
     for (char& c : name) c = c == ':' ? '_' : c;
@@ -84,7 +85,7 @@ class PoseCalibration : public ::testing::Test {
       ++n;
     }
     EXPECT_GT(n, 900u);
-    return sum / static_cast<double>(n) * kDeg - cfg.plant.theta_deg;
+    return sum / static_cast<double>(n) * kDeg - sim::read_sim_config(cfg).plant.theta_deg;
   }
 
   static inline fs::path dir_;
@@ -102,7 +103,7 @@ TEST_F(PoseCalibration, WithTheFacesTheEstimatorsThetaIsThePrintTilt) {
   const estimator::Calibration without = replay::fit_static_poses(poses_, z_uncalibrated, cfg.estimator.g_mps2);
   for (std::size_t s = 0; s < 2; ++s) {
     SCOPED_TRACE("sensor" + std::to_string(s + 1));
-    const sim::ChipModelParams& chip = cfg.sensors.chips[s];
+    const sim::ChipModelParams& chip = sim::read_sim_config(cfg).sensors.chips[s];
     const estimator::AxisCalibration& z = with.sensor[s].accel.axis[2];
     EXPECT_EQ(z.sign, chip.axis_sign[2]);
     EXPECT_NEAR(z.scale, 1.0 / (1.0 + chip.accel_gain_error[2]), 1e-3);

@@ -31,6 +31,7 @@
 #include "sim/cube_sim.hpp"
 #include "sim/raw_sampler.hpp"
 #include "sim/scenario.hpp"
+#include "sim/sim_config.hpp"
 
 namespace cubed {
 namespace {
@@ -68,9 +69,9 @@ Logs simulate(const std::string& scenario, double seconds) {
   const config::Config cfg = sim_config();
   // sim.toml's chips exactly (noise, clocks, radii, mounting, offsets, gain errors, its seed's
   // bias draws): its [calibration] was fitted to these chips.
-  const sim::SensorModelParams sensors = cfg.sensors;
-  const sim::Plant scratch(cfg.plant);
-  sim::CubeSimulator sim(cfg.plant, sensors, sim::parse_scenario(scenario, scratch, sensors.seed));
+  const sim::SensorModelParams sensors = sim::read_sim_config(cfg).sensors;
+  const sim::Plant scratch(sim::read_sim_config(cfg).plant);
+  sim::CubeSimulator sim(sim::read_sim_config(cfg).plant, sensors, sim::parse_scenario(scenario, scratch, sensors.seed));
   sim.anchor(kStartNs);
   std::ostringstream raw_out, truth_out;
   logfmt::RawLogWriter raw(raw_out);

@@ -1,18 +1,22 @@
-// [sim.plant] -> sim::PlantParams, [sim.sensors] [sim.sensors.chip1|chip2] ->
-// sim::SensorModelParams. Ranges: sim/plant_params.hpp and sensor_model_params.hpp.
-#include "config/sections.hpp"
+// [sim] -> SimParams, [sim.plant] -> PlantParams, [sim.sensors] [sim.sensors.chip1|chip2] ->
+// SensorModelParams. Ranges: sim/plant_params.hpp and sensor_model_params.hpp.
+#include "sim/sim_config.hpp"
 
 #include <stdexcept>
 
 #include <cubed/shm/names.hpp>
 
+#include "config/shm_names.hpp"
+#include "config/table_reader.hpp"
 #include "sim/plant.hpp"
 #include "sim/scenario.hpp"
 
-namespace cubed::config {
+namespace cubed::sim {
 namespace {
 
-void read_plant(TableReader& sim, sim::PlantParams& p) {
+using config::TableReader;
+
+void read_plant(TableReader& sim, PlantParams& p) {
   TableReader t = sim.table("plant");
   t.number("body_mass_kg", p.body_mass_kg, {0, 10, true}, "kg");
   t.number("body_com_distance_m", p.body_com_distance_m, {0, 0.5, true}, "metres");
@@ -34,7 +38,7 @@ void read_plant(TableReader& sim, sim::PlantParams& p) {
   t.finish();
 }
 
-void read_chip(TableReader& sensors, const char* key, sim::ChipModelParams& c) {
+void read_chip(TableReader& sensors, const char* key, ChipModelParams& c) {
   TableReader t = sensors.table(key);
   t.number("radius_m", c.radius_m, {1e-4, 0.5}, "metres");
   t.signs3("axis_sign", c.axis_sign);
@@ -45,7 +49,7 @@ void read_chip(TableReader& sensors, const char* key, sim::ChipModelParams& c) {
   t.finish();
 }
 
-void read_sensor_model(TableReader& sim, sim::SensorModelParams& p) {
+void read_sensor_model(TableReader& sim, SensorModelParams& p) {
   TableReader t = sim.table("sensors");
   read_chip(t, "chip1", p.chips[0]);
   read_chip(t, "chip2", p.chips[1]);
@@ -69,8 +73,8 @@ bool valid_channel_name(const std::string& name) { return name.empty() || shm::v
 
 bool valid_scenario(const std::string& spec) {
   try {
-    const sim::Plant plant{sim::PlantParams{}};
-    (void)sim::parse_scenario(spec, plant, 1);
+    const Plant plant{PlantParams{}};
+    (void)parse_scenario(spec, plant, 1);
     return true;
   } catch (const std::invalid_argument&) {
     return false;
@@ -79,7 +83,10 @@ bool valid_scenario(const std::string& spec) {
 
 }  // namespace
 
-void read_sim(TableReader& root, Config& config) {
+SimConfig read_sim_config(const config::Config& cubed) {
+  SimConfig config;
+  if (!cubed.document) return config;  // built in code, not read: the defaults
+  TableReader root(cubed.path, cubed.document.get(), "", config::SourcePosition{1, 1});
   TableReader sim = root.table("sim");
   sim.string("scenario", config.sim.scenario, valid_scenario,
              "a scenario: \"balance\", \"external:DEG\", \"static:DEG\", \"fall:DEG\", \"jumpup\" or "
@@ -89,6 +96,14 @@ void read_sim(TableReader& root, Config& config) {
   read_plant(sim, config.plant);
   read_sensor_model(sim, config.sensors);
   sim.finish();
+  config.command_channel = config.sim.command_channel.empty() ? cubed.shm.name + ".command" : config.sim.command_channel;
+  if (cubed.bus.kind == config::BusParams::Kind::fake)
+    config::check_shm_names(cubed.path, {{config.sim.command_channel.empty() ? "shm.name" : "sim.command_channel",
+                                          config.command_channel,
+                                          config.sim.command_channel.empty() ? "shm.name + \".command\"" : ""}});
+  return config;
 }
 
-}  // namespace cubed::config
+SimConfig load_sim_config(const std::string& path) { return read_sim_config(config::load_config(path)); }
+
+}  // namespace cubed::sim
