@@ -3,7 +3,8 @@
 // the raw log in the three estimator modes through the service's own path
 // (replay/replay_log.hpp; the model mode takes the log's drive columns as its inputs and
 // [estimator.model]'s parameters, for sim.toml the simulated plant's), with the calibration
-// fitted from the static poses as docs/physics.md §7 describes (replay/pose_calibration.hpp),
+// fitted from the static poses as docs/physics.md §7 describes, by cubecal's own fit (the one an
+// operator runs: clients/cubecal/pose_fit.hpp),
 // and prints RMS / max error and delay per output, writes the table as JSON and SVG plots.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -24,7 +25,8 @@
 #include "config/config.hpp"
 #include "error_metrics.hpp"
 #include "logfmt/state_log.hpp"
-#include "replay/pose_calibration.hpp"
+#include "pose_fit.hpp"  // cubecal's
+#include "raw_samples.hpp"
 #include "replay/replay_log.hpp"
 #include "svg_plot.hpp"
 
@@ -161,18 +163,25 @@ int main(int argc, char** argv) {
     report["config"] = config_path;
     report["calibration"] = "config";
     if (!poses.empty() && !config_calibration) {
-      std::vector<replay::StaticPose> fit_from;
+      // The operator's fit, exactly as `cubecal fit --pose DEG:FILE ... --face z-up:FILE ...`
+      // runs it (cubecal/pose_fit.hpp), with each pose's angle from the simulator's truth.
+      std::vector<cubecal::PoseRecording> fit_from;
       for (const std::string& p : poses) {
         const Track truth = read_track(fmt::format("{}/{}.truth.csv", dir, file_name(p)), false);
-        fit_from.push_back({fmt::format("{}/{}.raw.csv", dir, file_name(p)), mean(truth.phi)});
+        const std::string raw = fmt::format("{}/{}.raw.csv", dir, file_name(p));
+        fit_from.push_back({mean(truth.phi), raw, cubecal::read_raw_samples(raw)});
       }
       const bool with_faces = std::count(faces.begin(), faces.end(), "face:z-up") > 0 &&
                               std::count(faces.begin(), faces.end(), "face:z-down") > 0;
       if (!faces.empty() && !with_faces) throw std::invalid_argument("--face: give both face:z-up and face:z-down");
-      const replay::FacePoses face_logs{fmt::format("{}/{}.raw.csv", dir, file_name("face:z-up")),
-                                        fmt::format("{}/{}.raw.csv", dir, file_name("face:z-down"))};
-      calibration = with_faces ? replay::fit_static_poses(fit_from, face_logs, cfg.calibration, cfg.estimator.g_mps2)
-                               : replay::fit_static_poses(fit_from, cfg.calibration, cfg.estimator.g_mps2);
+      std::vector<cubecal::FaceRecording> face_logs;
+      if (with_faces) {
+        for (const auto& [face, scenario] : {std::pair{cubecal::Face::z_up, "face:z-up"}, {cubecal::Face::z_down, "face:z-down"}}) {
+          const std::string raw = fmt::format("{}/{}.raw.csv", dir, file_name(scenario));
+          face_logs.push_back({face, raw, cubecal::read_raw_samples(raw)});
+        }
+      }
+      calibration = cubecal::fit_poses(fit_from, cfg.calibration, cfg.estimator, face_logs).calibration;
       report["calibration"] = with_faces ? "fitted from static poses and the two faces" : "fitted from static poses";
       std::cout << "Calibration fitted from " << poses.size() << " static poses"
                 << (with_faces ? " and the two faces" : "") << " (cube = sign*scale*chip + offset):\n";

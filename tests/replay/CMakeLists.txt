@@ -5,6 +5,3 @@ cubed_add_gtest(NAME cube_replay_cli_test SOURCES cube_replay_cli_test.cpp LIBS 
 add_dependencies(cube_replay_cli_test cube-replay cube-sim)
 # They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
 cubed_tests_spawn(cube_replay_cli_test)
-# make accuracy's static-pose fit with the two face poses (the z axes, theta).
-cubed_add_gtest(NAME replay_pose_calibration_test SOURCES pose_calibration_test.cpp
-                LIBS cubed_replay cubed_sim cubed_config TIMEOUT 120)
