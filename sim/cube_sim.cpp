@@ -48,7 +48,7 @@ CubeSimulator::CubeSimulator(const PlantParams& plant, const SensorModelParams& 
 void CubeSimulator::record() noexcept {
   const PlantState& s = plant_.state();
   const double phi_ddot = last_inputs_.held ? last_inputs_.held_phi_ddot : plant_.phi_ddot(s, last_inputs_);
-  history_.push({plant_t_ns_, s.phi, s.phi_dot, phi_ddot, s.wheel_speed});
+  history_.push({{plant_t_ns_, s.phi, s.phi_dot, phi_ddot}, s.wheel_speed});
 }
 
 void CubeSimulator::anchor(int64_t t0_ns) noexcept {
@@ -118,8 +118,9 @@ lsm9ds0::DieReading CubeSimulator::latest(unsigned sensor, lsm9ds0::Die die, int
 
 Truth CubeSimulator::truth_at(int64_t t_ns) noexcept {
   advance_to(t_ns);
-  const StateSample s = history_.at(t_ns - anchor_ns_);
-  return {s.t_ns + anchor_ns_, s.phi, s.phi_dot, s.phi_ddot, plant_.params().theta_deg * kDegToRad, s.wheel_speed};
+  Truth truth{history_.at(t_ns - anchor_ns_), plant_.params().theta_deg * kDegToRad};
+  truth.t_ns += anchor_ns_;
+  return truth;
 }
 
 int64_t CubeSimulator::conversion_time_ns(unsigned sensor, lsm9ds0::Die die, uint64_t sample_index) const noexcept {

@@ -27,13 +27,9 @@
 
 namespace cubed::sim {
 
-struct Truth {
-  int64_t t_ns = 0;          // CLOCK_MONOTONIC (anchor + scenario time)
-  double phi = 0.0;          // rad
-  double phi_dot = 0.0;      // rad/s
-  double phi_ddot = 0.0;     // rad/s²
-  double theta = 0.0;        // rad
-  double wheel_speed = 0.0;  // rad/s, wheel relative to the body
+// The plant's state at an instant (t_ns: CLOCK_MONOTONIC, anchor + scenario time) and the tilt.
+struct Truth : logfmt::WheelMotion {
+  double theta = 0.0;  // rad
 };
 
 // What the motor driver applied, summed over the plant sub-steps of one interval: taken at each

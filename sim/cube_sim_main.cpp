@@ -198,7 +198,7 @@ int main(int argc, char** argv) {
       drive.fresh = true;
       raw.write(row, drive);
       const double extra[] = {t.wheel_speed, drive.motor_torque_nm, drive.brake ? 1.0 : 0.0};
-      truth.write({t.t_ns, t.phi, t.phi_dot, t.phi_ddot, t.theta}, extra);
+      truth.write({t, t.theta}, extra);
     }
     raw_file.flush();
     truth_file.flush();

@@ -22,7 +22,9 @@ int64_t StateHistory::newest_ns() const noexcept { return size_ == 0 ? 0 : get(s
 
 StateSample StateHistory::at(int64_t t_ns) const noexcept {
   if (size_ == 0) {
-    return StateSample{t_ns};
+    StateSample none;
+    none.t_ns = t_ns;
+    return none;
   }
   if (t_ns <= oldest_ns()) {
     return get(0);

@@ -8,15 +8,11 @@
 #include <cstdint>
 #include <vector>
 
+#include "logfmt/motion.hpp"
+
 namespace cubed::sim {
 
-struct StateSample {
-  int64_t t_ns = 0;
-  double phi = 0.0;          // rad
-  double phi_dot = 0.0;      // rad/s
-  double phi_ddot = 0.0;     // rad/s²
-  double wheel_speed = 0.0;  // rad/s, relative to the body
-};
+using StateSample = logfmt::WheelMotion;
 
 class StateHistory {
  public:

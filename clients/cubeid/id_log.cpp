@@ -50,8 +50,7 @@ std::vector<IdSample> read_state_log(std::istream& in, const std::string& path) 
   while (reader.next(row)) {
     const std::optional<logfmt::DriveRow> d = reader.drive();
     if (!d) no_drive(path);
-    samples.push_back({row.t_ns, row.phi, row.phi_dot, row.phi_ddot, d->wheel_speed_rad_s, d->motor_torque_nm, d->brake,
-                       d->fresh});
+    samples.push_back({{row, d->wheel_speed_rad_s}, d->motor_torque_nm, d->brake, d->fresh});
   }
   return samples;
 }

@@ -14,14 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "logfmt/motion.hpp"
+
 namespace cubed::cubeid {
 
-struct IdSample {
-  int64_t t_ns = 0;
-  double phi = 0;          // rad
-  double phi_dot = 0;      // rad/s
-  double phi_ddot = 0;     // rad/s²
-  double wheel_speed = 0;  // rad/s, relative to the body (ψ̇, the report's φ̇_w: docs/physics.md §5)
+// The motion (wheel_speed: ψ̇, the report's φ̇_w, docs/physics.md §5) and the drive.
+struct IdSample : logfmt::WheelMotion {
   double torque_nm = 0;    // T_M, N m
   bool brake = false;
   bool usable = true;      // the estimate was valid and the drive fresh (a recording's flags)

@@ -17,15 +17,12 @@
 #include <vector>
 
 #include "logfmt/drive_columns.hpp"
+#include "logfmt/motion.hpp"
 
 namespace cubed::logfmt {
 
-struct StateRow {
-  int64_t t_ns = 0;
-  double phi = 0.0;       // rad
-  double phi_dot = 0.0;   // rad/s
-  double phi_ddot = 0.0;  // rad/s²
-  double theta = 0.0;     // rad
+struct StateRow : Motion {
+  double theta = 0.0;  // rad
 };
 
 inline constexpr std::array<std::string_view, 5> kStateColumns = {"t_ns", "phi", "phi_dot", "phi_ddot", "theta"};

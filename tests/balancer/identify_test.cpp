@@ -63,7 +63,7 @@ TEST(Identify, TheBalancerRunsTheExperimentAndCubeidRecoversThePlant) {
       const sim::Truth& t = c.truth();
       shm::MotorReport r{};
       if (report.read(r) != shm::ReadResult::ok) return;
-      rows.push_back({{t.t_ns, t.phi, t.phi_dot, t.phi_ddot, r.wheel_speed_rad_s, r.applied_torque_nm,
+      rows.push_back({{{t, r.wheel_speed_rad_s}, r.applied_torque_nm,
                        (r.flags & shm::kReportBrakeOn) != 0},
                       (r.flags & shm::kReportMotorEnabled) != 0});
     });

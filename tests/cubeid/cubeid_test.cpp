@@ -38,8 +38,7 @@ Truth plant_truth(const sim::PlantParams& p) {
 std::vector<cubeid::IdSample> from_truth(const std::vector<cubeid::testing::ExperimentRow>& rows) {
   std::vector<cubeid::IdSample> out;
   for (const auto& r : rows) {
-    out.push_back({r.truth.t_ns, r.truth.phi, r.truth.phi_dot, r.truth.phi_ddot, r.truth.wheel_speed, r.torque_nm,
-                   false});
+    out.push_back({r.truth, r.torque_nm, false});
   }
   return out;
 }
@@ -202,7 +201,7 @@ std::vector<cubeid::IdSample> from_estimator(const config::Config& cfg) {
     replay::registers_from_row(r.raw, raw, fresh);
     const estimator::Output o = est.update(pipeline::estimator_input(pipeline::burst_from_raw(raw, fresh), r.raw.t_ns));
     if ((o.status & estimator::status::valid) == 0) continue;
-    out.push_back({r.raw.t_ns, o.phi, o.phi_dot, o.phi_ddot, r.truth.wheel_speed, r.torque_nm, false});
+    out.push_back({{{r.raw.t_ns, o.phi, o.phi_dot, o.phi_ddot}, r.truth.wheel_speed}, r.torque_nm, false});
   }
   return out;
 }

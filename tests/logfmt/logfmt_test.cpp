@@ -113,7 +113,7 @@ TEST(StateLog, HeaderAndLosslessRoundTrip) {
   static constexpr std::string_view kExtra[] = {"wheel_speed"};
   StateLogWriter w(io, kExtra);
   EXPECT_EQ(io.str(), "t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed\n");
-  const StateRow a{10'000'000'000, 0.1 + 0.2, -1.0 / 3.0, 6.02214076e23, std::numeric_limits<double>::denorm_min()};
+  const StateRow a{{10'000'000'000, 0.1 + 0.2, -1.0 / 3.0, 6.02214076e23}, std::numeric_limits<double>::denorm_min()};
   const double extra[] = {-123.456};
   w.write(a, extra);
   StateLogReader r(io, "truth.csv");
