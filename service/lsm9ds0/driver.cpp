@@ -84,16 +84,16 @@ int Lsm9ds0Pair::do_run(std::span<const hw::I2cTransaction> transactions) noexce
   if (r.error >= 0) return 0;
   ++counters_.bus_errors;
   if (is_nack(r.error)) ++counters_.nacks;
-  last_fault_ = DriverFault{};
-  last_fault_.kind = DriverFault::Kind::bus_error;
-  last_fault_.error = r.error;
-  last_fault_.address = transactions[r.failed].addr;
+  const uint16_t failed = transactions[r.failed].addr;
+  unsigned sensor = 0;
+  Die die = Die::gyro;
   for (unsigned s = 0; s < 2; ++s) {
     for (Die d : {Die::gyro, Die::accel}) {
-      if (address(s, d) == last_fault_.address) std::tie(last_fault_.sensor, last_fault_.die) = std::pair{s, d};
+      if (address(s, d) == failed) std::tie(sensor, die) = std::pair{s, d};
     }
   }
-  last_fault_.combined = transactions.data() == burst_.data() && sequencer_.plan() == hw::I2cTransferPlan::combined;
+  const bool combined = transactions.data() == burst_.data() && sequencer_.plan() == hw::I2cTransferPlan::combined;
+  last_fault_ = DriverFault::failed_transfer(sensor, die, failed, r.error, combined);
   return r.error;
 }
 
@@ -106,17 +106,9 @@ DriverFault Lsm9ds0Pair::probe(unsigned sensor, Die die) noexcept {
   const uint8_t expected = die == Die::gyro ? kGyroWhoAmI : kAccelWhoAmI;
   if (scratch_bytes_[0][1] != expected) {
     ++counters_.whoami_errors;
-    DriverFault f;
-    f.kind = DriverFault::Kind::whoami;
-    f.sensor = sensor;
-    f.die = die;
-    f.address = a;
-    f.reg = kWhoAmIRegister;
-    f.reg_name = "WHO_AM_I";
-    f.read = scratch_bytes_[0][1];
-    f.expected = expected;
-    last_fault_ = f;
-    return f;
+    last_fault_ = DriverFault::wrong_register(DriverFault::Kind::whoami, sensor, die, a, kWhoAmIRegister, "WHO_AM_I",
+                                              scratch_bytes_[0][1], expected);
+    return last_fault_;
   }
   return {};
 }
@@ -153,18 +145,9 @@ DriverFault Lsm9ds0Pair::verify_die(unsigned sensor, Die die) noexcept {
 
 DriverFault Lsm9ds0Pair::record_mismatch(unsigned sensor, const RegisterSetting& s, uint8_t value) noexcept {
   ++counters_.register_mismatches;
-  DriverFault f;
-  f.kind = DriverFault::Kind::mismatch;
-  f.sensor = sensor;
-  f.die = s.die;
-  f.address = address(sensor, s.die);
-  f.reg = s.reg;
-  f.reg_name = s.name;
-  f.read = value;
-  f.expected = s.set_bits;
-  f.expected_mask = s.set_bits | s.clear_bits;
-  last_fault_ = f;
-  return f;
+  last_fault_ = DriverFault::wrong_register(DriverFault::Kind::mismatch, sensor, s.die, address(sensor, s.die), s.reg,
+                                            s.name, value, s.set_bits, s.set_bits | s.clear_bits);
+  return last_fault_;
 }
 
 DriverFault Lsm9ds0Pair::configure_die(unsigned sensor, Die die) noexcept {

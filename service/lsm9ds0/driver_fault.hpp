@@ -31,6 +31,37 @@ struct DriverFault {
   bool combined = false;
 
   explicit operator bool() const noexcept { return kind != Kind::none; }
+
+  // The two shapes a fault takes: a transfer that failed, and a register that read back wrong
+  // (whoami: the expected value; mismatch: the bits that must be set, under `mask`).
+  static constexpr DriverFault failed_transfer(unsigned sensor, Die die, uint16_t address, int error,
+                                               bool combined) noexcept {
+    DriverFault f = at(Kind::bus_error, sensor, die, address);
+    f.error = error;
+    f.combined = combined;
+    return f;
+  }
+  static constexpr DriverFault wrong_register(Kind kind, unsigned sensor, Die die, uint16_t address, uint8_t reg,
+                                              const char* reg_name, uint8_t read, uint8_t expected,
+                                              uint8_t mask = 0xFF) noexcept {
+    DriverFault f = at(kind, sensor, die, address);
+    f.reg = reg;
+    f.reg_name = reg_name;
+    f.read = read;
+    f.expected = expected;
+    f.expected_mask = mask;
+    return f;
+  }
+
+ private:
+  static constexpr DriverFault at(Kind kind, unsigned sensor, Die die, uint16_t address) noexcept {
+    DriverFault f;
+    f.kind = kind;
+    f.sensor = sensor;
+    f.die = die;
+    f.address = address;
+    return f;
+  }
 };
 
 // E.g. "/dev/i2c-1 0x6b (sensor 1 gyro): WHO_AM_I read 0x00, expected 0xd4", or
