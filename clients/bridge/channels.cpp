@@ -176,20 +176,20 @@ const std::vector<ChannelInfo>& channel_infos() {
 ordered_json state_payload(const shm::RingSample& s, uint32_t missed_edges) {
   constexpr double kDegPerRad = 57.29577951308232;
   ordered_json j;
-  j["sample_seq"] = s.sample_seq;
-  j["edge_time_ns"] = s.edge_time_ns;
-  j["publish_time_ns"] = s.publish_time_ns;
-  j["edge_to_publish_s"] = static_cast<double>(s.publish_time_ns - s.edge_time_ns) * 1e-9;
-  j["phi_rad"] = s.phi;
-  j["phi_deg"] = s.phi * kDegPerRad;
-  j["phi_dot_rad_s"] = s.phi_dot;
-  j["phi_ddot_rad_s2"] = s.phi_ddot;
-  j["theta_rad"] = s.theta;
-  j["wheel_speed_rad_s"] = s.wheel_speed_rad_s;
-  j["motor_torque_nm"] = s.motor_torque_nm;
-  j["status"] = s.status;
+  j["sample_seq"] = s.state.sample_seq;
+  j["edge_time_ns"] = s.state.edge_time_ns;
+  j["publish_time_ns"] = s.state.publish_time_ns;
+  j["edge_to_publish_s"] = static_cast<double>(s.state.publish_time_ns - s.state.edge_time_ns) * 1e-9;
+  j["phi_rad"] = s.state.phi;
+  j["phi_deg"] = s.state.phi * kDegPerRad;
+  j["phi_dot_rad_s"] = s.state.phi_dot;
+  j["phi_ddot_rad_s2"] = s.state.phi_ddot;
+  j["theta_rad"] = s.state.theta;
+  j["wheel_speed_rad_s"] = s.state.wheel_speed_rad_s;
+  j["motor_torque_nm"] = s.state.motor_torque_nm;
+  j["status"] = s.state.status;
   j["missed_edges"] = missed_edges;
-  for (const StatusBit& b : kStatusBits) j[b.name] = (s.status & b.bit) != 0;
+  for (const StatusBit& b : kStatusBits) j[b.name] = (s.state.status & b.bit) != 0;
   return j;
 }
 

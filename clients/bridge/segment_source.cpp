@@ -54,7 +54,7 @@ void SegmentSource::read_ring(std::vector<Message>& out) {
       continue;
     }
     ++counters_.samples_read;
-    out.push_back({kStateChannel, static_cast<uint64_t>(s.edge_time_ns), dump(state_payload(s, missed_edges_))});
+    out.push_back({kStateChannel, static_cast<uint64_t>(s.state.edge_time_ns), dump(state_payload(s, missed_edges_))});
   }
 }
 

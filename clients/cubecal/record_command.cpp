@@ -144,8 +144,9 @@ int run_record(const RecordOptions& options, std::ostream& progress, std::ostrea
       continue;
     }
     last_sample_ns = shm::monotonic_ns();
-    if (const auto fault = fault_of(sample.status)) {
-      return refuse(fmt::format("sample {} has {} (status 0x{:x})", sample.sample_seq, *fault, sample.status));
+    if (const auto fault = fault_of(sample.state.status)) {
+      return refuse(
+          fmt::format("sample {} has {} (status 0x{:x})", sample.state.sample_seq, *fault, sample.state.status));
     }
     if (!options.moving) {
       if (const auto moved = still.add(sample.raw)) {
@@ -159,7 +160,7 @@ int run_record(const RecordOptions& options, std::ostream& progress, std::ostrea
       }
     }
     logfmt::RawRow row;
-    row.t_ns = sample.edge_time_ns;
+    row.t_ns = sample.state.edge_time_ns;
     for (std::size_t s = 0; s < 2; ++s) {
       for (std::size_t a = 0; a < 3; ++a) {
         row.accel[s][a] = sample.raw[s][a];

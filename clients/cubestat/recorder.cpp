@@ -38,7 +38,7 @@ class RecordFile {
 
   void write(const shm::RingSample& s) {
     logfmt::RawRow row;
-    row.t_ns = s.edge_time_ns;
+    row.t_ns = s.state.edge_time_ns;
     for (std::size_t k = 0; k < 2; ++k)
       for (std::size_t a = 0; a < 3; ++a) {
         row.accel[k][a] = s.raw[k][a];     // RingSample::raw axes: ax ay az gx gy gz
@@ -49,12 +49,13 @@ class RecordFile {
     std::string line = scratch_.str();
     if (!line.empty() && line.back() == '\n') line.pop_back();
     // {} is fmt's shortest representation that reads back to the same double.
-    fmt::format_to(std::back_inserter(line), ",{},{},{},{},{},{}", s.phi, s.phi_dot, s.phi_ddot, s.theta, s.status,
-                   s.sample_seq);
-    line += logfmt::format_drive({s.wheel_speed_rad_s, s.motor_torque_nm, (s.status & shm::kBrakeHolding) != 0,
-                                  (s.status & shm::kDriveFresh) != 0});
-    const int64_t whole = s.edge_time_ns / shm::kNsPerSecond, frac = s.edge_time_ns % shm::kNsPerSecond;
-    fmt::format_to(std::back_inserter(line), ",{}{}.{:09d}", s.edge_time_ns < 0 ? "-" : "", std::abs(whole), std::abs(frac));
+    const shm::State& st = s.state;
+    fmt::format_to(std::back_inserter(line), ",{},{},{},{},{},{}", st.phi, st.phi_dot, st.phi_ddot, st.theta, st.status,
+                   st.sample_seq);
+    line += logfmt::format_drive({st.wheel_speed_rad_s, st.motor_torque_nm, (st.status & shm::kBrakeHolding) != 0,
+                                  (st.status & shm::kDriveFresh) != 0});
+    const int64_t whole = st.edge_time_ns / shm::kNsPerSecond, frac = st.edge_time_ns % shm::kNsPerSecond;
+    fmt::format_to(std::back_inserter(line), ",{}{}.{:09d}", st.edge_time_ns < 0 ? "-" : "", std::abs(whole), std::abs(frac));
     line.push_back('\n');
     out_.write(line.data(), static_cast<std::streamsize>(line.size()));
   }
@@ -117,8 +118,8 @@ int run_record(const shm::SegmentReader& reader, const RecordOptions& opt) {
           continue;
         }
         file->write(s);
-        if (recorded == 0) first_seq = s.sample_seq;
-        last_seq = s.sample_seq;
+        if (recorded == 0) first_seq = s.state.sample_seq;
+        last_seq = s.state.sample_seq;
         ++recorded;
       }
       file->flush();

@@ -46,9 +46,9 @@ Sparkline phi_sparkline(const shm::Segment& segment, uint64_t newest_seq, uint64
     const uint64_t first = newest_seq - span_samples + 1;
     for (uint64_t seq = first; seq <= newest_seq; ++seq) {
       shm::RingSample s{};
-      if (segment.ring[seq % shm::kRingCapacity].load(s) != shm::ReadResult::ok || s.sample_seq != seq) continue;
+      if (segment.ring[seq % shm::kRingCapacity].load(s) != shm::ReadResult::ok || s.state.sample_seq != seq) continue;
       const std::size_t col = static_cast<std::size_t>((seq - first) * n_cols / span_samples);
-      sum[col] += s.phi;
+      sum[col] += s.state.phi;
       ++count[col];
       ++used;
     }

@@ -15,16 +15,16 @@ RingNext RingCursor::next(RingSample& out) noexcept {
   }
   RingSample s;
   if (seg.ring[next_seq_ % kRingCapacity].load(s) != ReadResult::ok) return {RingStatus::none_yet, 0};
-  if (s.sample_seq == next_seq_) {
+  if (s.state.sample_seq == next_seq_) {
     out = s;
     ++next_seq_;
     return {RingStatus::sample, 0};
   }
-  if (s.sample_seq < next_seq_) return {RingStatus::none_yet, 0};  // slot still holds an older lap
+  if (s.state.sample_seq < next_seq_) return {RingStatus::none_yet, 0};  // slot still holds an older lap
   // Lapped. The writer fills slots in sample order and the ring before the hot block, so
   // once sample n is published every sample <= n - capacity is overwritten; nothing newer is
   // counted lost, which makes the count exact.
-  uint64_t newest = s.sample_seq;
+  uint64_t newest = s.state.sample_seq;
   State st;
   if (seg.state.load(st) == ReadResult::ok && st.sample_seq > newest) newest = st.sample_seq;
   const uint64_t resume = newest - kRingCapacity + 1;

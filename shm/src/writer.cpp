@@ -71,16 +71,7 @@ void SegmentWriter::publish(const State& state) noexcept {
 
 void SegmentWriter::publish(const State& state, const int16_t (&raw)[kSensors][kAxes]) noexcept {
   RingSample r{};
-  r.sample_seq = state.sample_seq;
-  r.edge_time_ns = state.edge_time_ns;
-  r.publish_time_ns = state.publish_time_ns;
-  r.phi = state.phi;
-  r.phi_dot = state.phi_dot;
-  r.phi_ddot = state.phi_ddot;
-  r.theta = state.theta;
-  r.wheel_speed_rad_s = state.wheel_speed_rad_s;
-  r.motor_torque_nm = state.motor_torque_nm;
-  r.status = state.status;
+  r.state = state;
   std::memcpy(r.raw, raw, sizeof r.raw);
   const std::size_t slot = state.sample_seq % kRingCapacity;
   seg_->ring[slot].store(r, ring_seq_[slot]);

@@ -85,22 +85,22 @@ Trial run_trial(int attempt) {
       t.lost += next.lost;
       continue;
     }
-    const double phi_deg = s.phi * 180.0 / kPi;
+    const double phi_deg = s.state.phi * 180.0 / kPi;
     if (up_ns == 0) {
-      if ((s.status & shm::kValid) && std::fabs(phi_deg) < kUpDeg) {
-        up_ns = s.edge_time_ns;
+      if ((s.state.status & shm::kValid) && std::fabs(phi_deg) < kUpDeg) {
+        up_ns = s.state.edge_time_ns;
         t.jumped = true;
         t.jump_s = static_cast<double>(up_ns - start_ns) * 1e-9;
-      } else if (s.edge_time_ns - start_ns > kJumpWithinNs) {
+      } else if (s.state.edge_time_ns - start_ns > kJumpWithinNs) {
         t.why = "no jump-up within 5 s";
         break;
       }
       continue;
     }
-    if (s.edge_time_ns < up_ns + kSettleNs) continue;
-    if (s.edge_time_ns > up_ns + kSettleNs + kMeasureNs) break;
+    if (s.state.edge_time_ns < up_ns + kSettleNs) continue;
+    if (s.state.edge_time_ns > up_ns + kSettleNs + kMeasureNs) break;
     ++t.samples;
-    if (!(s.status & shm::kValid)) ++t.invalid;
+    if (!(s.state.status & shm::kValid)) ++t.invalid;
     sum2 += phi_deg * phi_deg;
     t.max_deg = std::max(t.max_deg, std::fabs(phi_deg));
     ++n;

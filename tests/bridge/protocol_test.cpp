@@ -78,11 +78,11 @@ void expect_matches(const json& payload, const json& schema, const std::string& 
 
 TEST(Channels, PayloadsMatchTheirSchemas) {
   shm::RingSample s{};
-  s.sample_seq = 42;
-  s.edge_time_ns = 1'000'000;
-  s.publish_time_ns = 1'100'000;
-  s.phi = 0.1;
-  s.status = shm::kValid | shm::kDriveFresh;
+  s.state.sample_seq = 42;
+  s.state.edge_time_ns = 1'000'000;
+  s.state.publish_time_ns = 1'100'000;
+  s.state.phi = 0.1;
+  s.state.status = shm::kValid | shm::kDriveFresh;
   const json state = json::parse(state_payload(s, 3).dump());
   expect_matches(state, channel_schema(kStateChannel), "state");
   EXPECT_EQ(state["sample_seq"], 42);

@@ -68,21 +68,21 @@ TEST(LostEdge, EveryLostEdgeIsPolledAQuarterPeriodLateAndNoSampleIsLost) {
   std::vector<int64_t> poll_delays;
   bool polled_before = false;
   for (shm::RingSample s{}; cursor.next(s).status == shm::RingStatus::sample;) {
-    EXPECT_EQ(s.sample_seq, seq + 1) << "no sample skipped";
-    seq = s.sample_seq;
-    if (s.status & shm::kEdgeMissed) {
+    EXPECT_EQ(s.state.sample_seq, seq + 1) << "no sample skipped";
+    seq = s.state.sample_seq;
+    if (s.state.status & shm::kEdgeMissed) {
       ++polled;
       // Polled at the wake-up time: how long after the edge before it.
       if (!polled_before && previous_edge != 0) {
-        worst_poll_delay_ns = std::max(worst_poll_delay_ns, s.edge_time_ns - previous_edge);
-        poll_delays.push_back(s.edge_time_ns - previous_edge);
+        worst_poll_delay_ns = std::max(worst_poll_delay_ns, s.state.edge_time_ns - previous_edge);
+        poll_delays.push_back(s.state.edge_time_ns - previous_edge);
       }
-      EXPECT_NE(s.status & shm::kSensor1Ok, 0u) << "sample " << s.sample_seq;
+      EXPECT_NE(s.state.status & shm::kSensor1Ok, 0u) << "sample " << s.state.sample_seq;
     }
-    if (previous_publish != 0) worst_gap_ns = std::max(worst_gap_ns, s.publish_time_ns - previous_publish);
-    polled_before = (s.status & shm::kEdgeMissed) != 0;
-    previous_edge = s.edge_time_ns;
-    previous_publish = s.publish_time_ns;
+    if (previous_publish != 0) worst_gap_ns = std::max(worst_gap_ns, s.state.publish_time_ns - previous_publish);
+    polled_before = (s.state.status & shm::kEdgeMissed) != 0;
+    previous_edge = s.state.edge_time_ns;
+    previous_publish = s.state.publish_time_ns;
   }
   std::printf("%llu cycles in %.3f s: %llu polled after a lost edge (counters: %llu timeouts, %llu stale samples); "
               "poll at most %.3f ms after the edge before it, longest gap between publishes %.3f ms (SCHED_FIFO %s)\n",

@@ -153,11 +153,11 @@ TEST(LoopSteadyState, NoAllocationNoPageFaultOverTenThousandCycles) {
           shm::RingSample s{};
           const shm::RingNext n = cursor.next(s);
           if (n.status == shm::RingStatus::sample) {
-            if (s.sample_seq != expected) ring.contiguous = false;
-            expected = s.sample_seq + 1;
-            ring.last_seq = s.sample_seq;
+            if (s.state.sample_seq != expected) ring.contiguous = false;
+            expected = s.state.sample_seq + 1;
+            ring.last_seq = s.state.sample_seq;
             ++ring.samples;
-            if (s.status & shm::kDriveFresh) ++ring.drive_fresh;
+            if (s.state.status & shm::kDriveFresh) ++ring.drive_fresh;
           } else if (n.status == shm::RingStatus::lost) {
             ring.lost += n.lost;
             ring.contiguous = false;

@@ -145,7 +145,7 @@ TEST(ShmHostile, AForeignCounterFlipCostsOneReadNotAPermanentFlip) {
   }
   RingSample rs{};
   ASSERT_EQ(cursor.next(rs).status, RingStatus::sample) << "the flipped ring slot, rewritten";
-  EXPECT_EQ(rs.sample_seq, 6U);
+  EXPECT_EQ(rs.state.sample_seq, 6U);
   Stats st{};
   EXPECT_EQ(r.read_stats(st), ReadResult::busy);
   w.publish_stats(Stats{});

@@ -302,7 +302,7 @@ TEST(ShmSegment, WriterKilledMidWriteGivesBusyNotAHangAndDoesNotBlockARestart) {
   EXPECT_EQ(s.sample_seq, 1U);
   RingSample rs;
   EXPECT_EQ(cursor.next(rs).status, RingStatus::sample);  // the cursor followed the reopen
-  EXPECT_EQ(rs.sample_seq, 1U);
+  EXPECT_EQ(rs.state.sample_seq, 1U);
 }
 
 TEST(ShmSegment, WriterKilledBetweenWritesTurnsStale) {
@@ -346,7 +346,7 @@ TEST(ShmSegment, RingCursorReportsLossesExactly) {
         lost += n.lost;
         continue;
       }
-      EXPECT_EQ(rs.sample_seq, expect);
+      EXPECT_EQ(rs.state.sample_seq, expect);
       EXPECT_TRUE(consistent(rs));
       ++delivered;
     }
@@ -366,7 +366,7 @@ TEST(ShmSegment, RingCursorReportsLossesExactly) {
   EXPECT_EQ(first.status, RingStatus::lost);
   EXPECT_EQ(first.lost, seq - kRingCapacity);
   EXPECT_EQ(late.next(rs).status, RingStatus::sample);
-  EXPECT_EQ(rs.sample_seq, seq - kRingCapacity + 1);
+  EXPECT_EQ(rs.state.sample_seq, seq - kRingCapacity + 1);
 }
 
 TEST(ShmSegment, WaitForNewSampleReturnsASampleOrTimesOut) {

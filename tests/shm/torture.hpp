@@ -38,15 +38,15 @@ inline bool consistent(const State& s) {
          s.missed_edges == e.missed_edges;
 }
 
+// A ring slot: the state it was published with (every field) and the raw registers.
 inline bool consistent(const RingSample& r) {
-  const State e = state_for(r.sample_seq);
+  if (r.state.sample_seq == 0) return false;  // a slot is read only once written
   int16_t raw[kSensors][kAxes];
-  raw_for(r.sample_seq, raw);
+  raw_for(r.state.sample_seq, raw);
   for (int i = 0; i < kSensors; ++i)
     for (int j = 0; j < kAxes; ++j)
       if (r.raw[i][j] != raw[i][j]) return false;
-  return r.edge_time_ns == e.edge_time_ns && r.publish_time_ns == e.publish_time_ns && r.phi == e.phi &&
-         r.phi_dot == e.phi_dot && r.phi_ddot == e.phi_ddot && r.theta == e.theta && r.status == e.status;
+  return consistent(r.state);
 }
 
 // Publishes 1, 2, 3, ... until `stop`; returns the last sample_seq published.
@@ -94,8 +94,8 @@ inline ReaderResult run_reader(const SegmentReader& r, uint64_t reads, int64_t d
       if (n.status == RingStatus::sample) {
         ++res.ring_samples;
         if (!consistent(rs)) ++res.ring_torn;
-        if (rs.sample_seq != expect_ring) ++res.ring_out_of_order;
-        expect_ring = rs.sample_seq + 1;
+        if (rs.state.sample_seq != expect_ring) ++res.ring_out_of_order;
+        expect_ring = rs.state.sample_seq + 1;
       } else if (n.status == RingStatus::lost) {
         res.ring_lost += n.lost;
         expect_ring += n.lost;

@@ -42,9 +42,9 @@ Recording record_segment(const RecordOptions& options) {
     const shm::RingNext next = cursor.next(s);
     const int64_t now = shm::monotonic_ns();
     if (next.status == shm::RingStatus::sample) {
-      if (s.sample_seq != expected_seq) ++rec.out_of_order;
-      expected_seq = s.sample_seq + 1;
-      rec.samples.push_back({s.sample_seq, s.edge_time_ns, s.publish_time_ns, now, s.status});
+      if (s.state.sample_seq != expected_seq) ++rec.out_of_order;
+      expected_seq = s.state.sample_seq + 1;
+      rec.samples.push_back({s.state.sample_seq, s.state.edge_time_ns, s.state.publish_time_ns, now, s.state.status});
       last_progress = now;
       if (options.expected_samples != 0 && rec.samples.size() >= options.expected_samples) break;
       continue;
@@ -60,7 +60,8 @@ Recording record_segment(const RecordOptions& options) {
       // Dead without marking stopped: take what is left in the ring, then end.
       shm::RingSample rest{};
       while (cursor.next(rest).status == shm::RingStatus::sample)
-        rec.samples.push_back({rest.sample_seq, rest.edge_time_ns, rest.publish_time_ns, now, rest.status});
+        rec.samples.push_back(
+            {rest.state.sample_seq, rest.state.edge_time_ns, rest.state.publish_time_ns, now, rest.state.status});
       break;
     }
     sleep_ns(options.poll_interval_ns);

@@ -15,7 +15,8 @@ namespace cubed::shm {
 
 inline constexpr uint64_t kMagic = 0x4d48534445425543ULL;  // "CUBEDSHM" in little-endian bytes
 // 2: State and RingSample carry the drive. 3: Stats carries the bus (BusInfo, bus_transfers).
-inline constexpr uint32_t kAbiVersion = 3;
+// 4: RingSample is the State (missed_edges included) and the raw registers.
+inline constexpr uint32_t kAbiVersion = 4;
 inline constexpr const char* kDefaultSegmentName = "/cubed.state";
 // The user the service runs as (systemd/cubed.sysusers.conf): a reader trusts a segment owned by
 // it (or by root, or by the reader's own user), nothing else (SegmentReader::open).
@@ -162,13 +163,10 @@ struct alignas(64) Histograms {
 };
 
 // ---- The ring: the last kRingCapacity samples, for recorders. Slot = sample_seq % capacity.
+// The published State as it was, and the registers it was estimated from: a recording is every
+// sample's state plus what cube-replay needs to run the estimator again.
 struct RingSample {
-  uint64_t sample_seq;
-  int64_t edge_time_ns;
-  int64_t publish_time_ns;
-  double phi, phi_dot, phi_ddot, theta;
-  double wheel_speed_rad_s, motor_torque_nm;
-  uint32_t status;
+  State state;
   int16_t raw[kSensors][kAxes];
 };
 static_assert(std::is_trivially_copyable_v<RingSample> && std::is_standard_layout_v<RingSample>);
