@@ -73,11 +73,7 @@ FusedFilter::FusedFilter(const Params& params) noexcept
 
 void FusedFilter::initialise(const FusedMeasurement& m) noexcept {
   const double bias = x_(gyro_bias);
-  // A restart (after a bad run) keeps what was learnt about the bias, not just its value.
-  const double bias_var =
-      bias_known_ ? P_(gyro_bias, gyro_bias)
-                  : params_.initial_gyro_bias_sigma_rad_s * params_.initial_gyro_bias_sigma_rad_s;
-  bias_known_ = true;
+  const double bias_var = restart_bias_var(gyro_bias, params_.initial_gyro_bias_sigma_rad_s);
   const Eigen::Matrix2d Ra = accel_noise(params_, m.phi_acc, m.theta_acc);
   x_ << m.phi_acc, 0.0, m.phi_ddot_tan, 0.0, bias;
   P_.setZero();
@@ -86,15 +82,7 @@ void FusedFilter::initialise(const FusedMeasurement& m) noexcept {
   P_(phi, phi_ddot) = P_(phi_ddot, phi) = Ra(0, 1);
   P_(gyro_bias, gyro_bias) = bias_var;
   P_(phi_dddot, phi_dddot) = 1e4;  // (rad/s³)²: unknown, a few samples pin it down
-  if (m.gyro_count > 0) {
-    // phi_dot = gyro − bias: its uncertainty is the bias's, and the two are anti-correlated.
-    const double gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count;
-    x_(phi_dot) = m.phi_dot_gyro - bias;
-    P_(phi_dot, phi_dot) = bias_var + gyro_var;
-    P_(phi_dot, gyro_bias) = P_(gyro_bias, phi_dot) = -bias_var;
-  } else {
-    P_(phi_dot, phi_dot) = 1.0;  // rad/s: unknown, the accelerometers will pull it in
-  }
+  start_rate(phi_dot, gyro_bias, m.gyro_count, m.phi_dot_gyro, params_.gyro_noise_rad_s, bias_var);
   theta_ = m.theta_acc;
   theta_var_ = theta_meas_var_;
 }

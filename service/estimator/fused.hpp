@@ -24,6 +24,7 @@
 
 #include <Eigen/Core>
 
+#include "estimator/filter_core.hpp"
 #include "estimator/params.hpp"
 #include "estimator/sample_timing.hpp"
 
@@ -77,7 +78,7 @@ struct CorrectResult {
   bool excused = false;         // the pair was rejected but the surprise excused it: gyros applied
 };
 
-class FusedFilter {
+class FusedFilter : public FilterCore<fused::state_size> {
  public:
   explicit FusedFilter(const Params& params) noexcept;
 
@@ -89,20 +90,10 @@ class FusedFilter {
   // accelerometer pair that fails (its gate or m.accel_failed_checks): not applied, the two
   // cross-checked gyros still are (a lone one is not); excused as `excuse` says.
   CorrectResult correct(const FusedMeasurement& m, Excuse excuse) noexcept;
-  // False when the state or covariance is no longer finite (the caller restarts the filter).
-  // Forgets everything, the learnt gyro bias included (after numbers went non-finite).
-  void reset() noexcept {
-    x_.setZero();
-    P_.setIdentity();
-    theta_ = 0;
-    theta_var_ = 1;
-    bias_known_ = false;
-  }
-  bool healthy() const noexcept { return x_.allFinite() && P_.allFinite() && std::isfinite(theta_) && std::isfinite(theta_var_); }
+  // reset(), healthy(), theta(): filter_core.hpp.
 
   const fused::State& state() const noexcept { return x_; }
   const fused::Covariance& covariance() const noexcept { return P_; }
-  double theta() const noexcept { return theta_; }
   void set_gyro_bias(double bias_rad_s) noexcept { x_(fused::gyro_bias) = bias_rad_s; }
 
  private:
@@ -110,10 +101,6 @@ class FusedFilter {
   double gate2_;            // innovation_gate_sigma²
   double nominal_dt_s_;
   fused::Covariance F_nominal_, Q_nominal_;  // precomputed for the usual period
-  fused::State x_ = fused::State::Zero();
-  fused::Covariance P_ = fused::Covariance::Identity();
-  double theta_ = 0, theta_var_ = 1;
-  bool bias_known_ = false;  // initialise() ran before: x_ and P_ hold a bias estimate
   double theta_meas_var_;
   timing::Geometry geometry_;
 };

@@ -30,22 +30,13 @@ double ModelFilter::phi_ddot(const State& x, const DriveInput& drive) const noex
 
 void ModelFilter::initialise(const FusedMeasurement& m) noexcept {
   const double bias = x_(gyro_bias);
-  const double bias_var = bias_known_ ? P_(gyro_bias, gyro_bias)
-                                      : params_.initial_gyro_bias_sigma_rad_s * params_.initial_gyro_bias_sigma_rad_s;
-  bias_known_ = true;
+  const double bias_var = restart_bias_var(gyro_bias, params_.initial_gyro_bias_sigma_rad_s);
   x_ << m.phi_acc, 0.0, 0.0, bias;
   P_.setZero();
   P_(phi, phi) = fused::accel_noise(params_, m.phi_acc, m.theta_acc)(0, 0);
   P_(disturbance, disturbance) = 100.0;  // (rad/s²)²: unknown, the tangential difference pins it
   P_(gyro_bias, gyro_bias) = bias_var;
-  if (m.gyro_count > 0) {
-    const double gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count;
-    x_(phi_dot) = m.phi_dot_gyro - bias;
-    P_(phi_dot, phi_dot) = bias_var + gyro_var;
-    P_(phi_dot, gyro_bias) = P_(gyro_bias, phi_dot) = -bias_var;
-  } else {
-    P_(phi_dot, phi_dot) = 1.0;
-  }
+  start_rate(phi_dot, gyro_bias, m.gyro_count, m.phi_dot_gyro, params_.gyro_noise_rad_s, bias_var);
   theta_ = m.theta_acc;
   theta_var_ = theta_meas_var_;
 }

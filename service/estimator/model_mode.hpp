@@ -37,7 +37,7 @@ using Covariance = Eigen::Matrix<double, state_size, state_size>;
 enum Index : int { phi = 0, phi_dot = 1, disturbance = 2, gyro_bias = 3 };
 }  // namespace model
 
-class ModelFilter {
+class ModelFilter : public FilterCore<model::state_size> {
  public:
   explicit ModelFilter(const Params& params) noexcept;
 
@@ -48,28 +48,16 @@ class ModelFilter {
   void predict(double dt_s, const DriveInput& drive) noexcept;
   // Applies each part of m that passes its gate (as FusedFilter::correct).
   CorrectResult correct(const FusedMeasurement& m, const DriveInput& drive, Excuse excuse) noexcept;
-  // Forgets everything, the learnt gyro bias included (after numbers went non-finite).
-  void reset() noexcept {
-    x_.setZero();
-    P_.setIdentity();
-    theta_ = 0;
-    theta_var_ = 1;
-    bias_known_ = false;
-  }
-  bool healthy() const noexcept { return x_.allFinite() && P_.allFinite() && std::isfinite(theta_) && std::isfinite(theta_var_); }
+  // reset(), healthy(), theta(): filter_core.hpp.
 
   const model::State& state() const noexcept { return x_; }
   const model::Covariance& covariance() const noexcept { return P_; }
-  double theta() const noexcept { return theta_; }
 
  private:
   Params params_;
   double a_, b_pivot_, b_wheel_, c_;  // φ̈ = a·sin φ − b_pivot·φ̇ + b_wheel·ψ̇ − c·T_M + d
   double gate2_;
-  model::State x_ = model::State::Zero();
-  model::Covariance P_ = model::Covariance::Identity();
-  double theta_ = 0, theta_var_ = 1, theta_meas_var_;
-  bool bias_known_ = false;
+  double theta_meas_var_;
   timing::Geometry geometry_;
 };
 
