@@ -69,6 +69,7 @@ add_subdirectory(common)
 add_subdirectory(shm)
 add_subdirectory(service)
 add_subdirectory(sim)
+add_subdirectory(offline)
 add_subdirectory(clients)
 if(CUBED_BUILD_BENCH)
   find_package(benchmark REQUIRED)            # Google Benchmark for bench/

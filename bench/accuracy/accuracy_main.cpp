@@ -1,7 +1,7 @@
 // accuracy: the estimator against the simulator's truth. For each scenario that
 // scripts/accuracy.sh ran through cube-sim (DIR/<name>.raw.csv, DIR/<name>.truth.csv) it replays
 // the raw log in the three estimator modes through the service's own path
-// (replay/replay_log.hpp; the model mode takes the log's drive columns as its inputs and
+// (offline/replay_log.hpp; the model mode takes the log's drive columns as its inputs and
 // [estimator.model]'s parameters, for sim.toml the simulated plant's), with the calibration
 // fitted from the static poses as docs/physics.md §7 describes, by cubecal's own fit (the one an
 // operator runs: clients/cubecal/pose_fit.hpp),
@@ -27,7 +27,7 @@
 #include "logfmt/state_log.hpp"
 #include "pose_fit.hpp"  // cubecal's
 #include "raw_samples.hpp"
-#include "replay/replay_log.hpp"
+#include "offline/replay_log.hpp"
 #include "svg_plot.hpp"
 
 namespace {
@@ -313,7 +313,7 @@ int main(int argc, char** argv) {
     std::cout << all_table;
     std::cout << "\nValid samples only:\n" << header << valid_table;
     // The model mode's valid share is lower where the drive could not be its input (stale or
-    // absent: replay/drive_input.hpp); its errors are over its own valid samples, as for the others.
+    // absent: offline/drive_input.hpp); its errors are over its own valid samples, as for the others.
     std::cout << fmt::format("\nmodel: [estimator.model] of {}, inputs from the raw logs' drive columns;\n"
                              "  rows without a valid drive input (stale, absent):{}\n",
                              config_path, no_drive.empty() ? " none" : no_drive);

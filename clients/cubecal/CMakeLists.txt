@@ -1,9 +1,9 @@
 # cubecal: the commissioning report's calibration (docs/physics.md §7) as a tool — `record` a
 # pose from the service's ring, `fit` the poses (and a motion recording) into the config's
 # [calibration.*] sections.
-# cubecal_core is the library the tests (and cubeid, for least_squares) call.
+# cubecal_core is the library the tests (and make accuracy, for the pose fit) call; the least
+# squares are cubed_offline's.
 add_library(cubecal_core STATIC
-  least_squares.cpp
   raw_samples.cpp
   pose_stats.cpp
   pose_fit.cpp
@@ -18,7 +18,7 @@ add_library(cubecal_core STATIC
   record_command.cpp
 )
 target_include_directories(cubecal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/service)
-target_link_libraries(cubecal_core PUBLIC cubed_pipeline cubed_estimator cubed_logfmt cubed_config cubed::shm
+target_link_libraries(cubecal_core PUBLIC cubed_offline cubed_pipeline cubed_estimator cubed_logfmt cubed_config cubed::shm
                                           Eigen3::Eigen fmt::fmt)
 
 add_executable(cubecal main.cpp)

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "estimator/two_accel_geometry.hpp"
-#include "least_squares.hpp"
+#include "offline/least_squares.hpp"
 #include "lsm9ds0/decode.hpp"
 
 namespace cubed::cubecal {
@@ -96,7 +96,7 @@ GyroMotionFit fit_gyro_motion(const std::vector<estimator::Input>& samples, cons
     X.col(0) = x[s];
     X.col(1).setOnes();
     const std::string what = fmt::format("{}: sensor{} gyro z motion fit", source, s + 1);
-    const LeastSquaresFit ls = fit_least_squares(X, y, what, {"integrated gyro z", "offset"});
+    const offline::LeastSquaresFit ls = offline::fit_least_squares(X, y, what, {"integrated gyro z", "offset"});
     const double sign_scale = -ls.coefficients[0];
     fit.sign[s] = sign_scale < 0 ? -1.0 : 1.0;
     fit.scale[s] = std::fabs(sign_scale);

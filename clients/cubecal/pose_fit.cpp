@@ -8,7 +8,7 @@
 #include <stdexcept>
 
 #include "estimator/two_accel_geometry.hpp"
-#include "least_squares.hpp"
+#include "offline/least_squares.hpp"
 #include "lsm9ds0/decode.hpp"
 
 namespace cubed::cubecal {
@@ -116,7 +116,7 @@ PoseFit fit_poses(const std::vector<PoseRecording>& poses, const estimator::Cali
             "(a dead or stuck sensor, or the poses are not the angles given)",
             what, chip_hi - chip_lo, target_hi - target_lo));
       }
-      const LeastSquaresFit ls = fit_least_squares(X, y, what, {"chip " + std::string(1, kAxisName[a]), "offset"});
+      const offline::LeastSquaresFit ls = offline::fit_least_squares(X, y, what, {"chip " + std::string(1, kAxisName[a]), "offset"});
       line.k = ls.coefficients[0];
       line.c = ls.coefficients[1];
       line.k_se = ls.standard_errors[0];

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "least_squares.hpp"
+#include "offline/least_squares.hpp"
 
 namespace cubed::cubeid {
 namespace {
@@ -53,7 +53,7 @@ DynamicsFit fit_dynamics(const std::vector<IdSample>& samples, const FitOptions&
     y[i] = s.phi_ddot;
     sum_sq += s.phi_ddot * s.phi_ddot;
   }
-  const cubecal::LeastSquaresFit ls = cubecal::fit_least_squares(
+  const offline::LeastSquaresFit ls = offline::fit_least_squares(
       X, y,
       "cubeid fit (a free fall identifies sin phi and phi_dot; torque steps identify the torque and the wheel speed)",
       {"sin phi (free fall)", "phi_dot (free fall)", "wheel_speed (torque steps)", "motor_torque_nm (torque steps)"});

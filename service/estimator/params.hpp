@@ -56,7 +56,7 @@ struct Params {
   double gyro_noise_rad_s = 0.03 * 3.14159265358979323846 / 180.0 * 10.0;  // rad/s, (0, 1] ≈ 0.0052
 
   // --- Filter tuning (fused mode). White-snap model: the jerk's derivative is white noise of
-  // this PSD. Larger = less delay, more noise on phi_ddot (replay/fused_group_delay.hpp computes both).
+  // this PSD. Larger = less delay, more noise on phi_ddot (offline/fused_group_delay.hpp computes both).
   double snap_psd_rad2_s9 = 1.0e4;        // rad²/s⁹ ((rad/s⁴)²·s), (0, 1e12]
   double gyro_bias_psd_rad2_s3 = 1.0e-8;  // rad²/s³, (0, 1]; random walk of the gyro z bias
   double theta_psd_rad2_s = 1.0e-3;       // rad²/s, (0, 1]; random walk of the print tilt theta

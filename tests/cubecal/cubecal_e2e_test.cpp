@@ -61,7 +61,7 @@ class CubecalEndToEnd : public ::testing::Test {
     config_path_ = source + "/tests/cubecal/poses_sim.toml";
     cube_sim_ = binary + "/sim/cube-sim";
     cubecal_ = binary + "/clients/cubecal/cubecal";
-    cube_replay_ = binary + "/service/replay/cube-replay";
+    cube_replay_ = binary + "/offline/cube-replay";
     dir_ = fs::temp_directory_path() / ("cubecal_e2e_" + std::to_string(getpid()));
     fs::create_directories(dir_);
     cfg_ = config::load_config(config_path_);

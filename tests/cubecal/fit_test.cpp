@@ -12,7 +12,7 @@
 #include "calibration_toml.hpp"
 #include "config/config.hpp"
 #include "fit_command.hpp"
-#include "least_squares.hpp"
+#include "offline/least_squares.hpp"
 #include "lsm9ds0/decode.hpp"
 #include "pose_fit.hpp"
 #include "stillness.hpp"
@@ -40,7 +40,7 @@ TEST(LeastSquares, StandardErrorsMatchTheSpreadOverRepeatedExperiments) {
       X(i, 1) = 1.0;
       y[i] = 2.0 * x + 1.0 + noise(rng);
     }
-    const auto fit = cubecal::fit_least_squares(X, y, "test", {"x", "1"});
+    const auto fit = offline::fit_least_squares(X, y, "test", {"x", "1"});
     sum += fit.coefficients[0];
     sum_sq += fit.coefficients[0] * fit.coefficients[0];
     se_sum += fit.standard_errors[0];
@@ -58,14 +58,14 @@ TEST(LeastSquares, RefusesColumnsTheDataCannotSeparate) {
   X << 1, 2, 2, 4, 3, 6, 4, 8, 5, 10;
   const Eigen::VectorXd y = Eigen::VectorXd::LinSpaced(5, 0, 1);
   try {
-    (void)cubecal::fit_least_squares(X, y, "dyn", {"sin phi", "torque"});
+    (void)offline::fit_least_squares(X, y, "dyn", {"sin phi", "torque"});
     FAIL() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("cannot separate the coefficients (sin phi, torque)"), std::string::npos)
         << e.what();
   }
   X.col(1).setZero();
-  EXPECT_THROW((void)cubecal::fit_least_squares(X, y, "dyn", {"sin phi", "torque"}), std::invalid_argument);
+  EXPECT_THROW((void)offline::fit_least_squares(X, y, "dyn", {"sin phi", "torque"}), std::invalid_argument);
 }
 
 TEST(LeastSquares, SeparatesColumnsOfVeryDifferentScale) {
@@ -77,7 +77,7 @@ TEST(LeastSquares, SeparatesColumnsOfVeryDifferentScale) {
     X(i, 1) = 1e-4 * std::cos(0.7 * i);
     y[i] = 100 * X(i, 0) - 70 * X(i, 1);
   }
-  const auto fit = cubecal::fit_least_squares(X, y, "scale", {"a", "c"});
+  const auto fit = offline::fit_least_squares(X, y, "scale", {"a", "c"});
   EXPECT_NEAR(fit.coefficients[0], 100, 1e-9);
   EXPECT_NEAR(fit.coefficients[1], -70, 1e-6);
 }

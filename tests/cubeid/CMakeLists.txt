@@ -4,13 +4,13 @@ add_library(cubeid_test_support STATIC id_experiment.cpp)
 target_link_libraries(cubeid_test_support PUBLIC cubed_sim cubed_logfmt)
 
 cubed_add_gtest(NAME cubeid_test SOURCES cubeid_test.cpp
-                LIBS cubeid_core cubeid_test_support cubed_config cubed_estimator cubed_pipeline cubed_replay TIMEOUT 300)
+                LIBS cubeid_core cubeid_test_support cubed_config cubed_estimator cubed_pipeline cubed_offline TIMEOUT 300)
 cubed_add_gtest(NAME cubeid_cli_test SOURCES cubeid_cli_test.cpp LIBS cubeid_test_support cubed_config cubed_test_support
                 TIMEOUT 120)
 add_dependencies(cubeid_cli_test cubeid)
 # The model-based estimator mode against fused and baseline, with the drive inputs it needs.
 cubed_add_gtest(NAME cubeid_model_mode_test SOURCES model_mode_test.cpp
-                LIBS cubeid_test_support cubed_config cubed_estimator cubed_pipeline cubed_replay cubed_sim TIMEOUT 300)
+                LIBS cubeid_test_support cubed_config cubed_estimator cubed_pipeline cubed_offline cubed_sim TIMEOUT 300)
 # Its own executable: the allocation counter (tests/support) replaces the global allocator.
 cubed_add_gtest(NAME cubeid_model_mode_no_alloc_test SOURCES model_mode_no_alloc_test.cpp
                 LIBS cubeid_test_support cubed_estimator cubed_pipeline cubed_sim cubed_alloc_counter)

@@ -18,7 +18,7 @@
 #include "logfmt/state_log.hpp"
 #include "model_toml.hpp"
 #include "pipeline/estimator_input.hpp"
-#include "replay/replay_sample.hpp"
+#include "offline/replay_sample.hpp"
 #include "sim/sim_config.hpp"
 
 namespace {

@@ -13,7 +13,7 @@
 #include "estimator/estimator.hpp"
 #include "id_experiment.hpp"
 #include "pipeline/estimator_input.hpp"
-#include "replay/replay_sample.hpp"
+#include "offline/replay_sample.hpp"
 #include "sim/plant.hpp"
 #include "sim/sim_config.hpp"
 

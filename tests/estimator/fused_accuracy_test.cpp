@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "estimator/estimator.hpp"
-#include "replay/fused_group_delay.hpp"
+#include "offline/fused_group_delay.hpp"
 #include "synthetic_cube.hpp"
 
 namespace cubed::estimator {

@@ -1,4 +1,4 @@
-cubed_add_gtest(NAME replay_test SOURCES replay_test.cpp LIBS cubed_replay cubed_sim cubed_config TIMEOUT 120)
+cubed_add_gtest(NAME replay_test SOURCES replay_test.cpp LIBS cubed_offline cubed_sim cubed_config TIMEOUT 120)
 # The tools as a user runs them: cube-sim --config → cube-replay, exit statuses and messages.
 cubed_add_gtest(NAME cube_replay_cli_test SOURCES cube_replay_cli_test.cpp LIBS cubed_logfmt cubed::shm cubed_test_support
                 TIMEOUT 120)

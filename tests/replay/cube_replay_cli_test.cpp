@@ -30,7 +30,7 @@ class CubeReplayCli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string sim() const { return bin_ + "/sim/cube-sim"; }
-  std::string replay() const { return bin_ + "/service/replay/cube-replay"; }
+  std::string replay() const { return bin_ + "/offline/cube-replay"; }
   std::string path(const char* name) const { return (dir_ / name).string(); }
 
   // 2 s of the balance scenario on sim.toml's chips (its [calibration] was fitted to them) into

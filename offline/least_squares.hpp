@@ -2,14 +2,15 @@
 // s² = |y − Xβ|²/(n − p) and covariance s²·(XᵀX)⁻¹, so each coefficient comes with its
 // standard error. Solved by column-pivoting QR (Eigen), which stays accurate when columns
 // differ in scale by orders of magnitude (cubeid's sin φ against a torque in N m).
-// Used by cubecal (one line per axis, docs/physics.md §7) and cubeid (the dynamics, §5).
+// Used by cubecal (one line per axis, docs/physics.md §7) and cubeid (the dynamics, §5); the
+// only least squares in the project.
 #pragma once
 
 #include <Eigen/Dense>
 #include <string>
 #include <vector>
 
-namespace cubed::cubecal {
+namespace cubed::offline {
 
 struct LeastSquaresFit {
   Eigen::VectorXd coefficients;     // β, one per column of X
@@ -27,4 +28,4 @@ struct LeastSquaresFit {
 LeastSquaresFit fit_least_squares(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const std::string& what,
                                   const std::vector<std::string>& column_names);
 
-}  // namespace cubed::cubecal
+}  // namespace cubed::offline

@@ -1,11 +1,11 @@
-#include "least_squares.hpp"
+#include "offline/least_squares.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <stdexcept>
 
-namespace cubed::cubecal {
+namespace cubed::offline {
 
 LeastSquaresFit fit_least_squares(const Eigen::MatrixXd& X, const Eigen::VectorXd& y, const std::string& what,
                                   const std::vector<std::string>& column_names) {
@@ -51,4 +51,4 @@ LeastSquaresFit fit_least_squares(const Eigen::MatrixXd& X, const Eigen::VectorX
   return fit;
 }
 
-}  // namespace cubed::cubecal
+}  // namespace cubed::offline

@@ -10,7 +10,7 @@
 #include "cli/command_line.hpp"
 #include "config/config.hpp"
 #include "logfmt/format_error.hpp"
-#include "replay/replay_log.hpp"
+#include "offline/replay_log.hpp"
 
 namespace {
 

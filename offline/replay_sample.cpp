@@ -1,4 +1,4 @@
-#include "replay/replay_sample.hpp"
+#include "offline/replay_sample.hpp"
 
 #include "pipeline/state_status.hpp"
 

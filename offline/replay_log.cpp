@@ -1,12 +1,12 @@
-#include "replay/replay_log.hpp"
+#include "offline/replay_log.hpp"
 
 #include <cubed/shm/layout.hpp>
 
 #include "estimator/estimator.hpp"
 #include "logfmt/raw_log.hpp"
 #include "logfmt/state_log.hpp"
-#include "replay/drive_input.hpp"
-#include "replay/replay_sample.hpp"
+#include "offline/drive_input.hpp"
+#include "offline/replay_sample.hpp"
 
 namespace cubed::replay {
 

@@ -1,4 +1,4 @@
-#include "replay/fused_group_delay.hpp"
+#include "offline/fused_group_delay.hpp"
 
 #include <array>
 #include <cmath>
