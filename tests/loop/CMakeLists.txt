@@ -23,3 +23,9 @@ foreach(t loop_no_alloc_test loop_lost_edge_test)
   target_compile_definitions(${t} PRIVATE CUBED_SIM_PLUGIN="$<TARGET_FILE:cubed-sim-hardware>")
   add_dependencies(${t} cubed-sim-hardware)
 endforeach()
+
+# cubed without the plug-in: the simulated cube refused naming it, the real cube unaffected.
+add_test(NAME loop_missing_plugin_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/missing_plugin.sh $<TARGET_FILE:cubed> ${CUBED_CONFIG_DIR}/sim.toml
+                 ${CUBED_CONFIG_DIR}/cubed.toml)
+cubed_tests_spawn(loop_missing_plugin_test)
