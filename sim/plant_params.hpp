@@ -1,6 +1,6 @@
 // Physical parameters of the simulated cube face on its edge with a reaction wheel and brake.
 // Field names (snake_case, unit suffix) are the TOML keys of the [sim.plant] table
-// (service/config/read_sim.cpp).
+// (sim/sim_config.cpp).
 // Orders of magnitude: Gajamohan et al., "The Cubli", IROS 2012 (1-D prototype, 15 cm side:
 // wheel ~0.2 kg, wheel inertia ~0.6e-3 kg m², friction coefficients ~1e-3 and ~5e-5 N m s),
 // scaled to this cube's heavier body (total ~1.5 kg).

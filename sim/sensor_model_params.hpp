@@ -1,6 +1,6 @@
 // Parameters of the two simulated LSM9DS0 chips: mounting, per-chip errors, noise and clocks.
 // Field names (snake_case, unit suffix) are the TOML keys of the [sim.sensors] table; per-chip
-// fields live in [sim.sensors.chip1] / [sim.sensors.chip2] (service/config/read_sim.cpp).
+// fields live in [sim.sensors.chip1] / [sim.sensors.chip2] (sim/sim_config.cpp).
 #pragma once
 
 #include <array>
