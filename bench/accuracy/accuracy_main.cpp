@@ -176,7 +176,8 @@ int main(int argc, char** argv) {
       if (!faces.empty() && !with_faces) throw std::invalid_argument("--face: give both face:z-up and face:z-down");
       std::vector<cubecal::FaceRecording> face_logs;
       if (with_faces) {
-        for (const auto& [face, scenario] : {std::pair{cubecal::Face::z_up, "face:z-up"}, {cubecal::Face::z_down, "face:z-down"}}) {
+        for (const auto& [face, scenario] :
+             {std::pair{cubecal::Face::z_up, "face:z-up"}, {cubecal::Face::z_down, "face:z-down"}}) {
           const std::string raw = fmt::format("{}/{}.raw.csv", dir, file_name(scenario));
           face_logs.push_back({face, raw, cubecal::read_raw_samples(raw)});
         }

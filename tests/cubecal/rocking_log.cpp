@@ -17,10 +17,11 @@ namespace cubed::cubecal::testing {
 RockingStats write_rocking_log(const config::Config& cfg, double amplitude_deg, double frequency_hz,
                                double duration_s, uint64_t seed, const std::string& path) {
   constexpr int64_t kStartNs = 10'000'000'000;  // past 2^32 ns, as cube-sim
-  sim::SensorModelParams sensors = sim::read_sim_config(cfg).sensors;
+  const sim::SimConfig simulated = sim::read_sim_config(cfg);
+  sim::SensorModelParams sensors = simulated.sensors;
   sensors.seed = seed;
-  const sim::Plant scratch(sim::read_sim_config(cfg).plant);
-  sim::CubeSimulator sim(sim::read_sim_config(cfg).plant, sensors, sim::parse_scenario("external:0", scratch, seed));
+  const sim::Plant scratch(simulated.plant);
+  sim::CubeSimulator sim(simulated.plant, sensors, sim::parse_scenario("external:0", scratch, seed));
   sim.anchor(kStartNs);
   const int64_t period_ns = cfg.service.period_ns();
 

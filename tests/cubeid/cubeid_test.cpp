@@ -182,7 +182,8 @@ namespace {
 // estimator_input → Estimator (fused). The chips keep their noise and clocks but no offsets
 // or gain errors (calibration is cubecal's test), so the calibration is the mounting's signs.
 std::vector<cubeid::IdSample> from_estimator(const config::Config& cfg) {
-  sim::SensorModelParams sensors = sim::read_sim_config(cfg).sensors;
+  const sim::SimConfig simulated = sim::read_sim_config(cfg);
+  sim::SensorModelParams sensors = simulated.sensors;
   estimator::Calibration cal;
   for (std::size_t c = 0; c < 2; ++c) {
     auto& chip = sensors.chips[c];
@@ -192,7 +193,7 @@ std::vector<cubeid::IdSample> from_estimator(const config::Config& cfg) {
     }
   }
   sensors.accel_bias_sigma_mg = sensors.gyro_bias_sigma_dps = 0;
-  const auto rows = cubeid::testing::run_experiment(sim::read_sim_config(cfg).plant, sensors, 5'000'000, 60.0, 5);
+  const auto rows = cubeid::testing::run_experiment(simulated.plant, sensors, 5'000'000, 60.0, 5);
   estimator::Estimator est(cfg.estimator, cal);
   std::vector<cubeid::IdSample> out;
   for (const auto& r : rows) {

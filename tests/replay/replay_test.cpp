@@ -69,9 +69,10 @@ Logs simulate(const std::string& scenario, double seconds) {
   const config::Config cfg = sim_config();
   // sim.toml's chips exactly (noise, clocks, radii, mounting, offsets, gain errors, its seed's
   // bias draws): its [calibration] was fitted to these chips.
-  const sim::SensorModelParams sensors = sim::read_sim_config(cfg).sensors;
-  const sim::Plant scratch(sim::read_sim_config(cfg).plant);
-  sim::CubeSimulator sim(sim::read_sim_config(cfg).plant, sensors, sim::parse_scenario(scenario, scratch, sensors.seed));
+  const sim::SimConfig simulated = sim::read_sim_config(cfg);
+  const sim::SensorModelParams& sensors = simulated.sensors;
+  const sim::Plant scratch(simulated.plant);
+  sim::CubeSimulator sim(simulated.plant, sensors, sim::parse_scenario(scenario, scratch, sensors.seed));
   sim.anchor(kStartNs);
   std::ostringstream raw_out, truth_out;
   logfmt::RawLogWriter raw(raw_out);
