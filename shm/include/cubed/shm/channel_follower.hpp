@@ -146,10 +146,9 @@ class ChannelFollower {
           const bool tell = cause == SegmentError::Cause::invalid ||
                             (unfinished && now - unfinished_since >= kUnfinishedGrace);
           const std::string why = e.what();
-          if (tell && why != refused) {
-            event("refused: " + why);
-            refused = why;
-          }
+          if (tell && why != refused) event("refused: " + why);
+          // A squatter that comes back after the name was free is told again.
+          if (tell || cause == SegmentError::Cause::absent) refused = why;
         }
         owner_.store(kLoopOwns, std::memory_order_release);
       }
