@@ -1,7 +1,7 @@
 // What the fused and the model filter keep alike (fused.hpp, model_mode.hpp): the state x with
-// its covariance P, the tilt Θ as a separate scalar filter, and whether a gyro bias has been
-// learnt; what a restart keeps of it, how a start seeds φ̇ from the gyros, and what makes a
-// filter unhealthy. Each filter adds its own process model and state layout.
+// its covariance P, the tilt Θ as a separate scalar filter with theta_acc's noise, and whether a
+// gyro bias has been learnt; what a restart keeps of it, how a start seeds φ̇ from the gyros and
+// Θ from the accelerometers, and what makes a filter unhealthy. Each filter adds its own process model and state layout.
 #pragma once
 
 #include <cmath>
@@ -13,6 +13,9 @@ namespace cubed::estimator {
 template <int N>
 class FilterCore {
  public:
+  // theta_meas_var: theta_acc's variance (fused::theta_noise).
+  explicit FilterCore(double theta_meas_var) noexcept : theta_meas_var_(theta_meas_var) {}
+
   // Forgets everything, the learnt gyro bias included (after numbers went non-finite).
   void reset() noexcept {
     x_.setZero();
@@ -49,9 +52,16 @@ class FilterCore {
     }
   }
 
+  // Θ at a start: the accelerometers' reading, as certain as one reading is.
+  void start_theta(double theta_acc) noexcept {
+    theta_ = theta_acc;
+    theta_var_ = theta_meas_var_;
+  }
+
   Eigen::Matrix<double, N, 1> x_ = Eigen::Matrix<double, N, 1>::Zero();
   Eigen::Matrix<double, N, N> P_ = Eigen::Matrix<double, N, N>::Identity();
   double theta_ = 0, theta_var_ = 1;
+  double theta_meas_var_;
   bool bias_known_ = false;  // initialise() ran before: x_ and P_ hold a bias estimate
 };
 

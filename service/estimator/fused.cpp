@@ -63,12 +63,12 @@ double theta_noise(const Params& p) noexcept {
 using namespace fused;
 
 FusedFilter::FusedFilter(const Params& params) noexcept
-    : params_(params),
+    : FilterCore(fused::theta_noise(params)),
+      params_(params),
       gate2_(params.innovation_gate_sigma * params.innovation_gate_sigma),
       nominal_dt_s_(params.nominal_period_s),
       F_nominal_(transition(params.nominal_period_s)),
       Q_nominal_(process_noise(params, params.nominal_period_s)),
-      theta_meas_var_(theta_noise(params)),
       geometry_{params.r1_m, params.r2_m, params.g_mps2} {}
 
 void FusedFilter::initialise(const FusedMeasurement& m) noexcept {
@@ -83,8 +83,7 @@ void FusedFilter::initialise(const FusedMeasurement& m) noexcept {
   P_(gyro_bias, gyro_bias) = bias_var;
   P_(phi_dddot, phi_dddot) = 1e4;  // (rad/s³)²: unknown, a few samples pin it down
   start_rate(phi_dot, gyro_bias, m.gyro_count, m.phi_dot_gyro, params_.gyro_noise_rad_s, bias_var);
-  theta_ = m.theta_acc;
-  theta_var_ = theta_meas_var_;
+  start_theta(m.theta_acc);
 }
 
 void FusedFilter::predict(double dt_s) noexcept {
@@ -103,32 +102,29 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noe
   // not gated: a torque step really does move it by far more than its noise in one sample, and
   // any corruption of f1_x or f2_x that moves it also moves G_x, so the phi_acc gate sees it.
   CorrectResult result;
-  Eigen::Matrix<double, 2, state_size> Ha = Eigen::Matrix<double, 2, state_size>::Zero();
-  Eigen::Vector2d ya = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d Sa = Eigen::Matrix2d::Identity();
-  double yt = 0, st = 1;
+  PairInnovation<state_size> pair;
   bool apply_accel = false;
   // The pair's innovation and its covariance from the current prior.
   auto linearise_accel = [&] {
     const timing::Kinematics k{x_(phi), x_(phi_dot), x_(phi_ddot), x_(phi_dddot), theta_};
     const timing::AccelShift shift = timing::accel_shift(geometry_, m.ages, k);
-    Ha(0, phi) = 1.0;
-    Ha(0, phi_dot) = shift.dphi_acc[0];
-    Ha(0, phi_ddot) = shift.dphi_acc[1];
-    Ha(0, phi_dddot) = shift.dphi_acc[2];
-    Ha(1, phi_dot) = shift.dphi_ddot_tan[0];
-    Ha(1, phi_ddot) = 1.0 + shift.dphi_ddot_tan[1];
-    Ha(1, phi_dddot) = shift.dphi_ddot_tan[2];
-    ya << wrap_pi(m.phi_acc - x_(phi) - shift.phi_acc), m.phi_ddot_tan - x_(phi_ddot) - shift.phi_ddot_tan;
-    Sa = Ha * P_ * Ha.transpose() + pair_noise(params_, x_(phi), theta_, shift);
+    pair.H(0, phi) = 1.0;
+    pair.H(0, phi_dot) = shift.dphi_acc[0];
+    pair.H(0, phi_ddot) = shift.dphi_acc[1];
+    pair.H(0, phi_dddot) = shift.dphi_acc[2];
+    pair.H(1, phi_dot) = shift.dphi_ddot_tan[0];
+    pair.H(1, phi_ddot) = 1.0 + shift.dphi_ddot_tan[1];
+    pair.H(1, phi_dddot) = shift.dphi_ddot_tan[2];
+    pair.y << wrap_pi(m.phi_acc - x_(phi) - shift.phi_acc), m.phi_ddot_tan - x_(phi_ddot) - shift.phi_ddot_tan;
+    pair.S = pair.H * P_ * pair.H.transpose() + pair_noise(params_, x_(phi), theta_, shift);
   };
   if (m.has_accel) {
     linearise_accel();
-    yt = m.theta_acc - theta_;
-    st = theta_var_ + theta_meas_var_;
-    apply_accel = ya(0) * ya(0) <= gate2_ * Sa(0, 0) && yt * yt <= gate2_ * st;  // NaN fails too
+    pair.theta_y = m.theta_acc - theta_;
+    pair.theta_s = theta_var_ + theta_meas_var_;
+    apply_accel = pair.passes(gate2_);
     result.accel_rejected = !apply_accel;
-    if (apply_accel && ya(1) * ya(1) > gate2_ * Sa(1, 1)) {
+    if (apply_accel && pair.y(1) * pair.y(1) > gate2_ * pair.S(1, 1)) {
       // A change of acceleration the white-snap prior calls impossible: a torque pulse begins or
       // ends (a tap). Left to the prior, phi_ddot follows with a gain of ~0.4 and the jerk it
       // learns on the pulse's rise is extrapolated past its end: on cube-sim's taps phi_ddot
@@ -138,7 +134,7 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noe
       // the jerk be learnt afresh. (Widening phi_dot and phi with them, as for a gyro step, cost
       // phi accuracy after impacts.) A corrupt x axis that passes the phi_acc gate can do this
       // for one sample, but it does not start a tap (Estimator::judge needs the gyros for that).
-      const double step = ya(1);
+      const double step = pair.y(1);
       P_(phi_ddot, phi_ddot) += step * step;
       P_(phi_dddot, phi_dddot) += step * step / (nominal_dt_s_ * nominal_dt_s_);
       linearise_accel();
@@ -146,35 +142,20 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noe
     }
   }
   if (m.accel_failed_checks) result.accel_rejected = true;
-  Eigen::Matrix<double, 1, state_size> Hg = Eigen::Matrix<double, 1, state_size>::Zero();
-  double yg = 0, gyro_var = 0;
+  GyroInnovation<state_size> gyro;
   if (m.gyro_count > 0) {
     // The gyro reads phi_dot at t − a_g: phi_dot − a_g·phi_ddot + ½·a_g²·phi_dddot (+ bias).
-    Hg(phi_dot) = 1.0;
-    Hg(phi_ddot) = -m.ages.gyro_s;
-    Hg(phi_dddot) = 0.5 * m.ages.gyro_s * m.ages.gyro_s;
-    Hg(gyro_bias) = 1.0;
+    gyro.H(phi_dot) = 1.0;
+    gyro.H(phi_ddot) = -m.ages.gyro_s;
+    gyro.H(phi_dddot) = 0.5 * m.ages.gyro_s * m.ages.gyro_s;
+    gyro.H(gyro_bias) = 1.0;
+    gyro.z = m.phi_dot_gyro;
+    gyro.count = m.gyro_count;
     const timing::Kinematics k{x_(phi), x_(phi_dot), x_(phi_ddot), x_(phi_dddot), theta_};
-    gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count + timing::gyro_shift_var(m.ages, k);
-    yg = m.phi_dot_gyro - (Hg * x_)(0, 0);
-    const double s = (Hg * P_ * Hg.transpose())(0, 0) + gyro_var;
-    if (!gate_gyros(yg, s, m.gyro_count, apply_accel ? ya(1) * nominal_dt_s_ : 0.0, gate2_, result)) return result;
+    gyro.var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count + timing::gyro_shift_var(m.ages, k);
   }
-
-  // Apply: the accelerometer pair and the gyro have independent noise, so sequential updates
-  // equal the joint one.
-  if (result.accel_rejected) {
-    apply_accel = false;
-    if (!excuse_rejected_pair(m.gyro_count, excuse, result)) return result;
-  }
-  if (apply_accel) {
-    measurement_update(x_, P_, Ha, ya, Sa);
-    theta_update(theta_, theta_var_, yt, st);
-  }
-  // The gyros last, from the state the accelerometer update left (kalman_update.hpp: taps).
-  if (m.gyro_count > 0) gyro_update(x_, P_, Hg, phi_dot, m.phi_dot_gyro, m.gyro_count, gyro_var, gate2_, params_.nominal_period_s);
-  P_ = 0.5 * (P_ + P_.transpose());  // keep it symmetric against rounding
-  x_(phi) = wrap_pi(x_(phi));
+  if (!gate_gyros(gyro, x_, P_, apply_accel ? pair.y(1) * nominal_dt_s_ : 0.0, gate2_, result)) return result;
+  apply_corrections(x_, P_, theta_, theta_var_, pair, apply_accel, gyro, phi_dot, gate2_, nominal_dt_s_, excuse, result);
   return result;
 }
 

@@ -101,7 +101,6 @@ class FusedFilter : public FilterCore<fused::state_size> {
   double gate2_;            // innovation_gate_sigma²
   double nominal_dt_s_;
   fused::Covariance F_nominal_, Q_nominal_;  // precomputed for the usual period
-  double theta_meas_var_;
   timing::Geometry geometry_;
 };
 

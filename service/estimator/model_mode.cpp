@@ -13,13 +13,13 @@ namespace cubed::estimator {
 using namespace model;
 
 ModelFilter::ModelFilter(const Params& params) noexcept
-    : params_(params),
+    : FilterCore(fused::theta_noise(params)),
+      params_(params),
       a_(params.model.mass_distance_kg_m * params.g_mps2 / params.model.inertia_kg_m2),
       b_pivot_(params.model.pivot_friction_nm_s / params.model.inertia_kg_m2),
       b_wheel_(params.model.wheel_friction_nm_s / params.model.inertia_kg_m2),
       c_(1.0 / params.model.inertia_kg_m2),
       gate2_(params.innovation_gate_sigma * params.innovation_gate_sigma),
-      theta_meas_var_(fused::theta_noise(params)),
       geometry_{params.r1_m, params.r2_m, params.g_mps2} {}
 
 double ModelFilter::phi_ddot(const State& x, const DriveInput& drive) const noexcept {
@@ -37,8 +37,7 @@ void ModelFilter::initialise(const FusedMeasurement& m) noexcept {
   P_(disturbance, disturbance) = 100.0;  // (rad/s²)²: unknown, the tangential difference pins it
   P_(gyro_bias, gyro_bias) = bias_var;
   start_rate(phi_dot, gyro_bias, m.gyro_count, m.phi_dot_gyro, params_.gyro_noise_rad_s, bias_var);
-  theta_ = m.theta_acc;
-  theta_var_ = theta_meas_var_;
+  start_theta(m.theta_acc);
 }
 
 void ModelFilter::predict(double dt, const DriveInput& drive) noexcept {
@@ -77,49 +76,35 @@ CorrectResult ModelFilter::correct(const FusedMeasurement& m, const DriveInput& 
   CorrectResult result;
   const double acc = phi_ddot(x_, drive);
   const timing::Kinematics k{x_(phi), x_(phi_dot), acc, 0.0, theta_};
-  Eigen::Matrix<double, 2, state_size> Ha = Eigen::Matrix<double, 2, state_size>::Zero();
-  Ha(0, phi) = 1.0;
-  Ha(1, phi) = a_ * std::cos(x_(phi));
-  Ha(1, phi_dot) = -b_pivot_;
-  Ha(1, disturbance) = 1.0;
-  Eigen::Vector2d ya = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d Sa = Eigen::Matrix2d::Identity();
-  double yt = 0, st = 1;
+  PairInnovation<state_size> pair;
+  pair.H(0, phi) = 1.0;
+  pair.H(1, phi) = a_ * std::cos(x_(phi));
+  pair.H(1, phi_dot) = -b_pivot_;
+  pair.H(1, disturbance) = 1.0;
   bool apply_accel = false;
   if (m.has_accel) {
     const timing::AccelShift shift = timing::accel_shift(geometry_, m.ages, k);
-    Ha(0, phi_dot) = shift.dphi_acc[0];
-    ya << wrap_pi(m.phi_acc - x_(phi) - shift.phi_acc), m.phi_ddot_tan - acc - shift.phi_ddot_tan;
-    Sa = Ha * P_ * Ha.transpose() + pair_noise(params_, x_(phi), theta_, shift);
-    yt = m.theta_acc - theta_;
-    st = theta_var_ + theta_meas_var_;
-    apply_accel = ya(0) * ya(0) <= gate2_ * Sa(0, 0) && yt * yt <= gate2_ * st;  // NaN fails too
+    pair.H(0, phi_dot) = shift.dphi_acc[0];
+    pair.y << wrap_pi(m.phi_acc - x_(phi) - shift.phi_acc), m.phi_ddot_tan - acc - shift.phi_ddot_tan;
+    pair.S = pair.H * P_ * pair.H.transpose() + pair_noise(params_, x_(phi), theta_, shift);
+    pair.theta_y = m.theta_acc - theta_;
+    pair.theta_s = theta_var_ + theta_meas_var_;
+    apply_accel = pair.passes(gate2_);
     result.accel_rejected = !apply_accel;
   }
   if (m.accel_failed_checks) result.accel_rejected = true;
-  Eigen::Matrix<double, 1, state_size> Hg = Eigen::Matrix<double, 1, state_size>::Zero();
-  Hg(phi_dot) = 1.0;
-  Hg(gyro_bias) = 1.0;
-  double gyro_z = m.phi_dot_gyro, gyro_var = 0;
+  GyroInnovation<state_size> gyro;
+  gyro.H(phi_dot) = 1.0;
+  gyro.H(gyro_bias) = 1.0;
   if (m.gyro_count > 0) {
-    gyro_z -= timing::gyro_shift(m.ages, k);  // the reading moved to the edge
-    gyro_var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count + timing::gyro_shift_var(m.ages, k);
-    const double y = gyro_z - (Hg * x_)(0, 0);
-    const double s = (Hg * P_ * Hg.transpose())(0, 0) + gyro_var;
-    if (!gate_gyros(y, s, m.gyro_count, apply_accel ? ya(1) * params_.nominal_period_s : 0.0, gate2_, result))
-      return result;
+    gyro.z = m.phi_dot_gyro - timing::gyro_shift(m.ages, k);  // the reading moved to the edge
+    gyro.count = m.gyro_count;
+    gyro.var = params_.gyro_noise_rad_s * params_.gyro_noise_rad_s / m.gyro_count + timing::gyro_shift_var(m.ages, k);
   }
-  if (result.accel_rejected) {
-    apply_accel = false;
-    if (!excuse_rejected_pair(m.gyro_count, excuse, result)) return result;
-  }
-  if (apply_accel) {
-    measurement_update(x_, P_, Ha, ya, Sa);
-    theta_update(theta_, theta_var_, yt, st);
-  }
-  if (m.gyro_count > 0) gyro_update(x_, P_, Hg, phi_dot, gyro_z, m.gyro_count, gyro_var, gate2_, params_.nominal_period_s);
-  P_ = 0.5 * (P_ + P_.transpose());
-  x_(phi) = wrap_pi(x_(phi));
+  if (!gate_gyros(gyro, x_, P_, apply_accel ? pair.y(1) * params_.nominal_period_s : 0.0, gate2_, result))
+    return result;
+  apply_corrections(x_, P_, theta_, theta_var_, pair, apply_accel, gyro, phi_dot, gate2_, params_.nominal_period_s,
+                    excuse, result);
   return result;
 }
 

@@ -57,7 +57,6 @@ class ModelFilter : public FilterCore<model::state_size> {
   Params params_;
   double a_, b_pivot_, b_wheel_, c_;  // φ̈ = a·sin φ − b_pivot·φ̇ + b_wheel·ψ̇ − c·T_M + d
   double gate2_;
-  double theta_meas_var_;
   timing::Geometry geometry_;
 };
 
