@@ -102,24 +102,24 @@ void Loop::cycle() noexcept {
   const estimator::Input input = pipeline::estimator_input(burst, edge_time_ns);
   const estimator::Output estimate = estimator_.update(input, pipeline::drive_input(drive_));
 
-  // 5. Publish.
-  shm::State state{};
-  state.sample_seq = ++sample_seq_;
-  state.edge_time_ns = edge_time_ns;
-  state.phi = estimate.phi;
-  state.phi_dot = estimate.phi_dot;
-  state.phi_ddot = estimate.phi_ddot;
-  state.theta = estimate.theta;
-  state.wheel_speed_rad_s = drive_.wheel_speed_rad_s;
-  state.motor_torque_nm = drive_.motor_torque_nm;
-  state.missed_edges = static_cast<uint32_t>(jitter_.counters().missed_edges + edge_timeouts_);
+  // 5. Publish. The drive's wheel speed and torque are the last known when its report is not
+  // fresh (kDriveFresh).
   pipeline::RawRegisters raw;
   pipeline::raw_registers(burst, raw);
   const int64_t publish_ns = shm::monotonic_ns();
-  state.publish_time_ns = publish_ns;
-  state.status = pipeline::state_status(estimate, burst,
-                                        {edge_missed, publish_ns - edge_time_ns > params_.deadline_ns}) |
-                 pipeline::drive_status(drive_);
+  const shm::State state{
+      .sample_seq = ++sample_seq_,
+      .edge_time_ns = edge_time_ns,
+      .publish_time_ns = publish_ns,
+      .phi = estimate.phi,
+      .phi_dot = estimate.phi_dot,
+      .phi_ddot = estimate.phi_ddot,
+      .theta = estimate.theta,
+      .status = pipeline::state_status(estimate, burst, {edge_missed, publish_ns - edge_time_ns > params_.deadline_ns}) |
+                pipeline::drive_status(drive_),
+      .missed_edges = static_cast<uint32_t>(jitter_.counters().missed_edges + edge_timeouts_),
+      .wheel_speed_rad_s = drive_.wheel_speed_rad_s,
+      .motor_torque_nm = drive_.motor_torque_nm};
   segment_.publish(state, raw);
   published_.store(sample_seq_, std::memory_order_relaxed);
 
