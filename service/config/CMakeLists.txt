@@ -2,24 +2,13 @@
 # unknown keys) into the components' parameter structs, before anything is opened.
 # cubed_config_files: reading a TOML file safely and layering its drop-ins (config_layers.hpp),
 # without the components: cubestat links it to find [shm] name the way the service does.
-add_library(cubed_config_files STATIC
-  config_error.cpp
-  config_file.cpp
-  config_layers.cpp
-  dropin_writer.cpp
-)
-target_include_directories(cubed_config_files PUBLIC ${PROJECT_SOURCE_DIR}/service)
-target_link_libraries(cubed_config_files PUBLIC tomlplusplus::tomlplusplus)
+cubed_service_library(cubed_config_files
+  SOURCES config_error.cpp config_file.cpp config_layers.cpp dropin_writer.cpp
+  PUBLIC tomlplusplus::tomlplusplus)
 
-add_library(cubed_config STATIC
-  shm_names.cpp
-  table_reader.cpp
-  read_service.cpp
-  read_lsm9ds0.cpp
-  read_estimator.cpp
-  config.cpp
-)
-target_include_directories(cubed_config PUBLIC ${PROJECT_SOURCE_DIR}/service)
 # cubed_estimator for its check() of what spans keys; lsm9ds0/ contributes headers only. The
 # simulator's [sim] tables are read by cubed_sim (sim/sim_config.hpp), which links this.
-target_link_libraries(cubed_config PUBLIC cubed_config_files tomlplusplus::tomlplusplus cubed_estimator cubed::shm PRIVATE fmt::fmt)
+cubed_service_library(cubed_config
+  SOURCES shm_names.cpp table_reader.cpp read_service.cpp read_lsm9ds0.cpp read_estimator.cpp config.cpp
+  PUBLIC cubed_config_files tomlplusplus::tomlplusplus cubed_estimator cubed::shm
+  PRIVATE fmt::fmt)

@@ -1,16 +1,10 @@
 # cubed_hw: the Linux hardware behind the service's two interfaces (i2c_bus.hpp, data_ready.hpp),
 # the transfer plan over the bus (i2c_sequencer.hpp), and the kernel adapters' rules the fake
 # bus enforces (i2c_adapter_model.hpp).
-add_library(cubed_hw
-  i2c_sequencer.cpp
-  i2c_adapter_model.cpp
-  linux_i2c_bus.cpp
-  gpio_chip_spec.cpp
-  timerfd_data_ready.cpp
-)
-target_include_directories(cubed_hw PUBLIC ${PROJECT_SOURCE_DIR}/service)
 # cubed::shm for the one clock of the system (<cubed/shm/clock.hpp>), nothing else of it.
-target_link_libraries(cubed_hw PUBLIC fmt::fmt cubed::shm)
+cubed_service_library(cubed_hw
+  SOURCES i2c_sequencer.cpp i2c_adapter_model.cpp linux_i2c_bus.cpp gpio_chip_spec.cpp timerfd_data_ready.cpp
+  PUBLIC fmt::fmt cubed::shm)
 
 # cubed_gpiod: everything that calls libgpiod (the data-ready line, the chip lookup that
 # cube-balancer's outputs share), on the API the build found: a _v1.cpp (libgpiod 1.6) or a

@@ -2,12 +2,12 @@
 # `cubed` executable around it.
 # No simulator in it: the simulated cube is a plug-in (simulation_plugin.hpp), found beside the
 # executable in the build tree or in LIBDIR/cubed/ relative to BINDIR once installed.
-add_library(cubed_service STATIC loop.cpp hardware.cpp simulation_plugin.cpp)
-target_include_directories(cubed_service PUBLIC ${PROJECT_SOURCE_DIR}/service)
+cubed_service_library(cubed_service
+  SOURCES loop.cpp hardware.cpp simulation_plugin.cpp
+  PUBLIC cubed_pipeline cubed_lsm9ds0 cubed_hw cubed_gpiod cubed_estimator cubed_rt cubed_config cubed::shm
+         PkgConfig::SYSTEMD Threads::Threads ${CMAKE_DL_LIBS})
 file(RELATIVE_PATH cubed_sim_plugin_dir ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/cubed)
 target_compile_definitions(cubed_service PRIVATE CUBED_SIM_PLUGIN_RELATIVE_DIR="${cubed_sim_plugin_dir}")
-target_link_libraries(cubed_service PUBLIC cubed_pipeline cubed_lsm9ds0 cubed_hw cubed_gpiod cubed_estimator
-                      cubed_rt cubed_config cubed::shm PkgConfig::SYSTEMD Threads::Threads ${CMAKE_DL_LIBS})
 
 add_executable(cubed main.cpp)
 target_link_libraries(cubed PRIVATE cubed_service cubed_cli fmt::fmt)

@@ -1,12 +1,7 @@
 # cubed_rt: real-time process set-up, the loop's lock-free log queue and its drain thread,
 # per-cycle jitter accounting (on the shared segment's bin scheme, hence cubed::shm), and the
 # systemd watchdog thread that cubed and cube-balancer share (libsystemd's sd_notify).
-add_library(cubed_rt STATIC
-  rt_setup.cpp
-  helper_thread.cpp
-  log_drain.cpp
-  jitter.cpp
-  sd_watchdog.cpp
-)
-target_include_directories(cubed_rt PUBLIC ${PROJECT_SOURCE_DIR}/service)
-target_link_libraries(cubed_rt PUBLIC cubed::shm fmt::fmt Threads::Threads PRIVATE PkgConfig::SYSTEMD)
+cubed_service_library(cubed_rt
+  SOURCES rt_setup.cpp helper_thread.cpp log_drain.cpp jitter.cpp sd_watchdog.cpp
+  PUBLIC cubed::shm fmt::fmt Threads::Threads
+  PRIVATE PkgConfig::SYSTEMD)
