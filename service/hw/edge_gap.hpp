@@ -22,4 +22,12 @@ constexpr uint32_t lost_edges(int64_t previous_ns, int64_t newest_ns, uint32_t s
   return lost > 0 ? static_cast<uint32_t>(lost) : 0;
 }
 
+// Lost edges since start and what they are counted from: the expected period (0: not counted)
+// and the last edge returned.
+struct EdgeGaps {
+  int64_t period_ns = 0;
+  int64_t previous_edge_ns = 0;
+  uint64_t lost = 0;
+};
+
 }  // namespace cubed::hw

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "hw/data_ready.hpp"
+#include "hw/edge_gap.hpp"
 
 namespace cubed::hw {
 
@@ -35,14 +36,16 @@ class GpiodDataReady final : public DataReady {
   // handler (CLOCK_MONOTONIC: uAPI v1 since Linux 5.7, v2 as requested); older ones count as
   // `skipped`.
   Edge wait(int64_t timeout_ns) noexcept override;
-  const char* name() const noexcept override;
+  const char* name() const noexcept override { return name_.c_str(); }
 
   // Edges that never reached the queue (or overflowed it), from timestamp gaps between the
   // edges returned (edge_gap.hpp); 0 unless params.period_ns was given. Total since start.
-  uint64_t lost_edges() const noexcept;
+  uint64_t lost_edges() const noexcept { return gaps_.lost; }
 
  private:
-  struct Impl;
+  std::string name_;  // "gpiochip0:17"
+  EdgeGaps gaps_;
+  struct Impl;  // the libgpiod API's line request and event storage
   std::unique_ptr<Impl> impl_;
 };
 

@@ -41,13 +41,6 @@ OpenChip open_chip(const GpioDataReadyParams& params);
 // Throws when fcntl fails: draining must stop at an empty queue instead of blocking.
 void set_nonblocking(int fd, const std::string& line_name);
 
-// Lost edges since start (edge_gap.hpp) and what they are counted from.
-struct EdgeGaps {
-  int64_t period_ns = 0;
-  int64_t previous_edge_ns = 0;
-  uint64_t lost = 0;
-};
-
 // errno first: nothing after the failed call may overwrite it.
 inline Edge wait_error(int err, uint32_t skipped) noexcept {
   return Edge{Edge::Kind::error, shm::monotonic_ns(), skipped, err};

@@ -19,9 +19,7 @@ struct GpiodDataReady::Impl {
   GpiodChip chip;
   gpiod_line* line = nullptr;  // requested (owned by the chip; released before it closes)
   int fd = -1;
-  std::string name;
   std::array<gpiod_line_event, kKernelQueueDepth> events{};
-  EdgeGaps gaps;
 
   ~Impl() {
     if (line != nullptr) gpiod_line_release(line);
@@ -31,26 +29,22 @@ struct GpiodDataReady::Impl {
 GpiodDataReady::GpiodDataReady(const GpioDataReadyParams& params) : impl_(std::make_unique<Impl>()) {
   OpenChip open = open_chip(params);
   impl_->chip = std::move(open.chip);
-  impl_->name = std::move(open.line_name);
-  impl_->gaps.period_ns = params.period_ns;
+  name_ = std::move(open.line_name);
+  gaps_.period_ns = params.period_ns;
   gpiod_line* line = gpiod_chip_get_line(impl_->chip.get(), params.line_offset);
   if (line == nullptr || gpiod_line_request_rising_edge_events(line, params.consumer.c_str()) != 0) {
-    throw_request_failed(impl_->name, errno);
+    throw_request_failed(name_, errno);
   }
   impl_->line = line;
   impl_->fd = gpiod_line_event_get_fd(line);
-  set_nonblocking(impl_->fd, impl_->name);
+  set_nonblocking(impl_->fd, name_);
 }
 
 GpiodDataReady::~GpiodDataReady() = default;
 
-const char* GpiodDataReady::name() const noexcept { return impl_->name.c_str(); }
-
-uint64_t GpiodDataReady::lost_edges() const noexcept { return impl_->gaps.lost; }
-
 Edge GpiodDataReady::wait(int64_t timeout_ns) noexcept {
   Impl& d = *impl_;
-  return wait_for_edge(d.fd, timeout_ns, wait_mask(), d.gaps, [&d](int64_t& newest_ns) noexcept {
+  return wait_for_edge(d.fd, timeout_ns, wait_mask(), gaps_, [&d](int64_t& newest_ns) noexcept {
     // One read(2) of the event fd into the caller's array.
     const int n = gpiod_line_event_read_fd_multiple(d.fd, d.events.data(), kKernelQueueDepth);
     if (n > 0) {

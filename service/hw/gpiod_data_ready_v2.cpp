@@ -24,8 +24,6 @@ struct GpiodDataReady::Impl {
   gpiod_line_request* request = nullptr;  // lives on without the chip, closed after the request
   gpiod_edge_event_buffer* events = nullptr;
   int fd = -1;
-  std::string name;
-  EdgeGaps gaps;
 
   ~Impl() {
     if (events != nullptr) gpiod_edge_event_buffer_free(events);
@@ -51,27 +49,23 @@ gpiod_line_request* request_rising_edges(gpiod_chip* chip, unsigned offset, cons
 
 GpiodDataReady::GpiodDataReady(const GpioDataReadyParams& params) : impl_(std::make_unique<Impl>()) {
   const OpenChip open = open_chip(params);
-  impl_->name = open.line_name;
-  impl_->gaps.period_ns = params.period_ns;
+  name_ = open.line_name;
+  gaps_.period_ns = params.period_ns;
   impl_->request = request_rising_edges(open.chip.get(), params.line_offset, params.consumer);
-  if (impl_->request == nullptr) throw_request_failed(impl_->name, errno);
+  if (impl_->request == nullptr) throw_request_failed(name_, errno);
   impl_->fd = gpiod_line_request_get_fd(impl_->request);
-  set_nonblocking(impl_->fd, impl_->name);
+  set_nonblocking(impl_->fd, name_);
   impl_->events = gpiod_edge_event_buffer_new(kKernelQueueDepth);
   if (impl_->events == nullptr) {
-    throw std::runtime_error(fmt::format("data-ready: no memory for the event buffer of {}", impl_->name));
+    throw std::runtime_error(fmt::format("data-ready: no memory for the event buffer of {}", name_));
   }
 }
 
 GpiodDataReady::~GpiodDataReady() = default;
 
-const char* GpiodDataReady::name() const noexcept { return impl_->name.c_str(); }
-
-uint64_t GpiodDataReady::lost_edges() const noexcept { return impl_->gaps.lost; }
-
 Edge GpiodDataReady::wait(int64_t timeout_ns) noexcept {
   Impl& d = *impl_;
-  return wait_for_edge(d.fd, timeout_ns, wait_mask(), d.gaps, [&d](int64_t& newest_ns) noexcept {
+  return wait_for_edge(d.fd, timeout_ns, wait_mask(), gaps_, [&d](int64_t& newest_ns) noexcept {
     const int n = gpiod_line_request_read_edge_events(d.request, d.events, kKernelQueueDepth);
     if (n > 0) {
       gpiod_edge_event* newest = gpiod_edge_event_buffer_get_event(d.events, static_cast<unsigned long>(n - 1));
