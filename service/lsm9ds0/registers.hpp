@@ -66,13 +66,12 @@ inline constexpr uint8_t ZYXOR = 1u << 7;  // a conversion overwrote data that h
 
 // CTRL_REG1_G.
 namespace ctrl1_g {
+// Output data rate: 00 = 95, 01 = 190, 10 = 380, 11 = 760 Hz (the rates the service does not
+// configure are not named here).
 inline constexpr uint8_t DR_MASK = 0b1100'0000;
-inline constexpr uint8_t DR_95HZ = 0b0000'0000;
-inline constexpr uint8_t DR_190HZ = 0b0100'0000;
 inline constexpr uint8_t DR_380HZ = 0b1000'0000;
-inline constexpr uint8_t DR_760HZ = 0b1100'0000;
-// Bandwidth (cut-off) at 380 Hz ODR (CTRL_REG1_G ODR/BW table): 00 = 20, 01 = 25, 10 = 50, 11 = 100 Hz.
-inline constexpr uint8_t BW_MASK = 0b0011'0000;
+// Bandwidth (cut-off) at 380 Hz ODR (CTRL_REG1_G ODR/BW table, bits 5:4): 00 = 20, 01 = 25,
+// 10 = 50, 11 = 100 Hz.
 inline constexpr uint8_t BW_380HZ_100HZ = 0b0011'0000;
 inline constexpr uint8_t PD = 1u << 3;  // 0 = power-down, 1 = normal
 inline constexpr uint8_t ZEN = 1u << 2;
@@ -84,8 +83,7 @@ inline constexpr uint8_t YEN = 1u << 0;
 namespace ctrl4_g {
 inline constexpr uint8_t BDU = 1u << 7;  // outputs not updated between reading LSB and MSB
 inline constexpr uint8_t BLE = 1u << 6;  // 0 = little endian (LSB at the lower address)
-inline constexpr uint8_t FS_MASK = 0b0011'0000;
-inline constexpr uint8_t FS_245DPS = 0b0000'0000;
+inline constexpr uint8_t FS_MASK = 0b0011'0000;  // full scale: 00 = 245 dps (written as 0)
 inline constexpr uint8_t ST_MASK = 0b0000'0110;  // self-test: 00 = normal mode
 }  // namespace ctrl4_g
 
@@ -112,13 +110,10 @@ inline constexpr uint8_t WTM_EN = 1u << 5;
 
 // CTRL_REG1_XM.
 namespace ctrl1_xm {
+// Output data rate: 0000 = power-down, then 3.125 Hz doubling up to 1001 = 800, 1010 = 1600 Hz.
 inline constexpr uint8_t AODR_MASK = 0b1111'0000;
-inline constexpr uint8_t AODR_POWER_DOWN = 0b0000'0000;
-inline constexpr uint8_t AODR_100HZ = 0b0110'0000;
 inline constexpr uint8_t AODR_200HZ = 0b0111'0000;
 inline constexpr uint8_t AODR_400HZ = 0b1000'0000;
-inline constexpr uint8_t AODR_800HZ = 0b1001'0000;
-inline constexpr uint8_t AODR_1600HZ = 0b1010'0000;
 inline constexpr uint8_t BDU = 1u << 3;
 inline constexpr uint8_t AZEN = 1u << 2;
 inline constexpr uint8_t AYEN = 1u << 1;
@@ -130,8 +125,7 @@ namespace ctrl2_xm {
 // Anti-alias filter bandwidth: 00 = 773, 01 = 194, 10 = 362, 11 = 50 Hz.
 inline constexpr uint8_t ABW_MASK = 0b1100'0000;
 inline constexpr uint8_t ABW_194HZ = 0b0100'0000;
-inline constexpr uint8_t AFS_MASK = 0b0011'1000;
-inline constexpr uint8_t AFS_2G = 0b0000'0000;
+inline constexpr uint8_t AFS_MASK = 0b0011'1000;  // full scale: 000 = ±2 g (written as 0)
 inline constexpr uint8_t AST_MASK = 0b0000'0110;  // self-test: 00 = normal mode
 }  // namespace ctrl2_xm
 
@@ -147,13 +141,9 @@ inline constexpr uint8_t AFDS = 1u << 5;  // 0 = accelerometer internal high-pas
 
 // Output data rates the driver decodes from the registers (the fake chip uses them as its clock).
 constexpr double gyro_odr_hz(uint8_t ctrl_reg1_g) noexcept {
+  constexpr double kRates[4] = {95.0, 190.0, 380.0, 760.0};  // DR = 00, 01, 10, 11
   if ((ctrl_reg1_g & ctrl1_g::PD) == 0) return 0.0;
-  switch (ctrl_reg1_g & ctrl1_g::DR_MASK) {
-    case ctrl1_g::DR_95HZ: return 95.0;
-    case ctrl1_g::DR_190HZ: return 190.0;
-    case ctrl1_g::DR_380HZ: return 380.0;
-    default: return 760.0;
-  }
+  return kRates[(ctrl_reg1_g & ctrl1_g::DR_MASK) >> 6];
 }
 
 constexpr double accel_odr_hz(uint8_t ctrl_reg1_xm) noexcept {

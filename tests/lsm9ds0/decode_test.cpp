@@ -66,5 +66,23 @@ TEST(ConfigTable, EveryEntryIsConsistentAndCoversTheRequiredSettings) {
   EXPECT_EQ(kAutoIncrement, 0x80);
 }
 
+TEST(Registers, OutputDataRatesDecodeAsTheDatasheetTablesSay) {
+  // CTRL_REG1_G: DR in bits 7:6, PD in bit 3 (power-down when 0).
+  const double gyro[4] = {95.0, 190.0, 380.0, 760.0};
+  for (uint8_t dr = 0; dr < 4; ++dr) {
+    const auto reg = static_cast<uint8_t>(dr << 6 | ctrl1_g::PD);
+    EXPECT_EQ(gyro_odr_hz(reg), gyro[dr]) << "DR " << int(dr);
+    EXPECT_EQ(gyro_odr_hz(static_cast<uint8_t>(dr << 6)), 0.0) << "powered down, DR " << int(dr);
+  }
+  EXPECT_EQ(gyro_odr_hz(ctrl1_g::DR_380HZ | ctrl1_g::PD), 380.0);
+  // CTRL_REG1_XM: AODR in bits 7:4, 0000 power-down, 1011-1111 not a rate.
+  EXPECT_EQ(accel_odr_hz(0), 0.0);
+  EXPECT_EQ(accel_odr_hz(0b0001'0000), 3.125);
+  EXPECT_EQ(accel_odr_hz(ctrl1_xm::AODR_200HZ), 200.0);
+  EXPECT_EQ(accel_odr_hz(ctrl1_xm::AODR_400HZ), 400.0);
+  EXPECT_EQ(accel_odr_hz(0b1010'0000), 1600.0);
+  EXPECT_EQ(accel_odr_hz(0b1011'0000), 0.0);
+}
+
 }  // namespace
 }  // namespace cubed::lsm9ds0
