@@ -4,17 +4,15 @@
 // replaced, a squatter refused.
 #include <cubed/shm/channel.hpp>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <optional>
 #include <string>
 
-#include <cubed/shm/clock.hpp>
 #include <cubed/shm/segment_error.hpp>
 
 #include "shm_object.hpp"
 #include "validation.hpp"
+#include "writer_object.hpp"
 
 namespace cubed::shm::detail {
 namespace {
@@ -27,6 +25,18 @@ std::string kind_text(uint64_t kind) {
     s += (c >= 0x20 && c < 0x7F) ? c : '?';
   }
   return s;
+}
+
+// The header's layout fields and the value `layout` gives each, as for_each_layout_field
+// (validation.hpp) for the state segment: the writer stores them, the reader checks them.
+template <class F>
+void for_each_channel_field(const ChannelLayout& layout, F&& f) {
+  f("payload version", &ChannelHeader::payload_version, layout.payload_version);
+  f("header size", &ChannelHeader::header_size, sizeof(ChannelHeader));
+  f("payload size", &ChannelHeader::payload_size, layout.payload_size);
+  f("slot size", &ChannelHeader::slot_size, layout.slot_size);
+  f("slot offset", &ChannelHeader::slot_offset, layout.slot_offset);
+  f("total size in header", &ChannelHeader::total_size, layout.total_size);
 }
 
 void expect(const std::string& name, const char* field, uint64_t found, uint64_t expected) {
@@ -61,12 +71,9 @@ Mapping map_checked(const std::string& name, const ChannelLayout& layout, const 
   if (h.payload_kind != layout.payload_kind)
     throw SegmentError(name, "carries " + kind_text(h.payload_kind) + " messages, expected " +
                                  kind_text(layout.payload_kind) + " (two channels' names swapped in the config?)");
-  expect(name, "payload version", h.payload_version, layout.payload_version);
-  expect(name, "header size", h.header_size, sizeof(ChannelHeader));
-  expect(name, "payload size", h.payload_size, layout.payload_size);
-  expect(name, "slot size", h.slot_size, layout.slot_size);
-  expect(name, "slot offset", h.slot_offset, layout.slot_offset);
-  expect(name, "total size in header", h.total_size, layout.total_size);
+  for_each_channel_field(layout, [&](const char* field_name, auto field, uint64_t value) {
+    expect(name, field_name, h.*field, value);
+  });
   expect(name, "segment size", size, layout.total_size);
   check_writer_fields(name, h.writer_pid, h.generation, h.period_ns, h.writer_state.load(std::memory_order_acquire));
   return region;
@@ -76,31 +83,17 @@ Mapping map_checked(const std::string& name, const ChannelLayout& layout, const 
 
 ChannelMapping create_channel(const std::string& name, const ChannelLayout& layout, int64_t period_ns,
                               const std::string& lock_dir) {
-  check_segment_name(name);
-  check_period(name, "period_ns", period_ns);
-  ChannelMapping m;
-  m.lock = lock_writer(name, lock_dir, "expected only one writer of this channel");
-  m.mapping = create_object(name, layout.total_size,
-                            {offsetof(ChannelHeader, writer_pid), offsetof(ChannelHeader, created_time_ns),
-                             offsetof(ChannelHeader, writer_state)});
-  return m;
+  WriterObject w = create_writer_object<ChannelHeader>(name, layout.total_size, period_ns, lock_dir,
+                                                      "expected only one writer of this channel");
+  return ChannelMapping{std::move(w.lock), std::move(w.mapping)};
 }
 
 void stamp_channel_header(ChannelHeader& h, const ChannelLayout& layout, int64_t period_ns) noexcept {
   h.abi_version = kChannelAbiVersion;
-  h.header_size = sizeof(ChannelHeader);
   h.payload_kind = layout.payload_kind;
-  h.payload_version = layout.payload_version;
-  h.payload_size = layout.payload_size;
-  h.slot_size = layout.slot_size;
-  h.slot_offset = layout.slot_offset;
-  h.total_size = layout.total_size;
-  h.writer_pid = ::getpid();
-  h.generation = new_generation();
-  h.period_ns = period_ns;
-  h.created_time_ns = monotonic_ns();
-  h.writer_state.store(static_cast<uint32_t>(WriterState::starting), std::memory_order_relaxed);
-  h.magic.store(kChannelMagic, std::memory_order_release);  // last: readers see every field above
+  for_each_channel_field(layout, [&h](const char*, auto field, uint64_t value) { store_field(h, field, value); });
+  stamp_writer(h, period_ns);
+  publish_magic(h, kChannelMagic);
 }
 
 Mapping open_channel(const std::string& name, const ChannelLayout& layout, const std::string& writer_user) {

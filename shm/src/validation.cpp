@@ -49,19 +49,9 @@ void check_header(const std::string& name, const Header& h, uint64_t mapped_size
     throw SegmentError(name, "ABI version is " + std::to_string(h.abi_version) + ", expected " +
                                  std::to_string(kAbiVersion) +
                                  " (rebuild the client against the running cubed)");
-  const ExpectedLayout e;
-  expect(name, "header size", h.header_size, e.header_size);
-  expect(name, "State block size", h.state_block_size, e.state_block_size);
-  expect(name, "Stats block size", h.stats_block_size, e.stats_block_size);
-  expect(name, "Histograms block size", h.histograms_size, e.histograms_size);
-  expect(name, "ring slot size", h.ring_slot_size, e.ring_slot_size);
-  expect(name, "ring capacity", h.ring_capacity, e.ring_capacity);
-  expect(name, "State offset", h.state_offset, e.state_offset);
-  expect(name, "Stats offset", h.stats_offset, e.stats_offset);
-  expect(name, "Histograms offset", h.histograms_offset, e.histograms_offset);
-  expect(name, "ring offset", h.ring_offset, e.ring_offset);
-  expect(name, "total size in header", h.total_size, e.total_size);
-  expect(name, "segment size", mapped_size, e.total_size);
+  for_each_layout_field(
+      [&](const char* field_name, auto field, uint64_t value) { expect(name, field_name, h.*field, value); });
+  expect(name, "segment size", mapped_size, sizeof(Segment));
   check_writer_fields(name, h.writer_pid, h.generation, h.period_ns,
                       h.writer_state.load(std::memory_order_acquire));
 }

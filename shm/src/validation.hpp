@@ -1,5 +1,6 @@
 #pragma once
 // Internal helpers shared by the writer and the reader (not installed).
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -23,19 +24,28 @@ void check_writer_fields(const std::string& name, int64_t writer_pid, uint64_t g
 // `mapped_size` is the segment's size.
 void check_header(const std::string& name, const Header& h, uint64_t mapped_size);
 
-// The header fields this build writes (all except magic, pid, generation, period, flags).
-struct ExpectedLayout {
-  uint32_t header_size = sizeof(Header);
-  uint32_t state_block_size = sizeof(Seqlock<State>);
-  uint32_t stats_block_size = sizeof(Seqlock<Stats>);
-  uint32_t histograms_size = sizeof(Histograms);
-  uint32_t ring_slot_size = sizeof(Seqlock<RingSample>);
-  uint32_t ring_capacity = kRingCapacity;
-  uint64_t state_offset = offsetof(Segment, state);
-  uint64_t stats_offset = offsetof(Segment, stats);
-  uint64_t histograms_offset = offsetof(Segment, histograms);
-  uint64_t ring_offset = offsetof(Segment, ring);
-  uint64_t total_size = sizeof(Segment);
-};
+// The header's layout fields and the value this build gives each: calls
+// f(name, &Header::field, value) for every one. The writer stores each value, the reader checks
+// each and names the field that differs, so the two walk one list.
+template <class F>
+constexpr void for_each_layout_field(F&& f) {
+  f("header size", &Header::header_size, sizeof(Header));
+  f("State block size", &Header::state_block_size, sizeof(Seqlock<State>));
+  f("Stats block size", &Header::stats_block_size, sizeof(Seqlock<Stats>));
+  f("Histograms block size", &Header::histograms_size, sizeof(Histograms));
+  f("ring slot size", &Header::ring_slot_size, sizeof(Seqlock<RingSample>));
+  f("ring capacity", &Header::ring_capacity, kRingCapacity);
+  f("State offset", &Header::state_offset, offsetof(Segment, state));
+  f("Stats offset", &Header::stats_offset, offsetof(Segment, stats));
+  f("Histograms offset", &Header::histograms_offset, offsetof(Segment, histograms));
+  f("ring offset", &Header::ring_offset, offsetof(Segment, ring));
+  f("total size in header", &Header::total_size, sizeof(Segment));
+}
+
+// The header field `field` of h set to `value` (its own unsigned type).
+template <class Owner, class Field>
+void store_field(Owner& h, Field Owner::*field, uint64_t value) noexcept {
+  h.*field = static_cast<Field>(value);
+}
 
 }  // namespace cubed::shm::detail

@@ -1,52 +1,30 @@
 #include <cubed/shm/writer.hpp>
 
-#include <unistd.h>
-
 #include <cstring>
 #include <new>
 #include <string>
 #include <utility>
 
-#include <cubed/shm/clock.hpp>
 #include <cubed/shm/segment_error.hpp>
 
 #include "shm_object.hpp"
 #include "validation.hpp"
+#include "writer_object.hpp"
 
 namespace cubed::shm {
 
 SegmentWriter SegmentWriter::create(std::string name, const WriterInfo& info, const std::string& lock_dir) {
-  detail::check_segment_name(name);
-  detail::check_period(name, "period_ns", info.period_ns);
-  LockFile lock =
-      detail::lock_writer(name, lock_dir, "expected no other cubed running (`systemctl status cubed`)");
-  Mapping mapping = detail::create_object(
-      name, sizeof(Segment),
-      {offsetof(Header, writer_pid), offsetof(Header, created_time_ns), offsetof(Header, writer_state)});
-  auto* seg = new (mapping.address()) Segment();  // value-init: every counter and word 0
+  detail::WriterObject w = detail::create_writer_object<Header>(
+      name, sizeof(Segment), info.period_ns, lock_dir, "expected no other cubed running (`systemctl status cubed`)");
+  auto* seg = new (w.mapping.address()) Segment();  // value-init: every counter and word 0
   Header& h = seg->header;
-  const detail::ExpectedLayout e;
   h.abi_version = kAbiVersion;
-  h.header_size = e.header_size;
-  h.state_block_size = e.state_block_size;
-  h.stats_block_size = e.stats_block_size;
-  h.histograms_size = e.histograms_size;
-  h.ring_slot_size = e.ring_slot_size;
-  h.ring_capacity = e.ring_capacity;
-  h.state_offset = e.state_offset;
-  h.stats_offset = e.stats_offset;
-  h.histograms_offset = e.histograms_offset;
-  h.ring_offset = e.ring_offset;
-  h.total_size = e.total_size;
-  h.writer_pid = ::getpid();
-  h.generation = detail::new_generation();
-  h.period_ns = info.period_ns;
+  detail::for_each_layout_field(
+      [&h](const char*, auto field, uint64_t value) { detail::store_field(h, field, value); });
   h.flags = info.flags;
-  h.created_time_ns = monotonic_ns();
-  h.writer_state.store(static_cast<uint32_t>(WriterState::starting), std::memory_order_relaxed);
-  // Last, with release: a reader that sees the magic (acquire) sees every field above.
-  h.magic.store(kMagic, std::memory_order_release);
-  return SegmentWriter(std::move(name), std::move(lock), std::move(mapping));
+  detail::stamp_writer(h, info.period_ns);
+  detail::publish_magic(h, kMagic);
+  return SegmentWriter(std::move(name), std::move(w.lock), std::move(w.mapping));
 }
 
 SegmentWriter::SegmentWriter(std::string name, LockFile lock, Mapping mapping) noexcept
