@@ -1,6 +1,7 @@
 #include "json_report.hpp"
 
 #include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -12,17 +13,15 @@ namespace cubed::cubestat {
 namespace {
 
 nlohmann::ordered_json summary_json(const shm::LatencySummary& s) {
+  using L = shm::LatencySummary;
+  static constexpr std::pair<const char*, int64_t L::*> kFigures[] = {
+      {"min_ns", &L::min_ns}, {"mean_ns", &L::mean_ns}, {"max_ns", &L::max_ns},
+      {"p50_ns", &L::p50_ns}, {"p99_ns", &L::p99_ns},   {"p999_ns", &L::p999_ns}};
   nlohmann::ordered_json j = {{"count", s.count}};
-  if (s.count == 0) {  // no figures yet: null rather than a misleading 0
-    for (const char* k : {"min_ns", "mean_ns", "max_ns", "p50_ns", "p99_ns", "p999_ns"}) j[k] = nullptr;
-    return j;
+  // No figures yet: null rather than a misleading 0.
+  for (const auto& [key, figure] : kFigures) {
+    j[key] = s.count == 0 ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s.*figure);
   }
-  j["min_ns"] = s.min_ns;
-  j["mean_ns"] = s.mean_ns;
-  j["max_ns"] = s.max_ns;
-  j["p50_ns"] = s.p50_ns;
-  j["p99_ns"] = s.p99_ns;
-  j["p999_ns"] = s.p999_ns;
   return j;
 }
 
