@@ -2,8 +2,8 @@
 // heartbeat), requested at construction with its initial level (inactive unless asked) and
 // its bias; set() is one ioctl, no allocation. The chip is named as in cubed's data-ready
 // config (path, name, number or label, service/hw/gpio_chip_spec.hpp). Set back to its
-// initial level, then released, on destruction. One header for both APIs: gpio_output_v1.cpp (libgpiod 1.6) or gpio_output_v2.cpp (libgpiod 2), as the
-// build found (CUBED_GPIOD_API).
+// initial level, then released, on destruction. One header for both APIs: gpio_output_v1.cpp
+// (libgpiod 1.6) or gpio_output_v2.cpp (libgpiod 2), as the build found (CUBED_GPIOD_API).
 #pragma once
 
 #include <memory>
@@ -23,10 +23,12 @@ class GpioOutput {
   GpioOutput& operator=(const GpioOutput&) = delete;
 
   bool set(bool active) noexcept;
-  [[nodiscard]] const std::string& name() const noexcept;
+  [[nodiscard]] const std::string& name() const noexcept { return name_; }
 
  private:
-  struct Impl;
+  std::string name_;  // "gpiochip0:22"
+  bool rest_;         // the level requested with, set again before the release
+  struct Impl;        // the libgpiod API's line request
   std::unique_ptr<Impl> impl_;
 };
 

@@ -12,8 +12,6 @@ namespace cubed::balancer {
 struct GpioOutput::Impl {
   hw::GpiodChip chip;
   gpiod_line* line = nullptr;  // requested (owned by the chip; released before it closes)
-  std::string name;
-  bool rest = false;  // the level requested with, set again before the release
   ~Impl() {
     if (line != nullptr) gpiod_line_release(line);
   }
@@ -35,23 +33,20 @@ int bias_flags(GpioBias bias) {
 
 GpioOutput::GpioOutput(const std::string& chip, unsigned line, bool active_low, const std::string& consumer,
                        GpioBias bias, bool initial_active)
-    : impl_(std::make_unique<Impl>()) {
-  impl_->rest = initial_active;
+    : rest_(initial_active), impl_(std::make_unique<Impl>()) {
   gpio_output::OpenChip open = gpio_output::open_chip(chip, line, consumer);
   impl_->chip = std::move(open.chip);
-  impl_->name = std::move(open.line_name);
+  name_ = std::move(open.line_name);
   gpiod_line* l = gpiod_chip_get_line(impl_->chip.get(), line);
   const int flags = (active_low ? GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW : 0) | bias_flags(bias);
   // The initial level with the request itself: no glitch through the other level.
   if (l == nullptr || gpiod_line_request_output_flags(l, consumer.c_str(), flags, initial_active ? 1 : 0) != 0)
-    gpio_output::throw_request_failed(consumer, impl_->name, errno);
+    gpio_output::throw_request_failed(consumer, name_, errno);
   impl_->line = l;
 }
 
-GpioOutput::~GpioOutput() { set(impl_->rest); }
+GpioOutput::~GpioOutput() { set(rest_); }
 
 bool GpioOutput::set(bool active) noexcept { return gpiod_line_set_value(impl_->line, active ? 1 : 0) == 0; }
-
-const std::string& GpioOutput::name() const noexcept { return impl_->name; }
 
 }  // namespace cubed::balancer

@@ -13,8 +13,6 @@ namespace cubed::balancer {
 struct GpioOutput::Impl {
   gpiod_line_request* request = nullptr;
   unsigned offset = 0;
-  std::string name;
-  bool rest = false;  // the level requested with, set again before the release
   ~Impl() {
     if (request != nullptr) gpiod_line_request_release(request);
   }
@@ -50,22 +48,19 @@ gpiod_line_request* request_output(gpiod_chip* chip, unsigned offset, bool activ
 
 GpioOutput::GpioOutput(const std::string& chip, unsigned line, bool active_low, const std::string& consumer,
                        GpioBias bias, bool initial_active)
-    : impl_(std::make_unique<Impl>()) {
-  impl_->rest = initial_active;
+    : rest_(initial_active), impl_(std::make_unique<Impl>()) {
   const gpio_output::OpenChip open = gpio_output::open_chip(chip, line, consumer);
-  impl_->name = open.line_name;
+  name_ = open.line_name;
   impl_->offset = line;
   impl_->request = request_output(open.chip.get(), line, active_low, consumer, bias, initial_active);
-  if (impl_->request == nullptr) gpio_output::throw_request_failed(consumer, impl_->name, errno);
+  if (impl_->request == nullptr) gpio_output::throw_request_failed(consumer, name_, errno);
 }
 
-GpioOutput::~GpioOutput() { set(impl_->rest); }
+GpioOutput::~GpioOutput() { set(rest_); }
 
 bool GpioOutput::set(bool active) noexcept {
   return gpiod_line_request_set_value(impl_->request, impl_->offset,
                                       active ? GPIOD_LINE_VALUE_ACTIVE : GPIOD_LINE_VALUE_INACTIVE) == 0;
 }
-
-const std::string& GpioOutput::name() const noexcept { return impl_->name; }
 
 }  // namespace cubed::balancer
