@@ -6,6 +6,8 @@
 #include <iostream>
 #include <numbers>
 #include <sstream>
+#include <string>
+#include <string_view>
 
 #include "cli/command_line.hpp"
 #include "config/config.hpp"
@@ -17,28 +19,28 @@
 
 namespace {
 
+// "  label = value +- standard error", the value to `digits` significant figures.
+std::string estimate_text(std::string_view label, const cubed::cubeid::Estimate& e, int digits = 6) {
+  return fmt::format("  {} = {:.{}g} +- {:.3g}", label, e.value, digits, e.standard_error);
+}
+
 void print_report(std::ostream& out, const cubed::cubeid::DynamicsFit& f) {
   out << fmt::format("cubeid fit: {} rows used, {} left out (|phi| above the limit, brake, settling after a torque "
                      "step, not published as valid, no fresh motor report, not finite)\n",
                      f.rows_used, f.rows_excluded);
   out << "Model (sim/plant.hpp): phi_ddot = a sin(phi) - b_pivot phi_dot + b_wheel wheel_speed - c T_M\n";
-  out << fmt::format("  a       = {:.6g} +- {:.3g} 1/s^2   (m l g / J)\n", f.a_rad_s2.value, f.a_rad_s2.standard_error);
-  out << fmt::format("  b_pivot = {:.6g} +- {:.3g} 1/s     (C_b / J)\n", f.b_pivot_per_s.value,
-                     f.b_pivot_per_s.standard_error);
-  out << fmt::format("  b_wheel = {:.6g} +- {:.3g} 1/s     (C_w / J)\n", f.b_wheel_per_s.value,
-                     f.b_wheel_per_s.standard_error);
-  out << fmt::format("  c       = {:.6g} +- {:.3g} 1/(kg m^2)   (1 / J)\n", f.c_per_kg_m2.value,
-                     f.c_per_kg_m2.standard_error);
+  out << estimate_text("a      ", f.a_rad_s2) << " 1/s^2   (m l g / J)\n";
+  out << estimate_text("b_pivot", f.b_pivot_per_s) << " 1/s     (C_b / J)\n";
+  out << estimate_text("b_wheel", f.b_wheel_per_s) << " 1/s     (C_w / J)\n";
+  out << estimate_text("c      ", f.c_per_kg_m2) << " 1/(kg m^2)   (1 / J)\n";
   out << "Physical parameters:\n";
-  out << fmt::format("  J = Theta_K + m_w l^2 = {:.6g} +- {:.3g} kg m^2\n", f.inertia_kg_m2.value,
-                     f.inertia_kg_m2.standard_error);
-  out << fmt::format("  m l = m_K l_K + m_w l = {:.6g} +- {:.3g} kg m\n", f.mass_distance_kg_m.value,
-                     f.mass_distance_kg_m.standard_error);
-  out << fmt::format("  C_b (pivot)           = {:.4g} +- {:.3g} N m s/rad\n", f.pivot_friction_nm_s.value,
-                     f.pivot_friction_nm_s.standard_error);
-  out << fmt::format("  C_w (wheel bearing)   = {:.4g} +- {:.3g} N m s/rad; in the commissioning "
-                     "report's form '- C_K phi_dot_w' (docs/physics.md section 5) this is C_K = {:.4g}\n",
-                     f.wheel_friction_nm_s.value, f.wheel_friction_nm_s.standard_error, -f.wheel_friction_nm_s.value);
+  out << estimate_text("J = Theta_K + m_w l^2", f.inertia_kg_m2) << " kg m^2\n";
+  out << estimate_text("m l = m_K l_K + m_w l", f.mass_distance_kg_m) << " kg m\n";
+  out << estimate_text("C_b (pivot)          ", f.pivot_friction_nm_s, 4) << " N m s/rad\n";
+  out << estimate_text("C_w (wheel bearing)  ", f.wheel_friction_nm_s, 4)
+      << fmt::format(" N m s/rad; in the commissioning report's form '- C_K phi_dot_w' (docs/physics.md section 5) "
+                     "this is C_K = {:.4g}\n",
+                     -f.wheel_friction_nm_s.value);
   out << fmt::format("Standard errors inflated by {:.2f} for the residuals' lag-1 correlation {:.2f}\n",
                      f.standard_error_inflation, f.residual_lag1_correlation);
   out << fmt::format("Residual rms {:.4g} rad/s^2 against a phi_ddot rms of {:.4g} rad/s^2 ({:.1f} %)\n",
