@@ -4,7 +4,7 @@
 // (offline/replay_log.hpp; the model mode takes the log's drive columns as its inputs and
 // [estimator.model]'s parameters, for sim.toml the simulated plant's), with the calibration
 // fitted from the static poses as docs/physics.md §7 describes, by cubecal's own fit (the one an
-// operator runs: clients/cubecal/pose_fit.hpp),
+// operator runs: offline/pose_fit.hpp),
 // and prints RMS / max error and delay per output, writes the table as JSON and SVG plots.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -25,9 +25,9 @@
 #include "config/config.hpp"
 #include "error_metrics.hpp"
 #include "logfmt/state_log.hpp"
-#include "pose_fit.hpp"  // cubecal's
-#include "raw_samples.hpp"
+#include "offline/pose_fit.hpp"  // the operator's: cubecal fit runs it
 #include "offline/replay_log.hpp"
+#include "raw_samples.hpp"       // cubecal's reader of a raw log
 #include "svg_plot.hpp"
 
 namespace {
@@ -164,8 +164,8 @@ int main(int argc, char** argv) {
     report["calibration"] = "config";
     if (!poses.empty() && !config_calibration) {
       // The operator's fit, exactly as `cubecal fit --pose DEG:FILE ... --face z-up:FILE ...`
-      // runs it (cubecal/pose_fit.hpp), with each pose's angle from the simulator's truth.
-      std::vector<cubecal::PoseRecording> fit_from;
+      // runs it (offline/pose_fit.hpp), with each pose's angle from the simulator's truth.
+      std::vector<offline::PoseRecording> fit_from;
       for (const std::string& p : poses) {
         const Track truth = read_track(fmt::format("{}/{}.truth.csv", dir, file_name(p)), false);
         const std::string raw = fmt::format("{}/{}.raw.csv", dir, file_name(p));
@@ -174,15 +174,15 @@ int main(int argc, char** argv) {
       const bool with_faces = std::count(faces.begin(), faces.end(), "face:z-up") > 0 &&
                               std::count(faces.begin(), faces.end(), "face:z-down") > 0;
       if (!faces.empty() && !with_faces) throw std::invalid_argument("--face: give both face:z-up and face:z-down");
-      std::vector<cubecal::FaceRecording> face_logs;
+      std::vector<offline::FaceRecording> face_logs;
       if (with_faces) {
         for (const auto& [face, scenario] :
-             {std::pair{cubecal::Face::z_up, "face:z-up"}, {cubecal::Face::z_down, "face:z-down"}}) {
+             {std::pair{offline::Face::z_up, "face:z-up"}, {offline::Face::z_down, "face:z-down"}}) {
           const std::string raw = fmt::format("{}/{}.raw.csv", dir, file_name(scenario));
           face_logs.push_back({face, raw, cubecal::read_raw_samples(raw)});
         }
       }
-      calibration = cubecal::fit_poses(fit_from, cfg.calibration, cfg.estimator, face_logs).calibration;
+      calibration = offline::fit_poses(fit_from, cfg.calibration, cfg.estimator, face_logs).calibration;
       report["calibration"] = with_faces ? "fitted from static poses and the two faces" : "fitted from static poses";
       std::cout << "Calibration fitted from " << poses.size() << " static poses"
                 << (with_faces ? " and the two faces" : "") << " (cube = sign*scale*chip + offset):\n";

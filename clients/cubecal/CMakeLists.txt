@@ -1,13 +1,10 @@
 # cubecal: the commissioning report's calibration (docs/physics.md §7) as a tool — `record` a
 # pose from the service's ring, `fit` the poses (and a motion recording) into the config's
 # [calibration.*] sections.
-# cubecal_core is the library the tests (and make accuracy, for the pose fit) call; the least
-# squares are cubed_offline's.
+# cubecal_core is the library the tests call. The static-pose and face fits and the least
+# squares are cubed_offline's (offline/pose_fit.hpp), which make accuracy runs too.
 add_library(cubecal_core STATIC
   raw_samples.cpp
-  pose_stats.cpp
-  pose_fit.cpp
-  face_fit.cpp
   gyro_motion_fit.cpp
   angle_error.cpp
   calibration_toml.cpp

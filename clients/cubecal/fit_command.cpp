@@ -45,8 +45,8 @@ PoseArg parse_pose_arg(const std::string& text) {
 
 FaceArg parse_face_arg(const std::string& text) {
   const auto colon = text.find(':');
-  const std::optional<Face> face =
-      colon == std::string::npos ? std::nullopt : face_from_name(std::string_view(text).substr(0, colon));
+  const std::optional<offline::Face> face =
+      colon == std::string::npos ? std::nullopt : offline::face_from_name(std::string_view(text).substr(0, colon));
   if (!face || colon + 1 == text.size()) {
     throw std::invalid_argument(
         fmt::format("--face '{}': expected z-up:FILE or z-down:FILE, e.g. z-up:face_z-up.csv", text));
@@ -58,14 +58,14 @@ FitOutcome run_fit(const FitOptions& options, std::ostream& report) {
   const config::Config cfg = config::load_config(options.config_path);
   const double mu = estimator::geometry::mu(cfg.estimator.r1_m, cfg.estimator.r2_m);
 
-  std::vector<PoseRecording> poses;
+  std::vector<offline::PoseRecording> poses;
   for (const PoseArg& arg : options.poses) {
     poses.push_back({arg.phi_deg * kDegToRad, arg.path, read_raw_samples(arg.path)});
   }
-  std::vector<FaceRecording> faces;
+  std::vector<offline::FaceRecording> faces;
   for (const FaceArg& arg : options.faces) faces.push_back({arg.face, arg.path, read_raw_samples(arg.path)});
   FitOutcome outcome;
-  outcome.fit = fit_poses(poses, cfg.calibration, cfg.estimator, faces);
+  outcome.fit = offline::fit_poses(poses, cfg.calibration, cfg.estimator, faces);
   if (options.motion_path) {
     const std::vector<estimator::Input> motion = read_raw_samples(*options.motion_path);
     const std::array<double, 2> rest{outcome.fit.gyro_rest_rad_s[0][2], outcome.fit.gyro_rest_rad_s[1][2]};
@@ -78,7 +78,7 @@ FitOutcome run_fit(const FitOptions& options, std::ostream& report) {
   }
 
   const estimator::Calibration before = signs_only(outcome.fit.calibration);
-  for (const PoseRecording& p : poses) {
+  for (const offline::PoseRecording& p : poses) {
     outcome.errors.push_back({angle_error(p.samples, before, mu, p.phi_rad),
                               angle_error(p.samples, outcome.fit.calibration, mu, p.phi_rad)});
   }
@@ -87,7 +87,9 @@ FitOutcome run_fit(const FitOptions& options, std::ostream& report) {
   std::string header = fmt::format("Written by cubecal fit from {} poses (config {}).\n", poses.size(),
                                    options.config_path);
   for (const PoseArg& arg : options.poses) header += fmt::format("  pose {:+.2f} deg: {}\n", arg.phi_deg, arg.path);
-  for (const FaceArg& arg : options.faces) header += fmt::format("  face {}: {}\n", face_name(arg.face), arg.path);
+  for (const FaceArg& arg : options.faces) {
+    header += fmt::format("  face {}: {}\n", offline::face_name(arg.face), arg.path);
+  }
   if (options.motion_path) header += fmt::format("  motion: {}\n", *options.motion_path);
   if (outcome.fit.faces) {
     header += "The accelerometer z axes are fitted from the two face recordings: theta is calibrated.\n";

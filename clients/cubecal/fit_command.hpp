@@ -1,6 +1,6 @@
 // `cubecal fit`: the whole pose calibration (docs/physics.md §7) from recorded poses to a
-// calibration file and a report — read the logs, fit the poses (pose_fit.hpp) and, given the
-// cube lying on its two large faces, the accelerometer z axes (face_fit.hpp), optionally the
+// calibration file and a report — read the logs, fit the poses (offline/pose_fit.hpp) and, given the
+// cube lying on its two large faces, the accelerometer z axes (offline/face_fit.hpp), optionally the
 // gyro z from a motion recording (gyro_motion_fit.hpp), measure the angle error per pose before
 // and after (angle_error.hpp), write the TOML sections and the SVG. Offline only.
 #pragma once
@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "angle_error.hpp"
-#include "face_fit.hpp"
+#include "offline/face_fit.hpp"
 #include "gyro_motion_fit.hpp"
-#include "pose_fit.hpp"
+#include "offline/pose_fit.hpp"
 #include "svg_figure.hpp"
 
 namespace cubed::cubecal {
@@ -27,7 +27,7 @@ struct PoseArg {
 PoseArg parse_pose_arg(const std::string& text);
 
 struct FaceArg {
-  Face face = Face::z_up;
+  offline::Face face = offline::Face::z_up;
   std::string path;
 };
 
@@ -44,7 +44,7 @@ struct FitOptions {
 };
 
 struct FitOutcome {
-  PoseFit fit;
+  offline::PoseFit fit;
   std::optional<GyroMotionFit> motion;
   std::vector<PoseErrors> errors;  // per pose, in the order given
   std::string written;             // the calibration file written (out_path or the drop-in)

@@ -16,17 +16,17 @@ constexpr double kMgPerMps2 = 1000.0 / lsm9ds0::kStandardGravity_mps2;
 constexpr double kDpsPerRadS = kRadToDeg;
 
 // The accelerometer z axes: from the faces, or why not.
-void print_z_axes(std::ostream& out, const PoseFit& fit) {
+void print_z_axes(std::ostream& out, const offline::PoseFit& fit) {
   if (!fit.faces) {
     out << "\nAccelerometer z: NOT calibrated (no face recordings): scale 1, offset 0, sign from x and y; "
            "theta below is uncalibrated\n";
     return;
   }
-  const FaceFit& faces = *fit.faces;
+  const offline::FaceFit& faces = *fit.faces;
   out << fmt::format("\nAccelerometer z from the faces: f_z = k * chip_si + c through +g lying z up ({}) and -g "
                      "z down ({})\n", faces.up_source, faces.down_source);
   for (std::size_t s = 0; s < 2; ++s) {
-    const FaceZFit& z = faces.sensor[s];
+    const offline::FaceZFit& z = faces.sensor[s];
     const estimator::AxisCalibration& c = fit.calibration.sensor[s].accel.axis[2];
     out << fmt::format("  sensor{} accel z: chip {:+.4f} g up, {:+.4f} g down -> k = {:+.6f}, c = {:+.5f} m/s^2 -> "
                        "sign {:+.0f}, scale {:.5f}, offset {:+.2f} mg; sd {:.2f} / {:.2f} mg\n",
@@ -47,7 +47,7 @@ void print_z_axes(std::ostream& out, const PoseFit& fit) {
 }
 
 // Θ per pose as the estimator computes it, its mean and spread, and what to do if uncalibrated.
-void print_theta(std::ostream& out, const std::vector<PoseRecording>& poses, const PoseFit& fit) {
+void print_theta(std::ostream& out, const std::vector<offline::PoseRecording>& poses, const offline::PoseFit& fit) {
   out << "\nTheta (print tilt) with this calibration, as the estimator computes it: atan2 form of G = f1 - mu f2, "
          "deg\n";
   out << fmt::format("{:>8} | {:>8}\n", "phi deg", "theta");
@@ -84,7 +84,7 @@ void print_theta(std::ostream& out, const std::vector<PoseRecording>& poses, con
 
 }  // namespace
 
-void print_fit_report(std::ostream& out, const std::vector<PoseRecording>& poses, const PoseFit& fit,
+void print_fit_report(std::ostream& out, const std::vector<offline::PoseRecording>& poses, const offline::PoseFit& fit,
                       const std::optional<GyroMotionFit>& motion, const std::vector<PoseErrors>& errors) {
   out << fmt::format("cubecal fit: {} poses{}, g = {} m/s^2, targets f_x = -g sin(phi) cos(theta), "
                      "f_y = g cos(phi) cos(theta), theta = {:.2f} deg ({})\n\n",
@@ -95,7 +95,7 @@ void print_fit_report(std::ostream& out, const std::vector<PoseRecording>& poses
   out << fmt::format("{:>8} {:>7} | {:>9} {:>6} {:>9} {:>6} {:>8} | {:>9} {:>6} {:>9} {:>6} {:>8}\n", "phi deg", "n",
                      "s1 ax", "sd", "s1 ay", "sd", "s1 gz", "s2 ax", "sd", "s2 ay", "sd", "s2 gz");
   for (std::size_t p = 0; p < poses.size(); ++p) {
-    const PoseStats& st = fit.stats[p];
+    const offline::PoseStats& st = fit.stats[p];
     std::string row = fmt::format("{:8.2f} {:7}", poses[p].phi_rad * kRadToDeg, st.samples);
     for (std::size_t s = 0; s < 2; ++s) {
       const double lsb = lsm9ds0::kAccelMps2PerLsb;
@@ -110,7 +110,7 @@ void print_fit_report(std::ostream& out, const std::vector<PoseRecording>& poses
   out << fmt::format("{:>8} | {:>9} {:>9} {:>9} | {:>9} {:>9} {:>9}\n", "phi deg", "s1 ax", "s1 ay", "s1 gz", "s2 ax",
                      "s2 ay", "s2 gz");
   for (std::size_t p = 0; p < poses.size(); ++p) {
-    const PoseStats& st = fit.stats[p];
+    const offline::PoseStats& st = fit.stats[p];
     const double a2 = lsm9ds0::kAccelMps2PerLsb * lsm9ds0::kAccelMps2PerLsb;
     const double g2 = lsm9ds0::kGyroRadSPerLsb * lsm9ds0::kGyroRadSPerLsb;
     out << fmt::format("{:8.2f} | {:9.1f} {:9.1f} {:9.1f} | {:9.1f} {:9.1f} {:9.1f}\n", poses[p].phi_rad * kRadToDeg,
@@ -121,7 +121,7 @@ void print_fit_report(std::ostream& out, const std::vector<PoseRecording>& poses
   out << "\nFit per axis: f_true = k * chip_si + c, least squares over the pose means\n";
   for (std::size_t s = 0; s < 2; ++s) {
     for (std::size_t a = 0; a < 2; ++a) {
-      const AxisLineFit& l = fit.accel[s][a];
+      const offline::AxisLineFit& l = fit.accel[s][a];
       const estimator::AxisCalibration& c = fit.calibration.sensor[s].accel.axis[a];
       out << fmt::format("  sensor{} accel {}: k = {:+.6f} +- {:.6f}, c = {:+.5f} +- {:.5f} m/s^2 -> sign {:+.0f}, "
                          "scale {:.5f}, offset {:+.2f} mg; residual rms {:.3f} mg\n",

@@ -9,12 +9,12 @@
 
 #include "angle_error.hpp"
 #include "gyro_motion_fit.hpp"
-#include "pose_fit.hpp"
+#include "offline/pose_fit.hpp"
 #include "svg_figure.hpp"
 
 namespace cubed::cubecal {
 
-void print_fit_report(std::ostream& out, const std::vector<PoseRecording>& poses, const PoseFit& fit,
+void print_fit_report(std::ostream& out, const std::vector<offline::PoseRecording>& poses, const offline::PoseFit& fit,
                       const std::optional<GyroMotionFit>& motion, const std::vector<PoseErrors>& errors);
 
 }  // namespace cubed::cubecal

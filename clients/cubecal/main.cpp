@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
   try {
     if (*record) {
-      if (!face_text.empty()) rec.face = face_from_name(face_text);
+      if (!face_text.empty()) rec.face = cubed::offline::face_from_name(face_text);
       return run_record(rec, std::cerr, std::cerr);  // progress is not data: stdout stays clean
     }
     if (const auto status = cubed::cli::check_default_config(app, fit_config->count() > 0, fit.config_path))

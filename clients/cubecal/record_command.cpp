@@ -77,7 +77,7 @@ class FaceCheck {
     for (std::size_t s = 0; s < 2; ++s) {
       for (std::size_t a = 0; a < 3; ++a) mean[s][a] = sum_[s][a] / static_cast<double>(done_) * lsm9ds0::kAccelMps2PerLsb;
     }
-    return off_face_reason(mean, lsm9ds0::kStandardGravity_mps2);
+    return offline::off_face_reason(mean, lsm9ds0::kStandardGravity_mps2);
   }
 
  private:
@@ -110,7 +110,7 @@ int run_record(const RecordOptions& options, std::ostream& progress, std::ostrea
   // The ring has no STATUS ZYXDA flags: the log carries the registers only.
   logfmt::RawLogWriter writer(file, false);
   const int64_t period_ns = reader->period_ns();
-  const std::string what = options.face ? fmt::format("face {}", face_name(*options.face))
+  const std::string what = options.face ? fmt::format("face {}", offline::face_name(*options.face))
                                         : fmt::format("pose {:+.1f} deg", options.angle_deg);
   Progress bar(progress, options.samples, period_ns, what);
   StillnessCheck still(options.limits);
@@ -156,7 +156,7 @@ int run_record(const RecordOptions& options, std::ostream& progress, std::ostrea
     if (options.face) {
       if (const auto off = on_face.add(sample.raw)) {
         return refuse(fmt::format("{} (cubecal record --face {} is for the cube lying still on that face)", *off,
-                                  face_name(*options.face)));
+                                  offline::face_name(*options.face)));
       }
     }
     logfmt::RawRow row;

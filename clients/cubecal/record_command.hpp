@@ -5,7 +5,7 @@
 // not ok, bus error, saturation), samples were lost, or the cube moves (stillness.hpp) — on
 // the first block and all through the recording. A face recording (--face, for the z axes)
 // is also refused when its first second does not read like a cube lying on a large face
-// (face_fit.hpp: |z| >= 0.8 g, |x| and |y| <= 0.2 g on both chips).
+// (offline/face_fit.hpp: |z| >= 0.8 g, |x| and |y| <= 0.2 g on both chips).
 #pragma once
 
 #include <cstdint>
@@ -15,14 +15,14 @@
 
 #include <cubed/shm/layout.hpp>
 
-#include "face_fit.hpp"
+#include "offline/face_fit.hpp"
 #include "stillness.hpp"
 
 namespace cubed::cubecal {
 
 struct RecordOptions {
   double angle_deg = 0;             // the pose, for the progress line
-  std::optional<Face> face;         // a face recording instead of a pose at angle_deg
+  std::optional<offline::Face> face;         // a face recording instead of a pose at angle_deg
   uint64_t samples = 10'000;        // docs/physics.md §7: m = 10,000 (50 s at 5 ms)
   std::string out_path;
   std::string shm_name = shm::kDefaultSegmentName;

@@ -68,15 +68,15 @@ void pad(double& lo, double& hi) {
 
 }  // namespace
 
-void write_fit_svg(const std::string& path, const std::vector<PoseRecording>& poses, const PoseFit& fit,
-                   const std::vector<PoseErrors>& errors) {
+void write_fit_svg(const std::string& path, const std::vector<offline::PoseRecording>& poses,
+                   const offline::PoseFit& fit, const std::vector<PoseErrors>& errors) {
   static constexpr const char* kColors[4] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
   std::string svg = fmt::format(R"(<svg xmlns="http://www.w3.org/2000/svg" width="{:.0f}" height="{:.0f}" font-family="sans-serif">)" "\n"
                                 R"(<rect width="100%" height="100%" fill="#fff"/>)" "\n", 2 * kPanelW, kPanelH);
   // Left: raw means (LSB) and the fitted lines raw(phi) = (f_true(phi) − c)/k / LSB.
   double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
-  for (const PoseRecording& p : poses) span(p.phi_rad * kRadToDeg, xmin, xmax);
-  for (const PoseStats& st : fit.stats) {
+  for (const offline::PoseRecording& p : poses) span(p.phi_rad * kRadToDeg, xmin, xmax);
+  for (const offline::PoseStats& st : fit.stats) {
     for (std::size_t s = 0; s < 2; ++s) {
       for (std::size_t a = 0; a < 2; ++a) span(st.accel[s][a].mean / lsm9ds0::kAccelMps2PerLsb, ymin, ymax);
     }
@@ -88,11 +88,11 @@ void write_fit_svg(const std::string& path, const std::vector<PoseRecording>& po
   for (std::size_t s = 0; s < 2; ++s) {
     for (std::size_t a = 0; a < 2; ++a) {
       const char* color = kColors[2 * s + a];
-      const AxisLineFit& line = fit.accel[s][a];
+      const offline::AxisLineFit& line = fit.accel[s][a];
       std::string points;
       for (int i = 0; i <= 60; ++i) {
         const double phi_deg = xmin + (xmax - xmin) * i / 60.0;
-        const double f = rest_specific_force(a, phi_deg / kRadToDeg, fit.theta_used_rad, fit.g_mps2);
+        const double f = offline::rest_specific_force(a, phi_deg / kRadToDeg, fit.theta_used_rad, fit.g_mps2);
         const double raw = (f - line.c) / line.k / lsm9ds0::kAccelMps2PerLsb;
         if (raw >= ymin && raw <= ymax) points += fmt::format("{:.1f},{:.1f} ", left.px(phi_deg), left.py(raw));
       }

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "angle_error.hpp"
-#include "pose_fit.hpp"
+#include "offline/pose_fit.hpp"
 
 namespace cubed::cubecal {
 
@@ -18,7 +18,7 @@ struct PoseErrors {
 };
 
 // Throws std::runtime_error naming the path if it cannot be written.
-void write_fit_svg(const std::string& path, const std::vector<PoseRecording>& poses, const PoseFit& fit,
-                   const std::vector<PoseErrors>& errors);
+void write_fit_svg(const std::string& path, const std::vector<offline::PoseRecording>& poses,
+                   const offline::PoseFit& fit, const std::vector<PoseErrors>& errors);
 
 }  // namespace cubed::cubecal

@@ -14,13 +14,12 @@
 #include "fit_command.hpp"
 #include "offline/least_squares.hpp"
 #include "lsm9ds0/decode.hpp"
-#include "pose_fit.hpp"
+#include "offline/pose_fit.hpp"
 #include "stillness.hpp"
 
 namespace {
 
 using namespace cubed;
-using cubecal::PoseRecording;
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
@@ -110,9 +109,9 @@ std::vector<estimator::Input> synthetic_samples(const estimator::Vec3& f, const 
 constexpr double kG = 9.80665;
 
 // At rest in pose phi with the print tilt theta (team convention, two_accel_geometry.hpp).
-PoseRecording synthetic_pose(double phi_deg, const std::array<Chip, 2>& chips, std::size_t n = 20,
-                             double theta_deg = 0.0) {
-  PoseRecording p;
+offline::PoseRecording synthetic_pose(double phi_deg, const std::array<Chip, 2>& chips, std::size_t n = 20,
+                                      double theta_deg = 0.0) {
+  offline::PoseRecording p;
   p.phi_rad = phi_deg * kDegToRad;
   p.source = "pose" + std::to_string(static_cast<int>(phi_deg)) + ".csv";
   const double t = theta_deg * kDegToRad;
@@ -123,18 +122,18 @@ PoseRecording synthetic_pose(double phi_deg, const std::array<Chip, 2>& chips, s
 }
 
 // Lying on a large face: f = (0, 0, +g) z up, (0, 0, −g) z down.
-cubecal::FaceRecording synthetic_face(cubecal::Face face, const std::array<Chip, 2>& chips) {
-  const double up = face == cubecal::Face::z_up ? 1.0 : -1.0;
-  return {face, std::string("face_") + cubecal::face_name(face) + ".csv",
+offline::FaceRecording synthetic_face(offline::Face face, const std::array<Chip, 2>& chips) {
+  const double up = face == offline::Face::z_up ? 1.0 : -1.0;
+  return {face, std::string("face_") + offline::face_name(face) + ".csv",
           synthetic_samples({0.0, 0.0, up * kG}, chips, 20)};
 }
 
-std::vector<cubecal::FaceRecording> both_faces(const std::array<Chip, 2>& chips) {
-  return {synthetic_face(cubecal::Face::z_up, chips), synthetic_face(cubecal::Face::z_down, chips)};
+std::vector<offline::FaceRecording> both_faces(const std::array<Chip, 2>& chips) {
+  return {synthetic_face(offline::Face::z_up, chips), synthetic_face(offline::Face::z_down, chips)};
 }
 
-std::vector<PoseRecording> seven_poses(const std::array<Chip, 2>& chips) {
-  std::vector<PoseRecording> poses;
+std::vector<offline::PoseRecording> seven_poses(const std::array<Chip, 2>& chips) {
+  std::vector<offline::PoseRecording> poses;
   for (double deg : {-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0}) poses.push_back(synthetic_pose(deg, chips));
   return poses;
 }
@@ -144,7 +143,7 @@ TEST(PoseFit, RecoversSignsScalesAndOffsetsExactlyFromNoiselessPoses) {
   chips[1].sign = {1, -1, -1};
   chips[1].gain = {-0.05, 0.02, 0};
   chips[1].offset = {-0.1, 0.25, 0};
-  const cubecal::PoseFit fit = cubecal::fit_poses(seven_poses(chips), {}, estimator::Params{});
+  const offline::PoseFit fit = offline::fit_poses(seven_poses(chips), {}, estimator::Params{});
   for (std::size_t s = 0; s < 2; ++s) {
     for (std::size_t a = 0; a < 2; ++a) {
       const estimator::AxisCalibration& c = fit.calibration.sensor[s].accel.axis[a];
@@ -163,9 +162,9 @@ TEST(PoseFit, RecoversSignsScalesAndOffsetsExactlyFromNoiselessPoses) {
   EXPECT_NEAR(fit.theta_used_rad, 0.0, 1e-12);
 }
 
-std::string refusal(const std::vector<PoseRecording>& poses) {
+std::string refusal(const std::vector<offline::PoseRecording>& poses) {
   try {
-    (void)cubecal::fit_poses(poses, {}, estimator::Params{});
+    (void)offline::fit_poses(poses, {}, estimator::Params{});
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -179,8 +178,8 @@ TEST(PoseFit, RefusesFewerThanThreeDistinctAngles) {
 }
 
 TEST(PoseFit, RefusesASensorThatDidNotChange) {
-  std::vector<PoseRecording> poses = seven_poses({});
-  for (PoseRecording& p : poses) {
+  std::vector<offline::PoseRecording> poses = seven_poses({});
+  for (offline::PoseRecording& p : poses) {
     for (estimator::Input& in : p.samples) in.sensor[1].accel_mps2[0] = 0.5;  // stuck
   }
   const std::string why = refusal(poses);
@@ -189,7 +188,7 @@ TEST(PoseFit, RefusesASensorThatDidNotChange) {
 }
 
 TEST(PoseFit, RefusesASaturatedAxisNamingThePoseFile) {
-  std::vector<PoseRecording> poses = seven_poses({});
+  std::vector<offline::PoseRecording> poses = seven_poses({});
   poses[2].samples[3].sensor[0].saturated = true;
   poses[2].samples[3].sensor[0].accel_mps2[1] = 32767 * lsm9ds0::kAccelMps2PerLsb;
   const std::string why = refusal(poses);
@@ -197,7 +196,7 @@ TEST(PoseFit, RefusesASaturatedAxisNamingThePoseFile) {
 }
 
 TEST(PoseFit, RefusesFailedTransfers) {
-  std::vector<PoseRecording> poses = seven_poses({});
+  std::vector<offline::PoseRecording> poses = seven_poses({});
   poses[0].samples[0].sensor[1].ok = false;
   const std::string why = refusal(poses);
   EXPECT_NE(why.find("pose-45.csv: 1 sample(s) with a failed transfer"), std::string::npos) << why;
@@ -214,8 +213,8 @@ std::array<Chip, 2> chips_with_z_errors() {
   return chips;
 }
 
-std::vector<PoseRecording> seven_tilted_poses(const std::array<Chip, 2>& chips, double theta_deg) {
-  std::vector<PoseRecording> poses;
+std::vector<offline::PoseRecording> seven_tilted_poses(const std::array<Chip, 2>& chips, double theta_deg) {
+  std::vector<offline::PoseRecording> poses;
   for (double deg : {-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0}) {
     poses.push_back(synthetic_pose(deg, chips, 20, theta_deg));
   }
@@ -224,8 +223,8 @@ std::vector<PoseRecording> seven_tilted_poses(const std::array<Chip, 2>& chips, 
 
 TEST(FaceFit, RecoversTheZAxesAndTheTrueThetaExactlyFromNoiselessFaces) {
   const std::array<Chip, 2> chips = chips_with_z_errors();
-  const cubecal::PoseFit fit =
-      cubecal::fit_poses(seven_tilted_poses(chips, 1.5), {}, estimator::Params{}, both_faces(chips));
+  const offline::PoseFit fit =
+      offline::fit_poses(seven_tilted_poses(chips, 1.5), {}, estimator::Params{}, both_faces(chips));
   ASSERT_TRUE(fit.faces.has_value());
   for (std::size_t s = 0; s < 2; ++s) {
     SCOPED_TRACE("sensor" + std::to_string(s + 1));
@@ -252,7 +251,7 @@ TEST(FaceFit, RecoversTheZAxesAndTheTrueThetaExactlyFromNoiselessFaces) {
 
 TEST(FaceFit, WithoutTheFacesZIsIdentityAndThetaCarriesTheOffsets) {
   const std::array<Chip, 2> chips = chips_with_z_errors();
-  const cubecal::PoseFit fit = cubecal::fit_poses(seven_tilted_poses(chips, 1.5), {}, estimator::Params{});
+  const offline::PoseFit fit = offline::fit_poses(seven_tilted_poses(chips, 1.5), {}, estimator::Params{});
   EXPECT_FALSE(fit.faces.has_value());
   for (std::size_t s = 0; s < 2; ++s) {
     const estimator::AxisCalibration& z = fit.calibration.sensor[s].accel.axis[2];
@@ -264,10 +263,10 @@ TEST(FaceFit, WithoutTheFacesZIsIdentityAndThetaCarriesTheOffsets) {
   for (double t : fit.theta_pose_rad) EXPECT_GT(t - 1.5 * kDegToRad, 2.0 * kDegToRad);
 }
 
-std::string face_refusal(const std::vector<cubecal::FaceRecording>& faces) {
+std::string face_refusal(const std::vector<offline::FaceRecording>& faces) {
   const std::array<Chip, 2> chips = chips_with_z_errors();
   try {
-    (void)cubecal::fit_poses(seven_tilted_poses(chips, 1.5), {}, estimator::Params{}, faces);
+    (void)offline::fit_poses(seven_tilted_poses(chips, 1.5), {}, estimator::Params{}, faces);
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -276,44 +275,45 @@ std::string face_refusal(const std::vector<cubecal::FaceRecording>& faces) {
 
 TEST(FaceFit, RefusesOneFaceOnly) {
   const std::array<Chip, 2> chips = chips_with_z_errors();
-  const std::string up = face_refusal({synthetic_face(cubecal::Face::z_up, chips)});
+  const std::string up = face_refusal({synthetic_face(offline::Face::z_up, chips)});
   EXPECT_NE(up.find("only the z-up face is given (face_z-up.csv)"), std::string::npos) << up;
   EXPECT_NE(up.find("--face z-down"), std::string::npos) << up;
-  const std::string down = face_refusal({synthetic_face(cubecal::Face::z_down, chips)});
+  const std::string down = face_refusal({synthetic_face(offline::Face::z_down, chips)});
   EXPECT_NE(down.find("only the z-down face is given (face_z-down.csv)"), std::string::npos) << down;
-  const std::string twice = face_refusal({synthetic_face(cubecal::Face::z_up, chips),
-                                          synthetic_face(cubecal::Face::z_up, chips),
-                                          synthetic_face(cubecal::Face::z_down, chips)});
+  const std::string twice = face_refusal({synthetic_face(offline::Face::z_up, chips),
+                                          synthetic_face(offline::Face::z_up, chips),
+                                          synthetic_face(offline::Face::z_down, chips)});
   EXPECT_NE(twice.find("2 z-up recordings given"), std::string::npos) << twice;
 }
 
 TEST(FaceFit, RefusesARecordingOfACubeNotLyingOnAFace) {
   const std::array<Chip, 2> chips = chips_with_z_errors();
   // Standing on its edge (a pose about the pivot given as a face).
-  cubecal::FaceRecording edge{cubecal::Face::z_down, "edge.csv", synthetic_pose(10, chips).samples};
-  const std::string why = face_refusal({synthetic_face(cubecal::Face::z_up, chips), edge});
+  offline::FaceRecording edge{offline::Face::z_down, "edge.csv", synthetic_pose(10, chips).samples};
+  const std::string why = face_refusal({synthetic_face(offline::Face::z_up, chips), edge});
   EXPECT_NE(why.find("edge.csv: sensor1 accel reads"), std::string::npos) << why;
   EXPECT_NE(why.find("not lying on a large face"), std::string::npos) << why;
   // Propped up: z still 0.9 g, but x 0.3 g.
   const double a = std::asin(0.3);
-  cubecal::FaceRecording propped{cubecal::Face::z_up, "propped.csv",
+  offline::FaceRecording propped{offline::Face::z_up, "propped.csv",
                                  synthetic_samples({kG * std::sin(a), 0.0, kG * std::cos(a)}, chips, 20)};
-  const std::string tilted = face_refusal({propped, synthetic_face(cubecal::Face::z_down, chips)});
+  const std::string tilted = face_refusal({propped, synthetic_face(offline::Face::z_down, chips)});
   EXPECT_NE(tilted.find("propped.csv: sensor1 accel reads x"), std::string::npos) << tilted;
 }
 
 TEST(FaceFit, RefusesTheSameFaceTwiceAndSwappedFacesNamingTheFiles) {
   const std::array<Chip, 2> chips = chips_with_z_errors();
-  cubecal::FaceRecording up_again = synthetic_face(cubecal::Face::z_up, chips);
-  up_again.face = cubecal::Face::z_down;
+  offline::FaceRecording up_again = synthetic_face(offline::Face::z_up, chips);
+  up_again.face = offline::Face::z_down;
   up_again.source = "again.csv";
-  const std::string same = face_refusal({synthetic_face(cubecal::Face::z_up, chips), up_again});
+  const std::string same = face_refusal({synthetic_face(offline::Face::z_up, chips), up_again});
   EXPECT_NE(same.find("in face_z-up.csv (z-up) and"), std::string::npos) << same;
   EXPECT_NE(same.find("in again.csv (z-down), the same sign"), std::string::npos) << same;
 
-  cubecal::FaceRecording up = synthetic_face(cubecal::Face::z_down, chips), down = synthetic_face(cubecal::Face::z_up, chips);
-  up.face = cubecal::Face::z_up;
-  down.face = cubecal::Face::z_down;
+  offline::FaceRecording up = synthetic_face(offline::Face::z_down, chips);
+  offline::FaceRecording down = synthetic_face(offline::Face::z_up, chips);
+  up.face = offline::Face::z_up;
+  down.face = offline::Face::z_down;
   const std::string swapped = face_refusal({up, down});
   EXPECT_NE(swapped.find("sensor1 accel z: the faces give sign -1"), std::string::npos) << swapped;
   EXPECT_NE(swapped.find("face_z-down.csv as z-up"), std::string::npos) << swapped;
@@ -322,17 +322,17 @@ TEST(FaceFit, RefusesTheSameFaceTwiceAndSwappedFacesNamingTheFiles) {
 
 TEST(FaceFit, RefusesAFaceWithFailedTransfers) {
   const std::array<Chip, 2> chips = chips_with_z_errors();
-  cubecal::FaceRecording down = synthetic_face(cubecal::Face::z_down, chips);
+  offline::FaceRecording down = synthetic_face(offline::Face::z_down, chips);
   down.samples[4].sensor[0].ok = false;
-  const std::string why = face_refusal({synthetic_face(cubecal::Face::z_up, chips), down});
+  const std::string why = face_refusal({synthetic_face(offline::Face::z_up, chips), down});
   EXPECT_NE(why.find("face_z-down.csv: 1 sample(s) with a failed transfer"), std::string::npos) << why;
 }
 
 TEST(FaceArgument, ParsesBothFacesAndRefusesGarbage) {
   const cubecal::FaceArg up = cubecal::parse_face_arg("z-up:dir/face:1.csv");
-  EXPECT_EQ(up.face, cubecal::Face::z_up);
+  EXPECT_EQ(up.face, offline::Face::z_up);
   EXPECT_EQ(up.path, "dir/face:1.csv");
-  EXPECT_EQ(cubecal::parse_face_arg("z-down:f.csv").face, cubecal::Face::z_down);
+  EXPECT_EQ(cubecal::parse_face_arg("z-down:f.csv").face, offline::Face::z_down);
   for (const char* bad : {"z-up", "z-up:", "x-up:f.csv", "up:f.csv", ":f.csv"}) {
     try {
       (void)cubecal::parse_face_arg(bad);

@@ -121,7 +121,7 @@ TEST_F(Record, RecordsEverySampleOnceAndInOrderInTheRawLogFormat) {
 
 TEST_F(Record, RecordsAFaceAndSaysWhichOne) {
   Publisher pub(name_, Publisher::Mode::on_face);
-  opt_.face = cubecal::Face::z_down;
+  opt_.face = offline::Face::z_down;
   ASSERT_EQ(record(), 0) << errors_.str();
   EXPECT_NE(progress_.str().find("face z-down ["), std::string::npos) << progress_.str();
   EXPECT_NE(progress_.str().find("600 samples, face z-down"), std::string::npos) << progress_.str();
@@ -130,7 +130,7 @@ TEST_F(Record, RecordsAFaceAndSaysWhichOne) {
 
 TEST_F(Record, RefusesAFaceRecordingOfACubeNotLyingOnAFace) {
   Publisher pub(name_, Publisher::Mode::still);  // standing on its edge: y reads about 1 g
-  opt_.face = cubecal::Face::z_up;
+  opt_.face = offline::Face::z_up;
   EXPECT_EQ(record(), 1);
   EXPECT_NE(errors_.str().find("refused after 199 samples: sensor1 accel reads"), std::string::npos) << errors_.str();
   EXPECT_NE(errors_.str().find("not lying on a large face"), std::string::npos) << errors_.str();

@@ -1,11 +1,11 @@
-#include "face_fit.hpp"
+#include "offline/face_fit.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <stdexcept>
 
-namespace cubed::cubecal {
+namespace cubed::offline {
 namespace {
 
 std::array<std::array<double, 3>, 2> accel_means(const PoseStats& st) {
@@ -90,4 +90,4 @@ FaceFit fit_faces(const std::vector<FaceRecording>& faces, double g_mps2) {
   return fit;
 }
 
-}  // namespace cubed::cubecal
+}  // namespace cubed::offline

@@ -10,7 +10,7 @@
 
 #include "estimator/types.hpp"
 
-namespace cubed::cubecal {
+namespace cubed::offline {
 
 struct AxisStats {
   double mean = 0;      // m/s² (accel) or rad/s (gyro), datasheet sensitivity, chip axis
@@ -35,4 +35,4 @@ PoseStats pose_stats(const std::vector<estimator::Input>& samples);
 // or a saturated axis: its means are not a pose's. For the pivot and the face poses alike.
 void require_usable(const std::string& source, const PoseStats& st);
 
-}  // namespace cubed::cubecal
+}  // namespace cubed::offline

@@ -1,4 +1,4 @@
-#include "pose_fit.hpp"
+#include "offline/pose_fit.hpp"
 
 #include <fmt/format.h>
 
@@ -11,7 +11,7 @@
 #include "offline/least_squares.hpp"
 #include "lsm9ds0/decode.hpp"
 
-namespace cubed::cubecal {
+namespace cubed::offline {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
@@ -190,4 +190,4 @@ PoseFit fit_poses(const std::vector<PoseRecording>& poses, const estimator::Cali
   return fit;
 }
 
-}  // namespace cubed::cubecal
+}  // namespace cubed::offline

@@ -1,4 +1,4 @@
-#include "pose_stats.hpp"
+#include "offline/pose_stats.hpp"
 
 #include <fmt/format.h>
 
@@ -8,7 +8,7 @@
 
 #include "lsm9ds0/decode.hpp"
 
-namespace cubed::cubecal {
+namespace cubed::offline {
 
 PoseStats pose_stats(const std::vector<estimator::Input>& samples) {
   PoseStats st;
@@ -73,4 +73,4 @@ void require_usable(const std::string& source, const PoseStats& st) {
   }
 }
 
-}  // namespace cubed::cubecal
+}  // namespace cubed::offline

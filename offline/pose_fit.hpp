@@ -15,7 +15,7 @@
 // < 0.2 %; it is taken from the calibrated z when the faces are given.
 // Gyro: zero-rate offsets from the mean at rest over all poses; x and y signs follow the same
 // chip's accelerometer (the LSM9DS0's dies share the package axes), z and every gyro scale are
-// left to the motion fit (gyro_motion_fit.hpp) or to `base`.
+// left to the motion fit (cubecal's gyro_motion_fit.hpp) or to `base`.
 // Offline only (allocates, throws).
 #pragma once
 
@@ -27,10 +27,10 @@
 #include "estimator/calibration.hpp"
 #include "estimator/params.hpp"
 #include "estimator/types.hpp"
-#include "face_fit.hpp"
-#include "pose_stats.hpp"
+#include "offline/face_fit.hpp"
+#include "offline/pose_stats.hpp"
 
-namespace cubed::cubecal {
+namespace cubed::offline {
 
 struct PoseRecording {
   double phi_rad = 0;                       // the known pose angle
@@ -74,4 +74,4 @@ PoseFit fit_poses(const std::vector<PoseRecording>& poses, const estimator::Cali
 // f_true at rest in pose phi for axis 0 (x) or 1 (y), team convention.
 double rest_specific_force(std::size_t axis, double phi_rad, double theta_rad, double g_mps2) noexcept;
 
-}  // namespace cubed::cubecal
+}  // namespace cubed::offline

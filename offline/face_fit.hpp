@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "estimator/types.hpp"
-#include "pose_stats.hpp"
+#include "offline/pose_stats.hpp"
 
-namespace cubed::cubecal {
+namespace cubed::offline {
 
 enum class Face { z_up, z_down };
 
@@ -62,4 +62,4 @@ struct FaceFit {
 // and each chip's z reads with opposite signs on the two (else the cube lay on one face twice).
 FaceFit fit_faces(const std::vector<FaceRecording>& faces, double g_mps2);
 
-}  // namespace cubed::cubecal
+}  // namespace cubed::offline
