@@ -133,7 +133,7 @@ CorrectResult FusedFilter::correct(const FusedMeasurement& m, Excuse excuse) noe
       // jerk by the innovation per period lets phi_ddot follow phi_ddot_tan within the sample and
       // the jerk be learnt afresh. (Widening phi_dot and phi with them, as for a gyro step, cost
       // phi accuracy after impacts.) A corrupt x axis that passes the phi_acc gate can do this
-      // for one sample, but it does not start a tap (Estimator::judge needs the gyros for that).
+      // for one sample, but it does not start a tap (KalmanRun::judge needs the gyros for that).
       const double step = pair.y(1);
       P_(phi_ddot, phi_ddot) += step * step;
       P_(phi_dddot, phi_dddot) += step * step / (nominal_dt_s_ * nominal_dt_s_);

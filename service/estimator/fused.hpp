@@ -59,7 +59,7 @@ struct FusedMeasurement {
   bool accel_failed_checks = false;  // the pair failed the Estimator's |G| or radial check
 };
 
-// When a filter may excuse a rejected accelerometer pair (Estimator::excuse).
+// When a filter may excuse a rejected accelerometer pair (KalmanRun::excuse).
 enum class Excuse {
   none,         // never: the pair's failure makes the sample bad
   on_surprise,  // if the two gyros report motion the prediction did not foresee (a tap begins)
@@ -94,7 +94,6 @@ class FusedFilter : public FilterCore<fused::state_size> {
 
   const fused::State& state() const noexcept { return x_; }
   const fused::Covariance& covariance() const noexcept { return P_; }
-  void set_gyro_bias(double bias_rad_s) noexcept { x_(fused::gyro_bias) = bias_rad_s; }
 
  private:
   Params params_;
