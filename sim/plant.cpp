@@ -9,37 +9,16 @@
 namespace cubed::sim {
 namespace {
 
-void check_range(const char* key, double value, double lo, double hi, bool lo_open) {
-  const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
-  if (!ok) {
-    throw std::invalid_argument("plant parameter " + std::string(key) + " = " + std::to_string(value) +
-                                ": expected a value in " + (lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "]");
-  }
-}
-
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 }  // namespace
 
 void validate(const PlantParams& p) {
-  check_range("body_mass_kg", p.body_mass_kg, 0, 10, true);
-  check_range("body_com_distance_m", p.body_com_distance_m, 0, 0.5, true);
-  check_range("body_inertia_kg_m2", p.body_inertia_kg_m2, 0, 1, true);
-  check_range("wheel_mass_kg", p.wheel_mass_kg, 0, 2, true);
-  check_range("wheel_distance_m", p.wheel_distance_m, 0, 0.5, true);
-  check_range("wheel_inertia_kg_m2", p.wheel_inertia_kg_m2, 0, 0.1, true);
-  check_range("pivot_friction_nm_s", p.pivot_friction_nm_s, 0, 0.1, false);
-  check_range("wheel_friction_nm_s", p.wheel_friction_nm_s, 0, 0.01, false);
-  check_range("motor_max_torque_nm", p.motor_max_torque_nm, 0, 5, true);
-  check_range("brake_max_torque_nm", p.brake_max_torque_nm, 0, 50, true);
-  check_range("brake_damping_nm_s", p.brake_damping_nm_s, 0, 2, true);
-  check_range("floor_angle_deg", p.floor_angle_deg, 0, 90, true);
-  check_range("floor_stiffness_nm_per_rad", p.floor_stiffness_nm_per_rad, 0, 1e5, true);
-  check_range("floor_damping_nm_s_per_rad", p.floor_damping_nm_s_per_rad, 0, 100, false);
-  check_range("gravity_m_s2", p.gravity_m_s2, 0, 20, false);
-  check_range("theta_deg", p.theta_deg, -10, 10, false);
-  check_range("substep_s", p.substep_s, 1e-5, 1e-3, false);
+  for_each_plant_param(p, [](const char* key, double value, const config::NumberRange& range, const char* unit) {
+    if (!range.contains(value))
+      throw std::invalid_argument("sim.plant." + std::string(key) + " = " + std::to_string(value) + ": expected " +
+                                  unit + " in " + range.text());
+  });
 }
 
 Plant::Plant(const PlantParams& params)

@@ -6,6 +6,8 @@
 // scaled to this cube's heavier body (total ~1.5 kg).
 #pragma once
 
+#include "config/number_range.hpp"
+
 namespace cubed::sim {
 
 struct PlantParams {
@@ -54,7 +56,31 @@ struct PlantParams {
   double substep_s = 2.5e-4;
 };
 
-// Throws std::invalid_argument naming the field and its allowed range.
+// Every [sim.plant] key, declared once: visit(key, field, range, unit) for each, in the shipped
+// file's order. The loader (sim_config.cpp) reads by this list and validate() checks by it.
+template <typename P, typename Visit>
+void for_each_plant_param(P& p, Visit&& visit) {
+  using R = config::NumberRange;
+  visit("body_mass_kg", p.body_mass_kg, R{0, 10, true}, "kg");
+  visit("body_com_distance_m", p.body_com_distance_m, R{0, 0.5, true}, "metres");
+  visit("body_inertia_kg_m2", p.body_inertia_kg_m2, R{0, 1, true}, "kg m^2");
+  visit("wheel_mass_kg", p.wheel_mass_kg, R{0, 2, true}, "kg");
+  visit("wheel_distance_m", p.wheel_distance_m, R{0, 0.5, true}, "metres");
+  visit("wheel_inertia_kg_m2", p.wheel_inertia_kg_m2, R{0, 0.1, true}, "kg m^2");
+  visit("pivot_friction_nm_s", p.pivot_friction_nm_s, R{0, 0.1}, "N m s/rad");
+  visit("wheel_friction_nm_s", p.wheel_friction_nm_s, R{0, 0.01}, "N m s/rad");
+  visit("motor_max_torque_nm", p.motor_max_torque_nm, R{0, 5, true}, "N m");
+  visit("brake_max_torque_nm", p.brake_max_torque_nm, R{0, 50, true}, "N m");
+  visit("brake_damping_nm_s", p.brake_damping_nm_s, R{0, 2, true}, "N m s/rad");
+  visit("floor_angle_deg", p.floor_angle_deg, R{0, 90, true}, "degrees");
+  visit("floor_stiffness_nm_per_rad", p.floor_stiffness_nm_per_rad, R{0, 1e5, true}, "N m/rad");
+  visit("floor_damping_nm_s_per_rad", p.floor_damping_nm_s_per_rad, R{0, 100}, "N m s/rad");
+  visit("gravity_m_s2", p.gravity_m_s2, R{0, 20}, "m/s^2");
+  visit("theta_deg", p.theta_deg, R{-10, 10}, "degrees");
+  visit("substep_s", p.substep_s, R{1e-5, 1e-3}, "seconds");
+}
+
+// Throws std::invalid_argument naming the key ("sim.plant.KEY") and its allowed range.
 void validate(const PlantParams& params);
 
 }  // namespace cubed::sim

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "estimator/params.hpp"
 
@@ -46,11 +47,12 @@ SensorModelParams SensorModelParams::ideal() {
 
 namespace {
 
-void check(const std::string& key, double value, double lo, double hi) {
-  if (!std::isfinite(value) || value < lo || value > hi) {
-    throw std::invalid_argument("sensor parameter " + key + " = " + std::to_string(value) + ": expected a value in [" +
-                                std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
+[[noreturn]] void refuse(const std::string& key, const std::string& value, const std::string& expected) {
+  throw std::invalid_argument("sim." + key + " = " + value + ": expected " + expected);
+}
+
+void check(const std::string& key, double value, const config::NumberRange& range, const char* unit) {
+  if (!range.contains(value)) refuse(key, std::to_string(value), std::string(unit) + (*unit ? " " : "") + "in " + range.text());
 }
 
 }  // namespace
@@ -59,31 +61,26 @@ void validate(const SensorModelParams& p) {
   for (unsigned c = 0; c < 2; ++c) {
     const ChipModelParams& chip = p.chips[c];
     const std::string prefix = "sensors.chip" + std::to_string(c + 1) + ".";
-    check(prefix + "radius_m", chip.radius_m, 1e-4, 0.5);
-    for (unsigned a = 0; a < 3; ++a) {
-      const std::string axis = "[" + std::to_string(a) + "]";
-      if (chip.axis_sign[a] != 1 && chip.axis_sign[a] != -1) {
-        throw std::invalid_argument("sensor parameter " + prefix + "axis_sign" + axis + " = " +
-                                    std::to_string(chip.axis_sign[a]) + ": expected +1 or -1");
+    for_each_chip_param(chip, [&](const char* key, const auto& field, const config::NumberRange& range, const char* unit) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>) {
+        check(prefix + key, field, range, unit);
+      } else {
+        for (unsigned a = 0; a < 3; ++a) check(prefix + key + "[" + std::to_string(a) + "]", field[a], range, unit);
       }
-      check(prefix + "accel_offset_mg" + axis, chip.accel_offset_mg[a], -200, 200);
-      check(prefix + "accel_gain_error" + axis, chip.accel_gain_error[a], -0.2, 0.2);
-      check(prefix + "gyro_zero_rate_dps" + axis, chip.gyro_zero_rate_dps[a], -30, 30);
-      check(prefix + "gyro_gain_error" + axis, chip.gyro_gain_error[a], -0.2, 0.2);
+    });
+    for (unsigned a = 0; a < 3; ++a) {
+      if (chip.axis_sign[a] != 1 && chip.axis_sign[a] != -1)
+        refuse(prefix + "axis_sign[" + std::to_string(a) + "]", std::to_string(chip.axis_sign[a]), "+1 or -1");
     }
   }
-  if (!(p.chips[0].radius_m < p.chips[1].radius_m)) {
-    throw std::invalid_argument("sensor parameters: expected sensors.chip1.radius_m < sensors.chip2.radius_m (r1 < r2)");
-  }
-  check("sensors.accel_noise_mg_rms", p.accel_noise_mg_rms, 0, 50);
-  check("sensors.gyro_noise_dps_rms", p.gyro_noise_dps_rms, 0, 10);
-  check("sensors.accel_bias_sigma_mg", p.accel_bias_sigma_mg, 0, 200);
-  check("sensors.gyro_bias_sigma_dps", p.gyro_bias_sigma_dps, 0, 30);
-  check("sensors.clock_error_max", p.clock_error_max, 0, 0.05);
-  if (p.clock_phase != -1.0) check("sensors.clock_phase", p.clock_phase, 0, 0.999);
-  check("sensors.accel_sensitivity_mg_per_lsb", p.accel_sensitivity_mg_per_lsb, 1e-3, 10);
-  check("sensors.gyro_sensitivity_mdps_per_lsb", p.gyro_sensitivity_mdps_per_lsb, 1e-2, 100);
-  check("sensors.standard_gravity_m_s2", p.standard_gravity_m_s2, 1, 20);
+  if (!(p.chips[0].radius_m < p.chips[1].radius_m))
+    refuse("sensors.chip2.radius_m", std::to_string(p.chips[1].radius_m),
+           "more than sensors.chip1.radius_m = " + std::to_string(p.chips[0].radius_m) + " (r1 < r2)");
+  for_each_sensor_param(p, [](const char* key, double value, const config::NumberRange& range, const char* unit) {
+    check(std::string("sensors.") + key, value, range, unit);
+  });
+  if (!valid_clock_phase(p.clock_phase))
+    refuse("sensors.clock_phase", std::to_string(p.clock_phase), "-1 (drawn) or in " + kClockPhaseRange.text());
 }
 
 }  // namespace cubed::sim

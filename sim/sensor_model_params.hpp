@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdint>
 
+#include "config/number_range.hpp"
+
 namespace cubed::sim {
 
 struct ChipModelParams {
@@ -49,7 +51,8 @@ struct SensorModelParams {
   double clock_error_max = 0.003;
   // The start phase of every free-running die, as a fraction of its period; −1 = drawn as above.
   // With clock_error_max = 0 a fixed phase stays put: near 1 every die's newest conversion is
-  // almost one period old at the read (the worst case for the estimator's timing). [−1, 1).
+  // almost one period old at the read (the worst case for the estimator's timing). −1 or
+  // [0, 0.999] (valid_clock_phase).
   double clock_phase = -1.0;
   // Full-scale sensitivities (LSM9DS0 datasheet, table 3, ±2 g and ±245 dps; docs/physics.md §6).
   double accel_sensitivity_mg_per_lsb = 0.061;
@@ -65,7 +68,37 @@ struct SensorModelParams {
   static SensorModelParams ideal();
 };
 
-// Throws std::invalid_argument naming the field (e.g. "sensors.chip2.radius_m") and the range.
+// Every number key of [sim.sensors.chip1|chip2] and of [sim.sensors], declared once:
+// visit(key, field, range, unit), field a double& or a std::array<double, 3>& (each element in
+// range). The loader (sim_config.cpp) reads by these lists and validate() checks by them; the
+// axis signs (±1), clock_phase (valid_clock_phase), the seed and r1 < r2 are the rest.
+template <typename C, typename Visit>
+void for_each_chip_param(C& c, Visit&& visit) {
+  using R = config::NumberRange;
+  visit("radius_m", c.radius_m, R{1e-4, 0.5}, "metres");
+  visit("accel_offset_mg", c.accel_offset_mg, R{-200, 200}, "mg");
+  visit("accel_gain_error", c.accel_gain_error, R{-0.2, 0.2}, "");
+  visit("gyro_zero_rate_dps", c.gyro_zero_rate_dps, R{-30, 30}, "dps");
+  visit("gyro_gain_error", c.gyro_gain_error, R{-0.2, 0.2}, "");
+}
+template <typename P, typename Visit>
+void for_each_sensor_param(P& p, Visit&& visit) {
+  using R = config::NumberRange;
+  visit("accel_noise_mg_rms", p.accel_noise_mg_rms, R{0, 50}, "mg rms");
+  visit("gyro_noise_dps_rms", p.gyro_noise_dps_rms, R{0, 10}, "dps rms");
+  visit("accel_bias_sigma_mg", p.accel_bias_sigma_mg, R{0, 200}, "mg");
+  visit("gyro_bias_sigma_dps", p.gyro_bias_sigma_dps, R{0, 30}, "dps");
+  visit("clock_error_max", p.clock_error_max, R{0, 0.05}, "");
+  visit("accel_sensitivity_mg_per_lsb", p.accel_sensitivity_mg_per_lsb, R{1e-3, 10}, "mg/LSB");
+  visit("gyro_sensitivity_mdps_per_lsb", p.gyro_sensitivity_mdps_per_lsb, R{1e-2, 100}, "mdps/LSB");
+  visit("standard_gravity_m_s2", p.standard_gravity_m_s2, R{1, 20}, "m/s^2");
+}
+inline constexpr config::NumberRange kClockPhaseRange{0, 0.999};
+[[nodiscard]] inline bool valid_clock_phase(double phase) noexcept {
+  return phase == -1.0 || kClockPhaseRange.contains(phase);
+}
+
+// Throws std::invalid_argument naming the key (e.g. "sim.sensors.chip2.radius_m") and the range.
 void validate(const SensorModelParams& params);
 
 }  // namespace cubed::sim

@@ -3,6 +3,9 @@
 #include "sim/sim_config.hpp"
 
 #include <stdexcept>
+#include <type_traits>
+
+#include <fmt/format.h>
 
 #include <cubed/shm/names.hpp>
 
@@ -18,50 +21,40 @@ using config::TableReader;
 
 void read_plant(TableReader& sim, PlantParams& p) {
   TableReader t = sim.table("plant");
-  t.number("body_mass_kg", p.body_mass_kg, {0, 10, true}, "kg");
-  t.number("body_com_distance_m", p.body_com_distance_m, {0, 0.5, true}, "metres");
-  t.number("body_inertia_kg_m2", p.body_inertia_kg_m2, {0, 1, true}, "kg m^2");
-  t.number("wheel_mass_kg", p.wheel_mass_kg, {0, 2, true}, "kg");
-  t.number("wheel_distance_m", p.wheel_distance_m, {0, 0.5, true}, "metres");
-  t.number("wheel_inertia_kg_m2", p.wheel_inertia_kg_m2, {0, 0.1, true}, "kg m^2");
-  t.number("pivot_friction_nm_s", p.pivot_friction_nm_s, {0, 0.1}, "N m s/rad");
-  t.number("wheel_friction_nm_s", p.wheel_friction_nm_s, {0, 0.01}, "N m s/rad");
-  t.number("motor_max_torque_nm", p.motor_max_torque_nm, {0, 5, true}, "N m");
-  t.number("brake_max_torque_nm", p.brake_max_torque_nm, {0, 50, true}, "N m");
-  t.number("brake_damping_nm_s", p.brake_damping_nm_s, {0, 2, true}, "N m s/rad");
-  t.number("floor_angle_deg", p.floor_angle_deg, {0, 90, true}, "degrees");
-  t.number("floor_stiffness_nm_per_rad", p.floor_stiffness_nm_per_rad, {0, 1e5, true}, "N m/rad");
-  t.number("floor_damping_nm_s_per_rad", p.floor_damping_nm_s_per_rad, {0, 100}, "N m s/rad");
-  t.number("gravity_m_s2", p.gravity_m_s2, {0, 20, true}, "m/s^2");
-  t.number("theta_deg", p.theta_deg, {-10, 10}, "degrees");
-  t.number("substep_s", p.substep_s, {1e-5, 1e-3}, "seconds");
+  for_each_plant_param(p, [&t](const char* key, double& field, const config::NumberRange& range, const char* unit) {
+    t.number(key, field, range, unit);
+  });
   t.finish();
 }
 
-void read_chip(TableReader& sensors, const char* key, ChipModelParams& c) {
+// Reads the number keys of for_each_chip_param's list into c. inner: the chip nearer the pivot
+// (the sensor model's geometry: r1 < r2), or nullptr.
+void read_chip(TableReader& sensors, const char* key, ChipModelParams& c, const ChipModelParams* inner) {
   TableReader t = sensors.table(key);
-  t.number("radius_m", c.radius_m, {1e-4, 0.5}, "metres");
   t.signs3("axis_sign", c.axis_sign);
-  t.numbers3("accel_offset_mg", c.accel_offset_mg, {-200, 200}, "mg");
-  t.numbers3("accel_gain_error", c.accel_gain_error, {-0.2, 0.2}, "");
-  t.numbers3("gyro_zero_rate_dps", c.gyro_zero_rate_dps, {-30, 30}, "dps");
-  t.numbers3("gyro_gain_error", c.gyro_gain_error, {-0.2, 0.2}, "");
+  for_each_chip_param(c, [&t](const char* name, auto& field, const config::NumberRange& range, const char* unit) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>)
+      t.number(name, field, range, unit);
+    else
+      t.numbers3(name, field, range, unit);
+  });
+  if (inner != nullptr && !(c.radius_m > inner->radius_m))
+    t.fail("radius_m", fmt::format("{} (chip1.radius_m = {})", c.radius_m, inner->radius_m),
+           "expected chip2 farther from the pivot than chip1");
   t.finish();
 }
 
 void read_sensor_model(TableReader& sim, SensorModelParams& p) {
   TableReader t = sim.table("sensors");
-  read_chip(t, "chip1", p.chips[0]);
-  read_chip(t, "chip2", p.chips[1]);
-  t.number("accel_noise_mg_rms", p.accel_noise_mg_rms, {0, 50}, "mg rms");
-  t.number("gyro_noise_dps_rms", p.gyro_noise_dps_rms, {0, 10}, "dps rms");
-  t.number("accel_bias_sigma_mg", p.accel_bias_sigma_mg, {0, 200}, "mg");
-  t.number("gyro_bias_sigma_dps", p.gyro_bias_sigma_dps, {0, 30}, "dps");
-  t.number("clock_error_max", p.clock_error_max, {0, 0.05}, "");
-  t.number("clock_phase", p.clock_phase, {-1, 0.999}, "fraction of a period, -1 = drawn");
-  t.number("accel_sensitivity_mg_per_lsb", p.accel_sensitivity_mg_per_lsb, {1e-3, 10}, "mg/LSB");
-  t.number("gyro_sensitivity_mdps_per_lsb", p.gyro_sensitivity_mdps_per_lsb, {1e-2, 100}, "mdps/LSB");
-  t.number("standard_gravity_m_s2", p.standard_gravity_m_s2, {1, 20}, "m/s^2");
+  read_chip(t, "chip1", p.chips[0], nullptr);
+  read_chip(t, "chip2", p.chips[1], &p.chips[0]);
+  for_each_sensor_param(p, [&t](const char* key, double& field, const config::NumberRange& range, const char* unit) {
+    t.number(key, field, range, unit);
+  });
+  t.number("clock_phase", p.clock_phase, {-1, kClockPhaseRange.hi}, "fraction of a period, -1 = drawn");
+  if (!valid_clock_phase(p.clock_phase))
+    t.fail("clock_phase", fmt::format("{}", p.clock_phase),
+           "expected -1 (drawn) or a fraction of a period in " + kClockPhaseRange.text());
   int64_t seed = int64_t(p.seed);
   t.integer("seed", seed, 0, INT64_MAX, "random seed");
   p.seed = uint64_t(seed);

@@ -17,17 +17,9 @@
 #include <toml++/toml.h>
 
 #include "config/config_error.hpp"
+#include "config/number_range.hpp"
 
 namespace cubed::config {
-
-struct NumberRange {
-  double lo;
-  double hi;
-  bool lo_open = false;  // (lo, ... instead of [lo, ...
-  bool hi_open = false;
-  std::string text() const;  // "[1, 100]", "(0, 1]"
-  bool contains(double value) const noexcept;  // false for NaN
-};
 
 class TableReader {
  public:

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #include <gtest/gtest.h>
@@ -17,6 +18,8 @@
 #include "config/config_file.hpp"
 #include "config/dropin_writer.hpp"
 #include "estimator/param_table.hpp"
+#include "sim/plant_params.hpp"
+#include "sim/sensor_model_params.hpp"
 #include "sim/sim_config.hpp"
 
 namespace cubed::config {
@@ -229,6 +232,61 @@ TEST(Errors, LoaderAndCheckRefuseTheSameValues) {
     (void)field;
   });
   EXPECT_GE(keys, 20) << "the table lists fewer keys than the estimator has";
+}
+
+// The simulator's tables likewise (sim/plant_params.hpp, sim/sensor_model_params.hpp): past each
+// key's upper bound, the loader and the simulator's validate() both refuse it, naming it in
+// full. (Before the tables, the two copies disagreed: the loader refused a gravity of 0 that
+// validate() allowed, took any clock_phase in [-1, 0) and did not check r1 < r2.)
+TEST(Errors, TheSimulatorsLoaderAndValidateRefuseTheSameValues) {
+  int keys = 0;
+  auto both_refuse = [&](const std::string& section, const std::string& key, double bad, auto&& set,
+                         auto&& validate) {
+    ++keys;
+    const std::string name = section + "." + key;
+    std::ostringstream text;
+    text << kMinimal << "[" << section << "]\n" << key << " = " << bad << "\n";
+    const std::string loader = error_of(text.str());
+    EXPECT_CONTAINS(loader, name + " = ");
+    EXPECT_EQ(loader.find("unknown key"), std::string::npos) << loader;
+    try {
+      set(bad);
+      validate();
+      ADD_FAILURE() << name << " = " << bad << " passed validate()";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_CONTAINS(std::string(e.what()), name + " = ");
+    }
+  };
+  const sim::PlantParams plant_defaults;
+  sim::for_each_plant_param(plant_defaults, [&](const char* key, double, const NumberRange& r, const char*) {
+    sim::PlantParams p;
+    both_refuse("sim.plant", key, r.hi + std::max(1.0, r.hi),
+                [&](double v) {
+                  sim::for_each_plant_param(p, [&](const char* k, double& f, const NumberRange&, const char*) {
+                    if (std::string(k) == key) f = v;
+                  });
+                },
+                [&] { sim::validate(p); });
+  });
+  const sim::SensorModelParams sensor_defaults;
+  sim::for_each_sensor_param(sensor_defaults, [&](const char* key, double, const NumberRange& r, const char*) {
+    sim::SensorModelParams p;
+    both_refuse("sim.sensors", key, r.hi + std::max(1.0, r.hi),
+                [&](double v) {
+                  sim::for_each_sensor_param(p, [&](const char* k, double& f, const NumberRange&, const char*) {
+                    if (std::string(k) == key) f = v;
+                  });
+                },
+                [&] { sim::validate(p); });
+  });
+  sim::SensorModelParams p;
+  both_refuse("sim.sensors", "clock_phase", -0.5, [&](double v) { p.clock_phase = v; }, [&] { sim::validate(p); });
+  sim::SensorModelParams q;
+  both_refuse("sim.sensors.chip2", "radius_m", 0.04, [&](double v) { q.chips[1].radius_m = v; },
+              [&] { sim::validate(q); });
+  EXPECT_GE(keys, 25) << "the tables list fewer keys than the simulator has";
+  // 0 is a valid gravity in both (tests that isolate the internal torques).
+  EXPECT_NO_THROW((void)sim::read_sim_config(parse_config(kMinimal + "[sim.plant]\ngravity_m_s2 = 0\n", "t")));
 }
 
 TEST(Errors, InconsistentValues) {
