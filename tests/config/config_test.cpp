@@ -257,28 +257,22 @@ TEST(Errors, TheSimulatorsLoaderAndValidateRefuseTheSameValues) {
       EXPECT_CONTAINS(std::string(e.what()), name + " = ");
     }
   };
-  const sim::PlantParams plant_defaults;
-  sim::for_each_plant_param(plant_defaults, [&](const char* key, double, const NumberRange& r, const char*) {
-    sim::PlantParams p;
-    both_refuse("sim.plant", key, r.hi + std::max(1.0, r.hi),
-                [&](double v) {
-                  sim::for_each_plant_param(p, [&](const char* k, double& f, const NumberRange&, const char*) {
-                    if (std::string(k) == key) f = v;
-                  });
-                },
-                [&] { sim::validate(p); });
-  });
-  const sim::SensorModelParams sensor_defaults;
-  sim::for_each_sensor_param(sensor_defaults, [&](const char* key, double, const NumberRange& r, const char*) {
-    sim::SensorModelParams p;
-    both_refuse("sim.sensors", key, r.hi + std::max(1.0, r.hi),
-                [&](double v) {
-                  sim::for_each_sensor_param(p, [&](const char* k, double& f, const NumberRange&, const char*) {
-                    if (std::string(k) == key) f = v;
-                  });
-                },
-                [&] { sim::validate(p); });
-  });
+  // Every key of one table, set past its bound in a copy of `defaults`.
+  auto every_key = [&](const char* section, const auto& defaults, auto for_each) {
+    for_each(defaults, [&](const char* key, double, const NumberRange& r, const char*) {
+      auto p = defaults;
+      both_refuse(section, key, r.hi + std::max(1.0, r.hi),
+                  [&](double v) {
+                    for_each(p, [&](const char* k, auto& f, const NumberRange&, const char*) {
+                      if (std::string(k) == key) f = v;
+                    });
+                  },
+                  [&] { sim::validate(p); });
+    });
+  };
+  every_key("sim.plant", sim::PlantParams{}, [](auto& p, auto&& visit) { sim::for_each_plant_param(p, visit); });
+  every_key("sim.sensors", sim::SensorModelParams{},
+            [](auto& p, auto&& visit) { sim::for_each_sensor_param(p, visit); });
   sim::SensorModelParams p;
   both_refuse("sim.sensors", "clock_phase", -0.5, [&](double v) { p.clock_phase = v; }, [&] { sim::validate(p); });
   sim::SensorModelParams q;
