@@ -1,9 +1,9 @@
 #include "estimator/estimator.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <variant>
 
 namespace cubed::estimator {
 
@@ -11,13 +11,13 @@ namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-std::variant<FusedRun, BaselineRun, ModelRun> make_mode(const Params& params) {
+ModeRun make_mode(const Params& params) {
   switch (params.mode) {
-    case Mode::baseline: return std::variant<FusedRun, BaselineRun, ModelRun>(std::in_place_type<BaselineRun>, params);
-    case Mode::model: return std::variant<FusedRun, BaselineRun, ModelRun>(std::in_place_type<ModelRun>, params);
+    case Mode::baseline: return ModeRun(std::in_place_type<BaselineRun>, params);
+    case Mode::model: return ModeRun(std::in_place_type<ModelRun>, params);
     case Mode::fused: break;
   }
-  return std::variant<FusedRun, BaselineRun, ModelRun>(std::in_place_type<FusedRun>, params);
+  return ModeRun(std::in_place_type<FusedRun>, params);
 }
 
 }  // namespace

@@ -8,7 +8,6 @@
 #pragma once
 
 #include <cstdint>
-#include <variant>
 
 #include "estimator/calibration.hpp"
 #include "estimator/measurement.hpp"
@@ -38,7 +37,7 @@ class Estimator {
 
   Params params_;
   MeasurementStep measure_;
-  std::variant<FusedRun, BaselineRun, ModelRun> mode_;  // the one params.mode names, for good
+  ModeRun mode_;
   bool have_edge_ = false;
   int64_t last_edge_ns_ = 0;
   // What the next cycle's checks allow for: the last estimate's motion and gyro bias, from the

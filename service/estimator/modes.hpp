@@ -9,6 +9,9 @@
 // carries a jerk).
 #pragma once
 
+#include <cstdint>
+#include <variant>
+
 #include "estimator/baseline_mode.hpp"
 #include "estimator/fused.hpp"
 #include "estimator/kalman_run.hpp"
@@ -70,5 +73,8 @@ class BaselineRun {
   double last_phi_dot_gyro_ = 0;
   BaselineMode::Result last_{0, 0, 0, 0};
 };
+
+// The one mode an Estimator runs, for good (Params::mode).
+using ModeRun = std::variant<FusedRun, BaselineRun, ModelRun>;
 
 }  // namespace cubed::estimator
