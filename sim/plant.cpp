@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "sim/param_check.hpp"
+
 namespace cubed::sim {
 namespace {
 
@@ -15,9 +17,7 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 void validate(const PlantParams& p) {
   for_each_plant_param(p, [](const char* key, double value, const config::NumberRange& range, const char* unit) {
-    if (!range.contains(value))
-      throw std::invalid_argument("sim.plant." + std::string(key) + " = " + std::to_string(value) + ": expected " +
-                                  unit + " in " + range.text());
+    check_param(std::string("plant.") + key, value, range, unit);
   });
 }
 

@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "estimator/params.hpp"
+#include "sim/param_check.hpp"
 
 namespace cubed::sim {
 
@@ -45,42 +46,30 @@ SensorModelParams SensorModelParams::ideal() {
   return p;
 }
 
-namespace {
-
-[[noreturn]] void refuse(const std::string& key, const std::string& value, const std::string& expected) {
-  throw std::invalid_argument("sim." + key + " = " + value + ": expected " + expected);
-}
-
-void check(const std::string& key, double value, const config::NumberRange& range, const char* unit) {
-  if (!range.contains(value)) refuse(key, std::to_string(value), std::string(unit) + (*unit ? " " : "") + "in " + range.text());
-}
-
-}  // namespace
-
 void validate(const SensorModelParams& p) {
   for (unsigned c = 0; c < 2; ++c) {
     const ChipModelParams& chip = p.chips[c];
     const std::string prefix = "sensors.chip" + std::to_string(c + 1) + ".";
     for_each_chip_param(chip, [&](const char* key, const auto& field, const config::NumberRange& range, const char* unit) {
       if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>) {
-        check(prefix + key, field, range, unit);
+        check_param(prefix + key, field, range, unit);
       } else {
-        for (unsigned a = 0; a < 3; ++a) check(prefix + key + "[" + std::to_string(a) + "]", field[a], range, unit);
+        for (unsigned a = 0; a < 3; ++a) check_param(prefix + key + "[" + std::to_string(a) + "]", field[a], range, unit);
       }
     });
     for (unsigned a = 0; a < 3; ++a) {
       if (chip.axis_sign[a] != 1 && chip.axis_sign[a] != -1)
-        refuse(prefix + "axis_sign[" + std::to_string(a) + "]", std::to_string(chip.axis_sign[a]), "+1 or -1");
+        refuse_param(prefix + "axis_sign[" + std::to_string(a) + "]", std::to_string(chip.axis_sign[a]), "+1 or -1");
     }
   }
   if (!(p.chips[0].radius_m < p.chips[1].radius_m))
-    refuse("sensors.chip2.radius_m", std::to_string(p.chips[1].radius_m),
+    refuse_param("sensors.chip2.radius_m", std::to_string(p.chips[1].radius_m),
            "more than sensors.chip1.radius_m = " + std::to_string(p.chips[0].radius_m) + " (r1 < r2)");
   for_each_sensor_param(p, [](const char* key, double value, const config::NumberRange& range, const char* unit) {
-    check(std::string("sensors.") + key, value, range, unit);
+    check_param(std::string("sensors.") + key, value, range, unit);
   });
   if (!valid_clock_phase(p.clock_phase))
-    refuse("sensors.clock_phase", std::to_string(p.clock_phase), "-1 (drawn) or in " + kClockPhaseRange.text());
+    refuse_param("sensors.clock_phase", std::to_string(p.clock_phase), "-1 (drawn) or in " + kClockPhaseRange.text());
 }
 
 }  // namespace cubed::sim
