@@ -31,13 +31,15 @@ class RecordingActuator final : public balancer::Actuator {
     enabled = out.motor_enabled;
     torque_nm = out.torque_nm;
     ++applies;
-    return true;
+    return apply_ok;
   }
-  balancer::WheelReading wheel_speed(int64_t now_ns) noexcept override { return {wheel_ok, 0.0, now_ns}; }
+  balancer::WheelReading wheel_speed(int64_t now_ns) noexcept override { return {wheel_ok, wheel_rad_s, now_ns}; }
   void disable(FaultReason, int64_t) noexcept override { enabled = false; }
   const char* name() const noexcept override { return "recording"; }
   bool enabled = false;
   bool wheel_ok = true;  // false: the driver's report is absent (the read failed)
+  bool apply_ok = true;  // false: the device refused the write
+  double wheel_rad_s = 0;
   double torque_nm = 0;
   int applies = 0;
 };
@@ -270,6 +272,27 @@ TEST_F(Safety, StopRequestAndTerminateTurnTheMotorOff) {
   publish(0.01, 0.0, shm::kValid);
   EXPECT_FALSE(loop_.cycle());
   EXPECT_FALSE(actuator_.enabled);
+}
+
+TEST_F(Safety, AWheelFasterThanItsLimitTurnsTheMotorOff) {
+  balance();
+  actuator_.wheel_rad_s = config_.limits.max_wheel_speed_rad_s * 1.01;
+  publish(0.01, 0.0, shm::kValid);
+  loop_.cycle();
+  EXPECT_FALSE(actuator_.enabled);
+  EXPECT_EQ(loop_.reason(), FaultReason::wheel_speed_limit);
+}
+
+// A refused write leaves the device's state unknown: the loop faults and disables at once.
+TEST_F(Safety, ARefusedActuatorWriteFaultsAndDisables) {
+  balance();
+  actuator_.apply_ok = false;
+  publish(0.01, 0.0, shm::kValid);
+  loop_.cycle();
+  EXPECT_FALSE(actuator_.enabled);
+  EXPECT_EQ(loop_.mode(), Mode::fault);
+  EXPECT_EQ(loop_.reason(), FaultReason::actuator_error);
+  EXPECT_EQ(loop_.status().flags & shm::kControllerMotorEnabled, 0U);
 }
 
 TEST(MotorOffGuard, DisablesOnScopeExitByException) {
