@@ -1,8 +1,10 @@
 #include "sim/fake_bus.hpp"
 
+#include <algorithm>
 #include <cerrno>
 
 #include "hw/i2c_timing.hpp"
+#include "hw/linux_i2c_bus.hpp"
 
 namespace cubed::lsm9ds0 {
 
@@ -98,6 +100,14 @@ int FakeLsm9ds0Bus::transfer(std::span<hw::I2cMessage> messages) noexcept {
     busy_ns = options_.timeout_ns;
     wire_ns = 0;
     result = -ETIMEDOUT;
+  } else if (short_remaining_ > 0) {
+    // The controller stops part-way and counts what it did; i2c-dev hands that count back.
+    --short_remaining_;
+    const std::span<hw::I2cMessage> done = messages.first(std::min(short_messages_run_, messages.size()));
+    wire_ns = done.empty() ? 0 : hw::i2c_wire_time_ns(done, bus_clock_hz_);
+    busy_ns = options_.transfer_overhead_ns + wire_ns;
+    const int error = run_messages(done, wire_start_ns);
+    result = error < 0 ? error : hw::i2c_rdwr_result(static_cast<long>(done.size()), 0, messages.size());
   } else {
     result = run_messages(messages, wire_start_ns);
   }

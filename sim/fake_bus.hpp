@@ -5,7 +5,8 @@
 // transfer the Raspberry Pi's i2c-bcm2835 or i2c-designware would refuse fails here with the
 // errno they return, and a NACK has the errno they give it.
 // Fault injection covers what the cube has shown or may show: a missing device (NACK), bus
-// faults (EIO), a hung controller (the adapter's timeout, then -ETIMEDOUT), a brown-out of one
+// faults (EIO), a hung controller (the adapter's timeout, then -ETIMEDOUT), a controller that
+// ends a transfer part-way and says only how many messages it did, a brown-out of one
 // register, a frozen output, a wrong chip.
 #pragma once
 
@@ -81,6 +82,14 @@ class FakeLsm9ds0Bus final : public hw::I2cBus {
   void fail_next_transfers(uint32_t n, int error = 5 /* EIO */) noexcept;
   // The next n transfers hang until the adapter's timeout and fail with -ETIMEDOUT.
   void hang_next_transfers(uint32_t n) noexcept { hang_remaining_ = n; }
+  // The next n transfers end after their first `messages_run` messages, and the controller
+  // answers with that count, as an adapter driver that stops part-way does; the call returns
+  // what the Linux bus makes of such an answer (hw::i2c_rdwr_result). The later messages never
+  // reach the devices, and their read buffers keep whatever the caller left in them.
+  void short_next_transfers(uint32_t n, std::size_t messages_run) noexcept {
+    short_remaining_ = n;
+    short_messages_run_ = messages_run;
+  }
   FakeDie& die(unsigned sensor, Die die) noexcept { return dies_[index(sensor, die)]; }
 
   // --- Observation.
@@ -110,6 +119,8 @@ class FakeLsm9ds0Bus final : public hw::I2cBus {
   uint32_t fail_remaining_ = 0;
   int fail_error_ = 5;
   uint32_t hang_remaining_ = 0;
+  uint32_t short_remaining_ = 0;
+  std::size_t short_messages_run_ = 0;
   FakeBusTotals totals_{};
   std::array<RecordedTransfer, kHistory> history_{};
 };

@@ -32,8 +32,9 @@ class I2cBus {
  public:
   virtual ~I2cBus() = default;
 
-  // Executes all messages as one transfer. Returns 0 on success, otherwise a negative errno:
-  // -ENXIO / -EREMOTEIO when a device did not acknowledge its address, -EIO for a bus fault,
+  // Executes all messages as one transfer. Returns 0 when every message ran, otherwise a
+  // negative errno: -ENXIO / -EREMOTEIO when a device did not acknowledge its address, -EIO for
+  // a bus fault or a transfer the adapter ended part-way (linux_i2c_bus.hpp),
   // -ETIMEDOUT when the transfer outlived the adapter's timeout, -EOPNOTSUPP / -EINVAL when the
   // adapter refuses this form of message list. Never allocates, never throws.
   virtual int transfer(std::span<I2cMessage> messages) noexcept = 0;

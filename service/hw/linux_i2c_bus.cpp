@@ -79,8 +79,8 @@ int LinuxI2cBus::transfer(std::span<I2cMessage> messages) noexcept {
   i2c_rdwr_ioctl_data rdwr{};
   rdwr.msgs = reinterpret_cast<i2c_msg*>(messages.data());
   rdwr.nmsgs = static_cast<__u32>(messages.size());
-  if (::ioctl(fd_, I2C_RDWR, &rdwr) < 0) return -errno;
-  return 0;
+  const int returned = ::ioctl(fd_, I2C_RDWR, &rdwr);
+  return i2c_rdwr_result(returned, returned < 0 ? errno : 0, messages.size());
 }
 
 }  // namespace cubed::hw

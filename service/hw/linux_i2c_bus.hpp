@@ -3,6 +3,8 @@
 // message lists the adapter takes is its driver's business (i2c_sequencer.hpp).
 #pragma once
 
+#include <cerrno>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -27,7 +29,8 @@ class LinuxI2cBus final : public I2cBus {
   LinuxI2cBus(const LinuxI2cBus&) = delete;
   LinuxI2cBus& operator=(const LinuxI2cBus&) = delete;
 
-  // One ioctl; -EINVAL for an empty list or more than kMaxMessages.
+  // One ioctl; -EINVAL for an empty list or more than kMaxMessages; its answer as
+  // i2c_rdwr_result() reads it.
   int transfer(std::span<I2cMessage> messages) noexcept override;
   const char* name() const noexcept override { return path_.c_str(); }
   const char* adapter_name() const noexcept override { return adapter_name_.c_str(); }
@@ -37,6 +40,16 @@ class LinuxI2cBus final : public I2cBus {
   std::string adapter_name_;
   int fd_ = -1;
 };
+
+// What one ioctl(I2C_RDWR) answered, as I2cBus::transfer() reports it. i2c-dev returns
+// i2c_transfer()'s count of the messages the adapter executed, and an adapter driver may stop
+// part-way and return the count so far instead of an errno: the later messages never ran, and
+// i2c-dev still copies every read buffer back, so theirs hold the caller's old bytes. Anything
+// but the whole list is therefore a failed transfer (-EIO); a failed ioctl is its -errno.
+[[nodiscard]] constexpr int i2c_rdwr_result(long returned, int error, std::size_t asked) noexcept {
+  if (returned < 0) return error > 0 ? -error : -EIO;
+  return static_cast<std::size_t>(returned) == asked ? 0 : -EIO;
+}
 
 // The adapter's name from sysfs (<sysfs_root>/bus/i2c/devices/i2c-<number>/name, without the
 // newline), or "i2c-<number> (name unreadable)".

@@ -133,6 +133,9 @@ DriverFault Lsm9ds0Pair::verify_die(unsigned sensor, Die die) noexcept {
   // The whole block in one auto-increment read: one transfer with a single read.
   const RegisterBlock block = config_block(sensor, die);
   block_subaddress_ = block.first | kAutoIncrement;
+  // Never another die's block left from before (both gyros are set alike): zeros read as a
+  // powered-down CTRL_REG1, which fails the check.
+  block_.fill(0);
   if (do_run(hw::I2cTransaction{a, {&block_subaddress_, 1}, {block_.data(), block.count}}) < 0)
     return last_fault_;
   for (const RegisterSetting& s : config_table(sensor)) {
@@ -254,6 +257,9 @@ BurstResult Lsm9ds0Pair::read_burst() noexcept {
     reverify_subaddress_ = e.reg;
     burst_[kDies].addr = address(s, e.die);
   }
+  // The buffers are the last cycle's until the bus writes them: a read that did not happen
+  // must not pass for a new conversion, so each STATUS starts as "no new data".
+  for (auto& bytes : burst_data_) bytes[0] = 0;
   const std::size_t n = kDies + (reverify ? 1 : 0);
   const int r = do_run({burst_.data(), n});
   if (r < 0) {

@@ -1,17 +1,77 @@
-// The i2c-dev bus without a bus: the open errors, the timeout's unit, the adapter's name.
-// (CI has no /dev/i2c-*; on the Pi the driver's start-up is the integration test.)
+// The i2c-dev bus without a bus: the open errors, the timeout's unit, the adapter's name, and
+// what transfer() makes of the ioctl's answers. (CI has no /dev/i2c-*; on the Pi the driver's
+// start-up is the integration test.) For the last, this executable stands in for the kernel:
+// its own fstat() and ioctl() take the place of libc's for the code linked into it, and while
+// a test arms them, /dev/null poses as an i2c-dev adapter whose I2C_RDWR answers as scripted.
 #include "hw/linux_i2c_bus.hpp"
 
 #include <gtest/gtest.h>
 
+#include <dlfcn.h>
+#include <linux/i2c-dev.h>
+#include <linux/i2c.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
+#include <cstdarg>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "hw/i2c_timing.hpp"
+
+namespace {
+
+// The scripted kernel: what I2C_RDWR on the posing device returns, and how many of the
+// messages it lets happen (each read message of those gets 0xA5 bytes).
+struct FakeI2cDev {
+  bool armed = false;
+  int rdwr_return = 0;  // the ioctl's return value
+  int rdwr_errno = 0;   // errno when it returns -1
+  unsigned messages_done = 0;
+  unsigned rdwr_calls = 0;
+};
+FakeI2cDev g_i2c_dev;
+
+}  // namespace
+
+// /dev/null (1:3) as i2c-dev's adapter 7 (89:7). Both names: with _FILE_OFFSET_BITS=64 the
+// header sends fstat() to fstat64().
+template <typename Stat>
+int posing_fstat(const char* name, int fd, Stat* st) {
+  using Fstat = int (*)(int, Stat*);
+  const auto real = reinterpret_cast<Fstat>(::dlsym(RTLD_NEXT, name));
+  const int r = real(fd, st);
+  if (r == 0 && g_i2c_dev.armed && S_ISCHR(st->st_mode) && st->st_rdev == makedev(1, 3)) st->st_rdev = makedev(89, 7);
+  return r;
+}
+extern "C" int fstat(int fd, struct stat* st) noexcept { return posing_fstat("fstat", fd, st); }
+extern "C" int fstat64(int fd, struct stat64* st) noexcept { return posing_fstat("fstat64", fd, st); }
+
+extern "C" int ioctl(int fd, unsigned long request, ...) noexcept {
+  va_list ap;
+  va_start(ap, request);
+  void* arg = va_arg(ap, void*);
+  va_end(ap);
+  if (g_i2c_dev.armed && request == I2C_TIMEOUT) return 0;
+  if (g_i2c_dev.armed && request == I2C_RDWR) {
+    ++g_i2c_dev.rdwr_calls;
+    const auto* rdwr = static_cast<const i2c_rdwr_ioctl_data*>(arg);
+    for (unsigned i = 0; i < g_i2c_dev.messages_done && i < rdwr->nmsgs; ++i) {
+      const i2c_msg& m = rdwr->msgs[i];
+      if (m.flags & I2C_M_RD) std::fill(m.buf, m.buf + m.len, uint8_t{0xA5});
+    }
+    if (g_i2c_dev.rdwr_return < 0) errno = g_i2c_dev.rdwr_errno;
+    return g_i2c_dev.rdwr_return;
+  }
+  using Ioctl = int (*)(int, unsigned long, ...);
+  static const auto real = reinterpret_cast<Ioctl>(::dlsym(RTLD_NEXT, "ioctl"));
+  return real(fd, request, arg);
+}
 
 namespace cubed::hw {
 namespace {
@@ -61,6 +121,53 @@ TEST(LinuxI2cBus, AdapterNameComesFromSysfsWithoutTheNewline) {
   EXPECT_EQ(read_i2c_adapter_name(root, 1), "bcm2835 (i2c@7e804000)");
   EXPECT_EQ(read_i2c_adapter_name(root, 13), "i2c-13 (name unreadable)");
   std::filesystem::remove_all(root);
+}
+
+class ScriptedI2cDev : public ::testing::Test {
+ protected:
+  void SetUp() override { g_i2c_dev = FakeI2cDev{.armed = true}; }
+  void TearDown() override { g_i2c_dev = FakeI2cDev{}; }
+
+  // A write of the sub-address and a 7-byte read, as the burst gives each die.
+  int die_transaction(LinuxI2cBus& bus) {
+    sub_ = 0xA7;
+    data_.fill(0x11);
+    I2cMessage m[2] = {{0x1D, 0, 1, &sub_}, {0x1D, I2cMessage::kRead, 7, data_.data()}};
+    return bus.transfer(m);
+  }
+
+  uint8_t sub_ = 0;
+  std::array<uint8_t, 7> data_{};
+};
+
+TEST_F(ScriptedI2cDev, ATransferOfEveryMessageSucceeds) {
+  LinuxI2cBus bus("/dev/null", 10);
+  g_i2c_dev.rdwr_return = 2;
+  g_i2c_dev.messages_done = 2;
+  EXPECT_EQ(die_transaction(bus), 0);
+  EXPECT_EQ(g_i2c_dev.rdwr_calls, 1u) << "one ioctl per transfer";
+  EXPECT_EQ(data_[0], 0xA5) << "the read's bytes are the adapter's";
+}
+
+// i2c_transfer() returns the number of messages it did; an adapter driver that stops part-way
+// returns that count, and the read that never happened keeps the caller's bytes.
+TEST_F(ScriptedI2cDev, AnAdapterThatDidFewerMessagesThanAskedIsABusError) {
+  LinuxI2cBus bus("/dev/null", 10);
+  for (const int done : {1, 0}) {
+    g_i2c_dev.rdwr_return = done;
+    g_i2c_dev.messages_done = static_cast<unsigned>(done);
+    EXPECT_EQ(die_transaction(bus), -EIO) << done << " of 2 messages";
+    EXPECT_EQ(data_[0], 0x11) << "the read never happened";
+  }
+}
+
+TEST_F(ScriptedI2cDev, AFailedIoctlIsItsErrno) {
+  LinuxI2cBus bus("/dev/null", 10);
+  g_i2c_dev.rdwr_return = -1;
+  g_i2c_dev.rdwr_errno = EREMOTEIO;
+  EXPECT_EQ(die_transaction(bus), -EREMOTEIO);
+  g_i2c_dev.rdwr_errno = ETIMEDOUT;
+  EXPECT_EQ(die_transaction(bus), -ETIMEDOUT);
 }
 
 TEST(I2cTiming, BurstFiguresAt400kHz) {

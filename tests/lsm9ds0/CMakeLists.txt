@@ -1,6 +1,7 @@
 cubed_add_gtest(NAME lsm9ds0_decode_test SOURCES decode_test.cpp LIBS cubed_lsm9ds0)
 cubed_add_gtest(NAME lsm9ds0_fake_bus_test SOURCES fake_bus_test.cpp LIBS cubed_lsm9ds0 cubed_sim)
 cubed_add_gtest(NAME lsm9ds0_driver_test SOURCES startup_test.cpp burst_test.cpp reverify_test.cpp adapter_profile_test.cpp
+                partial_transfer_test.cpp
                 LIBS cubed_lsm9ds0 cubed_sim)
 # Own executable: the allocation counter (tests/support) replaces the global allocator.
 cubed_add_gtest(NAME lsm9ds0_no_allocation_test SOURCES no_allocation_test.cpp LIBS cubed_lsm9ds0 cubed_sim cubed_alloc_counter)
