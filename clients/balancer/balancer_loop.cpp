@@ -114,15 +114,25 @@ bool BalancerLoop::cycle() noexcept {
     judge_missing_sample(obs, now_ns);
   }
 
+  // An operator's stop always wins. The start is read before the stop: a stop that follows a
+  // start is then seen in the same cycle or a later one, never before it. A stop (or
+  // terminate) cancels the start waiting for a sample, and any start seen with it.
   Request request = Request::none;
-  if (requests_.terminate.load(std::memory_order_relaxed)) request = Request::stop;
-  else if (requests_.stop.exchange(false, std::memory_order_relaxed)) request = Request::stop;
-  if (requests_.start.exchange(false, std::memory_order_relaxed)) start_pending_until_ns_ = now_ns + kStartWaitNs;
+  const bool start = requests_.start.exchange(false, std::memory_order_acquire);
+  const bool stop = requests_.stop.exchange(false, std::memory_order_acquire);
+  if (stop || requests_.terminate.load(std::memory_order_acquire)) {
+    // A start stored before this stop is visible now (release/acquire): drop it too.
+    (void)requests_.start.exchange(false, std::memory_order_acquire);
+    start_pending_until_ns_ = 0;
+    request = Request::stop;
+  } else if (start) {
+    start_pending_until_ns_ = now_ns + kStartWaitNs;
+  }
   if (request == Request::none && start_pending_until_ns_ != 0) {
     // Act on a start at the first fresh valid sample, or give it up after kStartWaitNs (then
     // it is refused with the reason, rather than surprising anyone much later).
-    const bool usable = fresh && check_state(last_, now_ns, period_ns, Limits{}) != FaultReason::invalid_state &&
-                        check_state(last_, now_ns, period_ns, Limits{}) != FaultReason::stale_state;
+    const FaultReason verdict = check_state(last_, now_ns, period_ns, Limits{});
+    const bool usable = fresh && verdict != FaultReason::invalid_state && verdict != FaultReason::stale_state;
     if (usable || now_ns >= start_pending_until_ns_) {
       request = Request::start;
       start_pending_until_ns_ = 0;
@@ -139,12 +149,17 @@ bool BalancerLoop::cycle() noexcept {
   obs.fresh = fresh;
   obs.state = last_;
   obs.wheel = actuator_.wheel_speed(now_ns);
+  const uint64_t faults_before = machine_.faults();
   MotorOutput out = machine_.step(obs, request);
+  bool device_failed = false;
   if (!actuator_.apply(out, machine_.mode(), machine_.reason(), now_ns)) {
     machine_.actuator_failed();
     actuator_.disable(FaultReason::actuator_error, now_ns);
     out = MotorOutput{};
+    device_failed = true;
   }
+  // A fault cancels a waiting start: the motor comes back only on a start given after it.
+  if (device_failed || machine_.faults() != faults_before) start_pending_until_ns_ = 0;
   publish_status(out, obs, now_ns);
   const Mode after = machine_.mode();
   if (machine_.rejected_ridden() != ridden_before && log_ != nullptr)

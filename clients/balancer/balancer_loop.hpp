@@ -6,7 +6,10 @@
 // exited, kill -9) → the motor off at once, within 2 periods of the last sample. Alive → the
 // sample is late: the output is held and the wait goes on one period at a time, up to
 // limits.max_late_periods more; then stale, motor off. Requests (start/stop/terminate) come
-// from signal handlers as atomics. Per cycle: no allocation, no syscall but the wait's sleep
+// from signal handlers as atomics (stored with release, taken with acquire). An operator's
+// stop always wins: a stop or terminate cancels a start still waiting for a usable sample,
+// and a start and a stop seen in the same cycle are a stop; a fault cancels a waiting start
+// too. Per cycle: no allocation, no syscall but the wait's sleep
 // phase and the actuator's own I/O (none for the simulator's channels), plus the writer check
 // (/proc) once per period while a sample is late. Transitions, late samples and the
 // identification experiment's phases are logged through the lock-free queue.
@@ -28,14 +31,15 @@ namespace cubed::balancer {
 
 struct Requests {
   std::atomic<bool> start{false};      // SIGUSR1 or --auto-start
-  std::atomic<bool> stop{false};       // SIGUSR2: motor off, idle
-  std::atomic<bool> terminate{false};  // SIGTERM / SIGINT: motor off, exit
+  std::atomic<bool> stop{false};       // SIGUSR2: motor off, idle; cancels any start not yet acted on
+  std::atomic<bool> terminate{false};  // SIGTERM / SIGINT / SIGHUP / SIGQUIT: motor off, exit
   std::atomic<bool> identify{false};   // --identify: the experiment, once balancing (excitation.hpp)
 };
 
 class BalancerLoop {
  public:
-  // A start that arrives before cubed's first valid sample waits this long for one.
+  // A start that arrives before cubed's first valid sample waits this long for one (unless a
+  // stop, terminate or fault comes first).
   static constexpr int64_t kStartWaitNs = 5'000'000'000;
   // While stale, how often the segment is checked for a restarted cubed (syscalls).
   static constexpr int64_t kReopenEveryNs = 500'000'000;

@@ -99,15 +99,16 @@ MotorOutput ModeMachine::step(const Observation& obs, Request request) noexcept 
     // Braking: the motor is already off and the jump is under way. The brake's jolt (~8 N m,
     // several g at the sensors) saturates the ±2 g accelerometers for a few samples, which
     // the estimator rightly flags; such samples are sat out with the brake held, never acted
-    // on. A stale state still faults, and brake_timeout_s bounds the wait.
-    const bool jolt = mode_ == Mode::brake && state_verdict != FaultReason::stale_state &&
+    // on. A stale state or a writer found gone still faults (no sample will come to catch the
+    // cube on), and brake_timeout_s bounds the wait.
+    const bool flagged = state_verdict == FaultReason::invalid_state || state_verdict == FaultReason::implausible_state;
+    const bool jolt = mode_ == Mode::brake && flagged &&
                       static_cast<double>(obs.now_ns - mode_since_ns_) <= jump_.brake_timeout_s * 1e9;
     if (jolt) return {false, 0.0, true};
     // Balancing: hold the last command through a short run of rejected samples (never act on
     // them). The wheel does not depend on the sample: its checks apply as in every cycle; the
     // tilt check applies to the next good sample.
-    const bool rejected = state_verdict == FaultReason::invalid_state || state_verdict == FaultReason::implausible_state;
-    if (mode_ == Mode::balance && rejected && rejected_run_ < limits_.max_rejected_samples) {
+    if (mode_ == Mode::balance && flagged && rejected_run_ < limits_.max_rejected_samples) {
       const FaultReason wheel_verdict = check_wheel(obs.wheel, obs.now_ns, obs.period_ns, limits_);
       if (wheel_verdict != FaultReason::none) {
         enter_fault(wheel_verdict);
