@@ -4,10 +4,12 @@
 //   3. the actuator: on the simulated cube the command channel, whose flock refuses a second
 //      balancer (exit 1), on the cube the PWM and GPIO lines; the motor is off from here on
 //      and a guard turns it off on every way out of main;
-//   4. the loop, until SIGTERM/SIGINT (motor off, exit 0).
+//   4. the loop, until SIGTERM/SIGINT/SIGHUP/SIGQUIT (motor off, exit 0).
+// Signal handlers and mlockall come right after 1: nothing is opened before them.
 // --safe-off does none of that: it drives the hardware to its safe state and exits (safe_off.hpp).
 #include <signal.h>
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <memory>
@@ -31,6 +33,7 @@
 #include "config/config_error.hpp"
 #include "make_actuator.hpp"
 #include "rt/log_drain.hpp"
+#include "rt/rt_setup.hpp"
 #include "rt/sd_watchdog.hpp"
 #include "safe_off.hpp"
 
@@ -41,28 +44,52 @@ cubed::balancer::Requests g_requests;
 // The longest sample period the balancer acts on: cubed's own limit (service.period_ms).
 constexpr int64_t kMaxStatePeriodNs = 100'000'000;
 
+// Release: the loop takes them with acquire, so a start stored before a stop is seen with it.
 extern "C" void on_signal(int sig) {
-  if (sig == SIGUSR1) g_requests.start.store(true, std::memory_order_relaxed);
-  else if (sig == SIGUSR2) g_requests.stop.store(true, std::memory_order_relaxed);
-  else g_requests.terminate.store(true, std::memory_order_relaxed);
+  if (sig == SIGUSR1) g_requests.start.store(true, std::memory_order_release);
+  else if (sig == SIGUSR2) g_requests.stop.store(true, std::memory_order_release);
+  else g_requests.terminate.store(true, std::memory_order_release);
 }
+
+// Every signal an operator's session can send that would otherwise end the process without
+// the motor-off guard: SIGHUP (the terminal closed) and SIGQUIT (Ctrl-\) end it like SIGTERM.
+constexpr int kHandledSignals[] = {SIGTERM, SIGINT, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2};
 
 void install_signal_handlers() {
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
+  for (int sig : kHandledSignals) sigaddset(&sa.sa_mask, sig);  // one handler at a time
   sa.sa_flags = SA_RESTART;
-  for (int sig : {SIGTERM, SIGINT, SIGUSR1, SIGUSR2}) sigaction(sig, &sa, nullptr);
+  for (int sig : kHandledSignals) sigaction(sig, &sa, nullptr);
+  // A closed stderr pipe (`cube-balancer | less`, quit) is a failed write, not a death.
+  signal(SIGPIPE, SIG_IGN);
 }
 
 void block_signals(bool block) {
   sigset_t set;
   sigemptyset(&set);
-  for (int sig : {SIGTERM, SIGINT, SIGUSR1, SIGUSR2}) sigaddset(&set, sig);
+  for (int sig : kHandledSignals) sigaddset(&set, sig);
   pthread_sigmask(block ? SIG_BLOCK : SIG_UNBLOCK, &set, nullptr);
 }
 
 void say(const std::string& line) { std::fprintf(stderr, "cube-balancer: %s\n", line.c_str()); }
+
+// mlockall where it cannot starve later mappings: with a finite RLIMIT_MEMLOCK and without
+// CAP_IPC_LOCK, MCL_FUTURE makes every mapping past the limit fail (the helper threads' stacks,
+// the channels), so the memory is left unlocked, with a warning.
+void lock_memory() {
+  const cubed::rt::Privileges privileges = cubed::rt::read_privileges();
+  if (!privileges.cap_ipc_lock() && privileges.memlock_soft_bytes != cubed::rt::Privileges::kUnlimited) {
+    say(fmt::format("warning: memory not locked: RLIMIT_MEMLOCK is {} KiB and CAP_IPC_LOCK is missing (locking "
+                    "would make later mappings fail); a page fault can delay a cycle by milliseconds. The unit "
+                    "sets LimitMEMLOCK=infinity",
+                    privileges.memlock_soft_bytes / 1024));
+    return;
+  }
+  const cubed::rt::StepResult locked = cubed::rt::lock_memory(privileges);
+  if (!locked.ok) say("warning: memory not locked: " + locked.step + ": " + locked.detail);
+}
 
 // --safe-off: 0 all done, 1 a device could not be written (each named; the others still done).
 int run_safe_off(const cubed::balancer::BalancerConfig& cfg) {
@@ -80,6 +107,20 @@ int run_safe_off(const cubed::balancer::BalancerConfig& cfg) {
   for (const std::string& e : errors) say("safe-off: FAILED: " + e);
   if (errors.empty()) say("safe-off: motor off");
   return errors.empty() ? 0 : 1;
+}
+
+// Seconds a flag may take: finite and in [0, kMaxWaitS] (an int64 of ns either way).
+constexpr double kMaxWaitS = 86400.0;
+const CLI::Validator& wait_seconds() {
+  static const CLI::Validator v(
+      [](std::string& text) -> std::string {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(text, value) || !std::isfinite(value) || value < 0 || value > kMaxWaitS)
+          return fmt::format("expected a finite number of seconds in [0, {}], got {}", kMaxWaitS, text);
+        return {};
+      },
+      "S in [0, 86400]");
+  return v;
 }
 
 cubed::shm::SegmentReader open_state(const std::string& name, double wait_s) {
@@ -110,7 +151,12 @@ int main(int argc, char** argv) {
       "balancing: torque steps and free falls of a few degrees, for cubeid fit.\n"
       "Starting: SIGUSR1 (`systemctl kill -s USR1 cube-balancer`) or --auto-start. A start\n"
       "lying on a face jumps up; upright and still it balances; anything else is refused.\n"
-      "SIGUSR2 turns the motor off (idle). SIGTERM/SIGINT turn it off and exit.\n\n"
+      "A start given before cubed's first valid sample waits up to 5 s for one.\n"
+      "SIGUSR2 turns the motor off (idle). SIGTERM, SIGINT, SIGHUP (the terminal closed) and\n"
+      "SIGQUIT turn it off and exit 0. SIGPIPE is ignored. A stop always wins: SIGUSR2, or a\n"
+      "signal to exit, cancels a start still waiting for a sample, and a start and a stop that\n"
+      "arrive in the same cycle (e.g. both sent while waiting for cubed) are a stop; send the\n"
+      "start again after it. A fault cancels a waiting start too.\n\n"
       "Safety: the motor is turned off, and stays off until the next start, when cubed is lost\n"
       "(no new sample within 2 periods and cubed stopped, exited or killed), a sample is not\n"
       "kValid, is implausible (kImplausible, non-finite, |phi_dot| > max_phi_dot_rad_s), |phi| leaves the\n"
@@ -130,10 +176,12 @@ int main(int argc, char** argv) {
       "heartbeat line in clients/balancer/README.md.\n\n"
       "Waiting: wait_for_new_sample on the state segment: spins 50 us, then sleeps in 100 us\n"
       "steps until the sample or the 2-period deadline; no other syscall per cycle on the\n"
-      "simulator (the hardware actuator adds its pwrite/ioctl/pread).\n\n"
-      "Exit status: 0 after SIGTERM/SIGINT or --cycles (--safe-off: all done); 1 the segment, a\n"
-      "channel or a device failed (e.g. another balancer runs; --safe-off: a device could not be\n"
-      "written); 2 usage or configuration error.",
+      "simulator (the hardware actuator adds its pwrite/ioctl/pread). The memory is locked\n"
+      "(mlockall) where that is permitted without a limit (LimitMEMLOCK=infinity or\n"
+      "CAP_IPC_LOCK); otherwise a warning says it is not. SCHED_FIFO comes from the unit.\n\n"
+      "Exit status: 0 after SIGTERM/SIGINT/SIGHUP/SIGQUIT or --cycles (--safe-off: all done);\n"
+      "1 the segment, a channel or a device failed (e.g. another balancer runs; --safe-off: a\n"
+      "device could not be written); 2 usage or configuration error.",
       "cube-balancer"};
   std::string config_path = balancer::kDefaultConfigPath;
   std::string check_path;
@@ -167,7 +215,9 @@ int main(int argc, char** argv) {
                "[actuator.hardware] brake_safe; every step tried even if one fails, each failure\n"
                "named (file or line, cause), exit 1 then. kind = \"simulator\": nothing to drive, exit 0.");
   app.add_option("--cycles", cycles, "Exit after N cycles (tests); 0 = run until SIGTERM")->capture_default_str();
-  app.add_option("--wait,--wait-s", wait_s, "Wait up to S seconds for cubed's state segment to appear")->capture_default_str();
+  app.add_option("--wait,--wait-s", wait_s, "Wait up to S seconds for cubed's state segment to appear")
+      ->check(wait_seconds())
+      ->capture_default_str();
   cubed::cli::add_version_flag(app);
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 
@@ -197,6 +247,7 @@ int main(int argc, char** argv) {
   if (safe_off) return run_safe_off(cfg);
 
   install_signal_handlers();
+  lock_memory();  // before the helper threads and the channels: their mappings are locked too
   try {
     shm::SegmentReader state = open_state(cfg.channels.state, wait_s);
     const int64_t period_ns = state.period_ns();  // range-checked by open()

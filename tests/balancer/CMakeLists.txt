@@ -20,6 +20,12 @@ add_dependencies(balancer_binaries_test cube-balancer cubed cube-bridge)
 # The operator's commands: a stop wins over a start, a fault cancels a waiting start (the
 # loop on a test-written segment).
 cubed_add_gtest(NAME balancer_operator_test SOURCES operator_test.cpp LIBS cubed_balancer cubed_sim TIMEOUT 60)
+# ... and with the real binaries, signals in an operator's order; SIGHUP, mlockall, --wait-s.
+cubed_add_gtest(NAME balancer_operator_binaries_test SOURCES operator_binaries_test.cpp LIBS cubed::shm TIMEOUT 120)
+target_compile_definitions(balancer_operator_binaries_test PRIVATE CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>"
+                           CUBED_EXE="$<TARGET_FILE:cubed>")
+add_dependencies(balancer_operator_binaries_test cube-balancer cubed)
+cubed_tests_spawn(balancer_operator_binaries_test)
 # make demo's chain end to end: the real cubed and the real cube-balancer.
 include(${PROJECT_SOURCE_DIR}/bench/latency/probe.cmake)
 cubed_add_gtest(NAME balancer_jump_up_test SOURCES jump_up_test.cpp LIBS cubed_latency_probe cubed::shm TIMEOUT 90)
