@@ -87,7 +87,7 @@ void read_service(TableReader& root, Config& config) {
   }
   if (d.kind == DataReadyParams::Kind::gpio) {
     // Fault injection is the fake line's: a real line loses edges by itself.
-    for (const char* key : {"drop_fraction", "drop_every_nth"})
+    for (const char* key : {"drop_fraction", "drop_every_nth", "delay_every_nth", "delay_periods"})
       if (data_ready.has(key)) data_ready.fail(key, {}, "applies only to data_ready.kind = \"timer\" (fault injection)");
   }
   data_ready.string("chip", d.chip, non_empty, "a gpiochip path, name or label, e.g. \"gpiochip0\"");
@@ -95,6 +95,8 @@ void read_service(TableReader& root, Config& config) {
   data_ready.number("timeout_periods", d.timeout_periods, {1, 100, true}, "periods");
   data_ready.number("drop_fraction", d.drop_fraction, {0, 0.5}, "");
   data_ready.integer("drop_every_nth", d.drop_every_nth, 0, 1'000'000, "edge count");
+  data_ready.integer("delay_every_nth", d.delay_every_nth, 0, 1'000'000, "edge count");
+  data_ready.number("delay_periods", d.delay_periods, {0, 1, true, true}, "periods");
   data_ready.finish();
 }
 

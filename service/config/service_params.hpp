@@ -71,6 +71,11 @@ struct DataReadyParams {
   // [0, 1000000], 0 = none.
   double drop_fraction = 0.0;
   uint32_t drop_every_nth = 0;
+  // timer only, fault injection for tests: every n-th edge's interrupt arrives late by
+  // delay_periods (its timestamp stays the conversion's), as a delayed interrupt thread's does:
+  // the loop may poll that conversion first. [0, 1000000], 0 = none; (0, 1) periods, 0.5.
+  uint32_t delay_every_nth = 0;
+  double delay_periods = 0.5;
 };
 
 }  // namespace cubed::config

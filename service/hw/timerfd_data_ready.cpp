@@ -39,6 +39,10 @@ TimerfdDataReady::TimerfdDataReady(int64_t period_ns, TimerfdDataReadyOptions op
     throw std::invalid_argument(
         fmt::format("timerfd data-ready: drop fraction must be in [0, 1], got {}", options_.drop_fraction));
   }
+  if (options_.delay_every_nth != 0 && !(options_.delay_ns > 0 && options_.delay_ns < period_ns_)) {
+    throw std::invalid_argument(fmt::format("timerfd data-ready: an edge's delay must be in (0, {}) ns, got {}",
+                                            period_ns_, options_.delay_ns));
+  }
   drop_threshold_ = options_.drop_fraction >= 1.0
                         ? UINT64_MAX
                         : static_cast<uint64_t>(std::ldexp(options_.drop_fraction, 64));
@@ -99,14 +103,19 @@ Edge TimerfdDataReady::wait(int64_t timeout_ns) noexcept {
   const bool level = static_cast<bool>(options_.data_read_ns);
   uint32_t skipped = 0;
   for (bool first = true;; first = false) {
-    int64_t left = deadline - shm::monotonic_ns();
-    if (left <= 0 && !first) break;  // a spent timeout still looks once
-    if (left < 0) left = 0;
+    const int64_t now = shm::monotonic_ns();
+    if (delay_pending_ && now >= pending_due_ns_) {  // the delayed interrupt arrives
+      delay_pending_ = false;
+      return Edge{Edge::Kind::edge, edge_time_ns(pending_edge_), skipped, 0};
+    }
+    if (now >= deadline && !first) break;  // a spent timeout still looks once
+    const int64_t until = delay_pending_ && pending_due_ns_ < deadline ? pending_due_ns_ : deadline;
+    const int64_t left = until > now ? until - now : 0;
     pollfd pfd{fd_, POLLIN, 0};
     const timespec ts = to_timespec(left);
     const int r = ::ppoll(&pfd, 1, &ts, wait_mask());
     if (r < 0) return wait_error(errno, skipped);  // EINTR too: a stop signal ends the wait now
-    if (r == 0) break;
+    if (r == 0) continue;
     uint64_t count = 0;
     if (::read(fd_, &count, sizeof(count)) != static_cast<ssize_t>(sizeof(count))) {
       if (errno == EAGAIN) continue;
@@ -121,10 +130,21 @@ Edge TimerfdDataReady::wait(int64_t timeout_ns) noexcept {
     for (uint64_t k = first_new; k <= expirations_; ++k) {
       if (level && !rises(k)) continue;
       if (drop(k)) continue;
+      if (options_.delay_every_nth != 0 && k % options_.delay_every_nth == 0) {
+        ++delayed_;
+        delay_pending_ = true;  // a delay shorter than a period: at most one outstanding
+        pending_edge_ = k;
+        pending_due_ns_ = edge_time_ns(k) + options_.delay_ns;
+        continue;
+      }
       newest = k;
       ++edges;
     }
-    if (edges == 0) continue;  // no edge reached the line: keep waiting
+    if (edges == 0) continue;  // no edge reached the line (yet): keep waiting
+    if (delay_pending_ && pending_edge_ < newest) {
+      delay_pending_ = false;  // it arrived before this newer one: an older edge, skipped
+      ++edges;
+    }
     skipped += edges - 1;
     return Edge{Edge::Kind::edge, edge_time_ns(newest), skipped, 0};
   }

@@ -10,6 +10,8 @@
 // comes until the loop polls and reads the data; a loop that is late takes the one queued
 // edge (its old timestamp) and the next edge follows the next conversion after its read.
 // Without it, every expiry is an edge (older ones since the last wait count as skipped).
+// A delayed interrupt (fault injection) reaches the loop late with its conversion's timestamp,
+// as when the GPIO's interrupt thread runs late: the loop may have polled that conversion by then.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +27,10 @@ struct TimerfdDataReadyOptions {
   double drop_fraction = 0.0;
   uint32_t drop_every_nth = 0;
   uint64_t drop_seed = 1;
+  // Fault injection: every n-th edge (0: none) that is not lost arrives delay_ns late, in
+  // (0, period_ns), with its own timestamp.
+  uint32_t delay_every_nth = 0;
+  int64_t delay_ns = 0;
   // When the host last read the data that raise the level (CLOCK_MONOTONIC ns, 0 = never);
   // empty = no level model. Called from wait() only; must not allocate.
   std::function<int64_t()> data_read_ns;
@@ -32,8 +38,8 @@ struct TimerfdDataReadyOptions {
 
 class TimerfdDataReady final : public DataReady {
  public:
-  // period_ns > 0. Throws std::invalid_argument for a bad period or drop_fraction outside
-  // [0, 1], std::runtime_error if the timer cannot be created.
+  // period_ns > 0. Throws std::invalid_argument for a bad period, drop_fraction outside
+  // [0, 1] or a delay outside (0, period), std::runtime_error if the timer cannot be created.
   explicit TimerfdDataReady(int64_t period_ns, TimerfdDataReadyOptions options = {});
   ~TimerfdDataReady() override;
   TimerfdDataReady(const TimerfdDataReady&) = delete;
@@ -53,6 +59,8 @@ class TimerfdDataReady final : public DataReady {
   // the level was still high (level model only).
   uint64_t dropped() const noexcept { return dropped_; }
   uint64_t no_edge_conversions() const noexcept { return no_edge_conversions_; }
+  // Edges whose interrupt was delayed by fault injection so far.
+  uint64_t delayed() const noexcept { return delayed_; }
 
  private:
   bool drop(uint64_t k) noexcept;
@@ -70,6 +78,10 @@ class TimerfdDataReady final : public DataReady {
   int64_t high_since_ns_ = 0;
   uint64_t dropped_ = 0;
   uint64_t no_edge_conversions_ = 0;
+  uint64_t delayed_ = 0;
+  bool delay_pending_ = false;  // a delayed edge not yet delivered: edge number, when it arrives
+  uint64_t pending_edge_ = 0;
+  int64_t pending_due_ns_ = 0;
   char name_[40] = {};
 };
 

@@ -1,5 +1,6 @@
 #include "loop/hardware.hpp"
 
+#include <cmath>
 #include <utility>
 
 #include "hw/gpiod_data_ready.hpp"
@@ -25,6 +26,8 @@ Hardware open_hardware(const config::Config& config) {
     hw::TimerfdDataReadyOptions timer;
     timer.drop_fraction = config.data_ready.drop_fraction;
     timer.drop_every_nth = config.data_ready.drop_every_nth;
+    timer.delay_every_nth = config.data_ready.delay_every_nth;
+    timer.delay_ns = std::llround(config.data_ready.delay_periods * static_cast<double>(period_ns));
     if (hw.simulated()) timer.drop_seed = simulated.seed;
     // On the simulated cube the line follows the fake chip's data-ready level: sensor 1's
     // accelerometer drives it (INT1_XM), and it falls when the loop reads that die's data.

@@ -61,14 +61,22 @@ void Loop::cycle() noexcept {
   // timeout_periods after the conversion that should have raised it (a lost edge), poll: a
   // quarter period late, no sample lost.
   const auto poll_after_ns = static_cast<int64_t>(static_cast<double>(params_.period_ns) * params_.timeout_periods);
-  const int64_t timeout_ns = next_poll_ns_ == 0 ? poll_after_ns : next_poll_ns_ - shm::monotonic_ns();
-  const hw::Edge edge = data_ready_.wait(timeout_ns);
-  const int64_t wake_ns = shm::monotonic_ns();
-  if (edge.kind == hw::Edge::Kind::edge) {
-    conversion_ns_ = edge.edge_time_ns;
-  } else if (!(edge.kind == hw::Edge::Kind::error && edge.error == EINTR)) {
-    conversion_ns_ = next_conversion_ns_ != 0 ? next_conversion_ns_ : wake_ns;  // the one whose edge was lost
+  hw::Edge edge;
+  for (;;) {
+    const int64_t timeout_ns = next_poll_ns_ == 0 ? poll_after_ns : next_poll_ns_ - shm::monotonic_ns();
+    edge = data_ready_.wait(timeout_ns);
+    // Edges queued before the first cycle are the start-up's (the data-ready source runs from
+    // when it was opened), not edges the running loop was too late for.
+    if (sample_seq_ > 0) overruns_ += edge.skipped;
+    // An edge less than half a period after the last sample is that sample's conversion: its
+    // interrupt came after the loop had polled it. Taken, it would be a second sample of the
+    // same conversion with dt <= 0; it is counted with the edges not taken, and the wait goes on.
+    if (edge.kind != hw::Edge::Kind::edge || sample_seq_ == 0 ||
+        edge.edge_time_ns - conversion_ns_ >= params_.period_ns / 2)
+      break;
+    ++overruns_;
   }
+  const int64_t wake_ns = shm::monotonic_ns();
   if (edge.kind == hw::Edge::Kind::error) {
     if (edge.error == EINTR) return;  // a signal: run() checks the stop flag
     ++edge_errors_;
@@ -76,13 +84,21 @@ void Loop::cycle() noexcept {
   }
   const bool edge_missed = edge.kind != hw::Edge::Kind::edge;
   if (edge_missed) ++edge_timeouts_;  // the sensors are polled by their STATUS registers instead
-  // Edges queued before the first cycle are the start-up's (the data-ready source runs from
-  // when it was opened), not edges the running loop was too late for.
-  if (sample_seq_ > 0) overruns_ += edge.skipped;
-  const int64_t edge_time_ns = edge_missed ? wake_ns : edge.edge_time_ns;
 
   // 2. One I²C burst for both sensors; 3. decode happened in the driver.
   const int64_t bus_start_ns = shm::monotonic_ns();
+  // The sample's time is its conversion's: the edge's timestamp, or for a poll the newest
+  // conversion on the grid the edges showed (the one whose edge was lost, or a later one if the
+  // poll itself came late), so dt stays a whole number of periods.
+  if (!edge_missed) {
+    conversion_ns_ = edge.edge_time_ns;
+  } else if (next_conversion_ns_ != 0) {
+    const int64_t late = bus_start_ns > next_conversion_ns_ ? (bus_start_ns - next_conversion_ns_) / params_.period_ns : 0;
+    conversion_ns_ = next_conversion_ns_ + late * params_.period_ns;
+  } else {
+    conversion_ns_ = wake_ns;  // no edge seen yet: no grid to go by
+  }
+  const int64_t edge_time_ns = conversion_ns_;
   const lsm9ds0::BurstResult burst = sensors_.read_burst();
   const int64_t bus_end_ns = shm::monotonic_ns();
   // The burst's read lowers the LSM9DS0's data-ready level; the next edge is raised by the

@@ -75,14 +75,16 @@ class Loop {
   shm::Stats stats_{};       // built up in place, published every cycle
   uint64_t sample_seq_ = 0;
   // The sensor-1 accelerometer's conversion grid as the edges (and polls) show it: the last
-  // conversion taken, the next one after this cycle's read, and when to poll for it if its
-  // edge does not come: timeout_periods after the one before it (0 before the first cycle).
+  // conversion taken (the last sample's edge_time_ns), the next one after this cycle's read,
+  // and when to poll for it if its edge does not come: timeout_periods after the one before it
+  // (0 before the first cycle).
   int64_t conversion_ns_ = 0;
   int64_t next_conversion_ns_ = 0;
   int64_t next_poll_ns_ = 0;
   uint64_t edge_timeouts_ = 0;   // waits that ended without an edge (sensors polled)
   uint64_t edge_errors_ = 0;     // waits that failed outright
-  uint64_t overruns_ = 0;        // edges the loop was too late to take (queued, skipped)
+  uint64_t overruns_ = 0;        // edges not taken as a sample: queued behind a newer one (the
+                                 // loop was late), or late for a conversion already polled
   uint64_t saturated_samples_ = 0;
   uint64_t implausible_samples_ = 0;
   uint64_t invalid_published_ = 0;

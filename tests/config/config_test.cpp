@@ -303,6 +303,17 @@ TEST(Errors, InconsistentValues) {
   EXPECT_CONTAINS(error_of(kMinimal + "[service]\nperiod_ms = 100\n"), "estimator.max_gap_s");
 }
 
+TEST(Errors, TheDelayedEdgeInjectionIsTheTimersAndItsDelayUnderAPeriod) {
+  const Config c = parse_config(kMinimal + "delay_every_nth = 9\ndelay_periods = 0.4\n", "t");
+  EXPECT_EQ(c.data_ready.delay_every_nth, 9u);
+  EXPECT_DOUBLE_EQ(c.data_ready.delay_periods, 0.4);
+  EXPECT_CONTAINS(error_of(kMinimal + "delay_periods = 1\n"),
+                  "data_ready.delay_periods = 1: expected a number of periods in (0, 1)");
+  EXPECT_CONTAINS(error_of("[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"gpio\"\nchip = \"gpiochip0\"\nline = 4\n"
+                           "delay_every_nth = 3\n"),
+                  "test.toml:7:1: data_ready.delay_every_nth: applies only to data_ready.kind = \"timer\"");
+}
+
 TEST(Bus, TransferPlanTimeoutAndTheFakesAdapter) {
   const Config d = parse_config(kMinimal, "t");
   EXPECT_EQ(d.lsm9ds0.transfer_plan, hw::I2cPlanRequest::automatic);

@@ -150,6 +150,34 @@ TEST(TimerfdDataReady, LevelModelALateHostGetsTheOneQueuedEdgeWithItsTime) {
   EXPECT_GE(dr.no_edge_conversions(), 3u);
 }
 
+// A delayed interrupt: the edge reaches the waiter delay_ns after its conversion, stamped
+// with the conversion's time; a wait that gives up before then times out without it, and the
+// next wait gets it.
+TEST(TimerfdDataReady, ADelayedEdgeArrivesLateWithItsConversionsTime) {
+  TimerfdDataReadyOptions o;
+  o.delay_every_nth = 2;
+  o.delay_ns = 3'000'000;
+  TimerfdDataReady dr(kPeriod, o);
+  Edge e = dr.wait(kLongWait);
+  ASSERT_EQ(e.kind, Edge::Kind::edge);
+  ASSERT_EQ(e.edge_time_ns, dr.edge_time_ns(1));
+  // Edge 2 is delayed: a wait until 1 ms after its conversion sees nothing.
+  e = dr.wait(dr.edge_time_ns(2) + 1'000'000 - shm::monotonic_ns());
+  if (shm::monotonic_ns() < dr.edge_time_ns(2) + o.delay_ns) {  // not stalled past the delay meanwhile
+    EXPECT_EQ(e.kind, Edge::Kind::timeout);
+    e = dr.wait(kLongWait);
+  }
+  ASSERT_EQ(e.kind, Edge::Kind::edge);
+  EXPECT_EQ(e.edge_time_ns, dr.edge_time_ns(2)) << "its own conversion's time";
+  EXPECT_GE(shm::monotonic_ns(), dr.edge_time_ns(2) + o.delay_ns) << "not before its delay";
+  EXPECT_EQ(dr.delayed(), 1u);
+  e = dr.wait(kLongWait);
+  ASSERT_EQ(e.kind, Edge::Kind::edge);
+  EXPECT_EQ(e.edge_time_ns, dr.edge_time_ns(3) + int64_t{e.skipped} * kPeriod);
+  o.delay_ns = kPeriod;
+  EXPECT_THROW(TimerfdDataReady(kPeriod, o), std::invalid_argument) << "a delay of a whole period";
+}
+
 TEST(TimerfdDataReady, SlowPeriodTimesOut) {
   TimerfdDataReady dr(1'000'000'000);
   const Edge e = dr.wait(10'000'000);

@@ -1,14 +1,19 @@
-// A lost data-ready edge costs a quarter period and no sample. The loop built as main.cpp
-// builds it on config/sim.toml, with every 7th edge's interrupt lost: the fake line keeps the
-// LSM9DS0's level high until a read (as the chip does), so without the loop's poll no edge
-// would ever come again. Each lost edge must be polled about 1.25 periods after the edge
-// before it, with fresh data from the chip that drives the line, and the next edge must come.
+// A lost or late data-ready edge costs a quarter period and no sample, and never the sample's
+// time. The loop built as main.cpp builds it on config/sim.toml, with every 7th edge's
+// interrupt lost (or delivered half a period late): the fake line keeps the LSM9DS0's level
+// high until a read (as the chip does), so without the loop's poll no edge would ever come
+// again. Each such edge must be polled about 1.25 periods after the edge before it, with fresh
+// data from the chip that drives the line, and stamped with its conversion's time (the fake's
+// edges fall on k·period exactly, so every dt is a whole number of periods); a late interrupt
+// of a conversion already polled must not become a second sample of it.
 #include <gtest/gtest.h>
 #include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,85 +34,170 @@
 namespace cubed::test {
 namespace {
 
-constexpr uint64_t kCycles = 700;  // 3.5 s: 100 lost edges
+constexpr uint64_t kCycles = 700;  // 3.5 s: 100 lost (or late) edges
+constexpr int64_t kPeriodNs = 5'000'000;
 
-TEST(LostEdge, EveryLostEdgeIsPolledAQuarterPeriodLateAndNoSampleIsLost) {
-  const std::string shm_name = "/cubed.lost_edge." + std::to_string(getpid());
-  const std::string config_path =
-      write_sim_config_copy({{"name", "\"" + shm_name + "\""}, {"drop_every_nth", "7"}},
-                            binary_dir() + "/loop_lost_edge_test.toml");
+// The data-ready as the loop sees it, with each wait's outcome and the time it returned.
+class RecordingDataReady final : public hw::DataReady {
+ public:
+  struct Wait {
+    hw::Edge::Kind kind;
+    int64_t returned_ns;
+  };
+  explicit RecordingDataReady(hw::DataReady& inner) : inner_(inner) { waits_.reserve(4 * kCycles); }
+  hw::Edge wait(int64_t timeout_ns) noexcept override {
+    const hw::Edge e = inner_.wait(timeout_ns);
+    if (waits_.size() < waits_.capacity()) waits_.push_back({e.kind, shm::monotonic_ns()});
+    return e;
+  }
+  const char* name() const noexcept override { return inner_.name(); }
+  const std::vector<Wait>& waits() const { return waits_; }
+
+ private:
+  hw::DataReady& inner_;
+  std::vector<Wait> waits_;
+};
+
+struct LoopRun {
+  std::vector<shm::State> samples;
+  std::vector<RecordingDataReady::Wait> waits;
+  shm::Counters counters{};
+  int64_t took_ns = 0;
+  bool rt = false;
+};
+
+// kCycles cycles of the loop on sim.toml with these [data_ready] keys replaced.
+LoopRun run_loop(const std::string& label, const std::map<std::string, std::string>& data_ready) {
+  const std::string shm_name = "/cubed.lost_edge." + label + "." + std::to_string(getpid());
+  std::map<std::string, std::string> keys = data_ready;
+  keys["name"] = "\"" + shm_name + "\"";
+  const std::string config_path = write_sim_config_copy(keys, binary_dir() + "/loop_lost_edge_test." + label + ".toml");
   const config::Config cfg = config::load_config(config_path);
   service::load_simulation_plugin(CUBED_SIM_PLUGIN);  // as cubed finds it beside itself
-  ASSERT_EQ(cfg.data_ready.drop_every_nth, 7u);
-  ASSERT_EQ(cfg.data_ready.timeout_periods, 1.25);
-  const int64_t period_ns = 5'000'000;
+  EXPECT_EQ(cfg.data_ready.timeout_periods, 1.25);
+  EXPECT_EQ(cfg.service.period_ns(), kPeriodNs);
+  LoopRun run;
   const sched_param fifo{80};
-  const bool rt = ::sched_setscheduler(0, SCHED_FIFO, &fifo) == 0;
+  run.rt = ::sched_setscheduler(0, SCHED_FIFO, &fifo) == 0;
+  {
+    shm::SegmentWriter segment =
+        shm::SegmentWriter::create(cfg.shm.name, shm::WriterInfo{kPeriodNs, shm::kSimulated});
+    service::Hardware hardware = service::open_hardware(cfg);
+    RecordingDataReady recording(*hardware.data_ready);
+    lsm9ds0::Lsm9ds0Pair sensors(*hardware.bus, cfg.lsm9ds0);
+    sensors.start();
+    estimator::Estimator estimator(cfg.estimator, cfg.calibration);
+    auto log_queue = std::make_unique<rt::LoopLogQueue>();
+    service::LoopParams params{kPeriodNs, kPeriodNs, cfg.data_ready.timeout_periods, kCycles};
+    service::Loop loop(params, recording, sensors, estimator, cfg.calibration, segment, *log_queue);
+    segment.set_running();
+    const int64_t start_ns = shm::monotonic_ns();
+    for (uint64_t c = 0; c < kCycles; ++c) loop.cycle();
+    run.took_ns = shm::monotonic_ns() - start_ns;
+    const sched_param other{0};
+    ::sched_setscheduler(0, SCHED_OTHER, &other);
 
-  shm::SegmentWriter segment = shm::SegmentWriter::create(cfg.shm.name, shm::WriterInfo{period_ns, shm::kSimulated});
-  service::Hardware hardware = service::open_hardware(cfg);
-  lsm9ds0::Lsm9ds0Pair sensors(*hardware.bus, cfg.lsm9ds0);
-  sensors.start();
-  estimator::Estimator estimator(cfg.estimator, cfg.calibration);
-  auto log_queue = std::make_unique<rt::LoopLogQueue>();
-  service::LoopParams params{period_ns, period_ns, cfg.data_ready.timeout_periods, kCycles};
-  service::Loop loop(params, *hardware.data_ready, sensors, estimator, cfg.calibration, segment, *log_queue);
-  segment.set_running();
-  const int64_t start_ns = shm::monotonic_ns();
-  for (uint64_t c = 0; c < kCycles; ++c) loop.cycle();
-  const int64_t took_ns = shm::monotonic_ns() - start_ns;
-  const sched_param other{0};
-  ::sched_setscheduler(0, SCHED_OTHER, &other);
-
-  shm::SegmentReader reader = shm::SegmentReader::open(cfg.shm.name);
-  shm::Stats stats{};
-  ASSERT_EQ(reader.read_stats(stats), shm::ReadResult::ok);
-  shm::RingCursor cursor = reader.ring_cursor_from(1);
-  uint64_t polled = 0, seq = 0;
-  int64_t previous_edge = 0, worst_poll_delay_ns = 0, worst_gap_ns = 0, previous_publish = 0;
-  std::vector<int64_t> poll_delays;
-  bool polled_before = false;
-  for (shm::RingSample s{}; cursor.next(s).status == shm::RingStatus::sample;) {
-    EXPECT_EQ(s.state.sample_seq, seq + 1) << "no sample skipped";
-    seq = s.state.sample_seq;
-    if (s.state.status & shm::kEdgeMissed) {
-      ++polled;
-      // Polled at the wake-up time: how long after the edge before it.
-      if (!polled_before && previous_edge != 0) {
-        worst_poll_delay_ns = std::max(worst_poll_delay_ns, s.state.edge_time_ns - previous_edge);
-        poll_delays.push_back(s.state.edge_time_ns - previous_edge);
-      }
-      EXPECT_NE(s.state.status & shm::kSensor1Ok, 0u) << "sample " << s.state.sample_seq;
-    }
-    if (previous_publish != 0) worst_gap_ns = std::max(worst_gap_ns, s.state.publish_time_ns - previous_publish);
-    polled_before = (s.state.status & shm::kEdgeMissed) != 0;
-    previous_edge = s.state.edge_time_ns;
-    previous_publish = s.state.publish_time_ns;
+    shm::SegmentReader reader = shm::SegmentReader::open(cfg.shm.name);
+    shm::Stats stats{};
+    EXPECT_EQ(reader.read_stats(stats), shm::ReadResult::ok);
+    run.counters = stats.counters;
+    shm::RingCursor cursor = reader.ring_cursor_from(1);
+    for (shm::RingSample s{}; cursor.next(s).status == shm::RingStatus::sample;) run.samples.push_back(s.state);
+    run.waits = recording.waits();
   }
-  std::printf("%llu cycles in %.3f s: %llu polled after a lost edge (counters: %llu timeouts, %llu stale samples); "
-              "poll at most %.3f ms after the edge before it, longest gap between publishes %.3f ms (SCHED_FIFO %s)\n",
-              static_cast<unsigned long long>(kCycles), static_cast<double>(took_ns) * 1e-9,
-              static_cast<unsigned long long>(polled), static_cast<unsigned long long>(stats.counters.edge_timeouts),
-              static_cast<unsigned long long>(stats.counters.stale_samples),
-              static_cast<double>(worst_poll_delay_ns) * 1e-6, static_cast<double>(worst_gap_ns) * 1e-6,
-              rt ? "yes" : "no");
-  EXPECT_EQ(seq, kCycles);
-  EXPECT_EQ(polled, stats.counters.edge_timeouts);
+  return run;
+}
+
+// What every run must show: one sample per cycle, in order, each at a later conversion than the
+// one before, a whole number of periods on (to a tenth of a period): a poll is stamped with the
+// conversion it read, not the wake-up.
+void expect_sample_times_on_the_conversion_grid(const LoopRun& run) {
+  ASSERT_EQ(run.samples.size(), kCycles);
+  uint64_t polled_dt_checked = 0;
+  for (std::size_t i = 0; i < run.samples.size(); ++i) {
+    const shm::State& s = run.samples[i];
+    EXPECT_EQ(s.sample_seq, i + 1) << "no sample skipped";
+    if (i == 0) continue;
+    const shm::State& before = run.samples[i - 1];
+    const int64_t dt = s.edge_time_ns - before.edge_time_ns;
+    const bool polled = ((s.status | before.status) & shm::kEdgeMissed) != 0;
+    ASSERT_GT(dt, kPeriodNs / 2) << "sample " << s.sample_seq << (polled ? " (at a poll)" : "")
+                                 << ": edge_time_ns not a later conversion than the sample before";
+    const int64_t periods = (dt + kPeriodNs / 2) / kPeriodNs;
+    EXPECT_LE(std::llabs(dt - periods * kPeriodNs), kPeriodNs / 10)
+        << "sample " << s.sample_seq << (polled ? " (at a poll)" : "") << ": dt " << dt << " ns";
+    if (polled) ++polled_dt_checked;
+  }
+  EXPECT_GT(polled_dt_checked, 0u);
+}
+
+uint64_t polled(const LoopRun& run) {
+  return static_cast<uint64_t>(std::count_if(run.samples.begin(), run.samples.end(),
+                                             [](const shm::State& s) { return (s.status & shm::kEdgeMissed) != 0; }));
+}
+
+TEST(LostEdge, EveryLostEdgeIsPolledAQuarterPeriodLateStampedAtItsConversionAndNoSampleIsLost) {
+  const LoopRun run = run_loop("lost", {{"drop_every_nth", "7"}});
+  expect_sample_times_on_the_conversion_grid(run);
+  const uint64_t polls = polled(run);
+  std::printf("%llu cycles in %.3f s: %llu polled after a lost edge (counters: %llu timeouts, %llu stale samples) "
+              "(SCHED_FIFO %s)\n",
+              static_cast<unsigned long long>(kCycles), static_cast<double>(run.took_ns) * 1e-9,
+              static_cast<unsigned long long>(polls), static_cast<unsigned long long>(run.counters.edge_timeouts),
+              static_cast<unsigned long long>(run.counters.stale_samples), run.rt ? "yes" : "no");
+  EXPECT_EQ(polls, run.counters.edge_timeouts);
   // Every 7th of 700 edges lost: 100 polls (a loaded machine's own lost edges add a few).
-  EXPECT_GE(polled, 95u);
-  EXPECT_LE(polled, 130u);
+  EXPECT_GE(polls, 95u);
+  EXPECT_LE(polls, 130u);
   // One sample per period, polled or not: 700 samples take 700 periods (not 800 or more).
-  EXPECT_LT(took_ns, static_cast<int64_t>(kCycles) * period_ns + 300'000'000);
-  // Polled a quarter period after the missing edge (1.25 periods after the one before), never
-  // sooner; a loaded machine's wake-up adds to it, and a cycle that came a period late moves
-  // the poll a period on (its read swallowed that edge), so the typical poll is asserted.
+  EXPECT_LT(run.took_ns, static_cast<int64_t>(kCycles) * kPeriodNs + 300'000'000);
+  for (const shm::State& s : run.samples) {
+    if (s.status & shm::kEdgeMissed) {
+      EXPECT_NE(s.status & shm::kSensor1Ok, 0u) << "sample " << s.sample_seq;
+    }
+  }
+
+  // When each poll woke: a quarter period after the missing edge (1.25 periods after the one
+  // before), never sooner. One wait per sample here (nothing late to pass over); a loaded
+  // machine's wake-up adds to it, and a cycle that came a period late moves the poll a period
+  // on (its read swallowed that edge), so the typical poll is asserted.
+  ASSERT_EQ(run.waits.size(), kCycles);
+  std::vector<int64_t> poll_delays;
+  for (std::size_t i = 1; i < kCycles; ++i) {
+    const bool poll = run.waits[i].kind == hw::Edge::Kind::timeout;
+    ASSERT_EQ(poll, (run.samples[i].status & shm::kEdgeMissed) != 0) << "wait " << i << " is sample " << i + 1;
+    if (poll && (run.samples[i - 1].status & shm::kEdgeMissed) == 0)
+      poll_delays.push_back(run.waits[i].returned_ns - run.samples[i - 1].edge_time_ns);
+  }
   ASSERT_FALSE(poll_delays.empty());
   std::sort(poll_delays.begin(), poll_delays.end());
   const int64_t median = poll_delays[poll_delays.size() / 2];
-  std::printf("poll after the edge before it: min %.3f ms, median %.3f ms\n", static_cast<double>(poll_delays.front()) * 1e-6,
-              static_cast<double>(median) * 1e-6);
-  EXPECT_GE(poll_delays.front(), period_ns + period_ns / 4 - 100'000) << "a poll came before its quarter period";
-  EXPECT_LT(median, period_ns + period_ns / 4 + 2'000'000) << "the polls came late";
+  std::printf("poll after the edge before it: min %.3f ms, median %.3f ms\n",
+              static_cast<double>(poll_delays.front()) * 1e-6, static_cast<double>(median) * 1e-6);
+  EXPECT_GE(poll_delays.front(), kPeriodNs + kPeriodNs / 4 - 100'000) << "a poll came before its quarter period";
+  EXPECT_LT(median, kPeriodNs + kPeriodNs / 4 + 2'000'000) << "the polls came late";
+}
+
+// Every 7th interrupt half a period late (a late interrupt thread): the loop polls that
+// conversion a quarter period after it, then the late edge arrives, stamped with the same
+// conversion. It is passed over (counted with the edges not taken), and the next conversion's
+// edge is the next sample, one period on.
+TEST(LostEdge, ALateEdgeOfAConversionAlreadyPolledIsNotASecondSample) {
+  const LoopRun run = run_loop("late", {{"delay_every_nth", "7"}, {"delay_periods", "0.5"}});
+  expect_sample_times_on_the_conversion_grid(run);
+  const uint64_t polls = polled(run);
+  std::printf("%llu cycles in %.3f s: %llu polled before their late edge; %llu edges not taken (overruns), "
+              "%zu waits (SCHED_FIFO %s)\n",
+              static_cast<unsigned long long>(kCycles), static_cast<double>(run.took_ns) * 1e-9,
+              static_cast<unsigned long long>(polls), static_cast<unsigned long long>(run.counters.overruns),
+              run.waits.size(), run.rt ? "yes" : "no");
+  EXPECT_GE(polls, 90u);
+  EXPECT_LE(polls, 130u);
+  // Each late edge of a polled conversion was waited past: one more wait, and one more edge
+  // not taken, per poll (less the polls a loaded machine made for edges it swallowed itself).
+  EXPECT_GE(run.counters.overruns, polls * 9 / 10);
+  EXPECT_GE(run.waits.size(), kCycles + polls * 9 / 10);
+  EXPECT_LT(run.took_ns, static_cast<int64_t>(kCycles) * kPeriodNs + 300'000'000);
 }
 
 }  // namespace
