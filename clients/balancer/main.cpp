@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -123,13 +124,15 @@ const CLI::Validator& wait_seconds() {
   return v;
 }
 
-cubed::shm::SegmentReader open_state(const std::string& name, double wait_s) {
+// Nothing if a signal to exit came while waiting (an orderly stop: the motor was never on).
+std::optional<cubed::shm::SegmentReader> open_state(const std::string& name, double wait_s) {
   const int64_t until = cubed::shm::monotonic_ns() + static_cast<int64_t>(wait_s * 1e9);
   for (;;) {
+    if (g_requests.terminate.load(std::memory_order_acquire)) return std::nullopt;
     try {
       return cubed::shm::SegmentReader::open(name);
     } catch (const cubed::shm::SegmentError&) {
-      if (cubed::shm::monotonic_ns() >= until || g_requests.terminate.load()) throw;
+      if (cubed::shm::monotonic_ns() >= until) throw;
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   }
@@ -179,9 +182,9 @@ int main(int argc, char** argv) {
       "simulator (the hardware actuator adds its pwrite/ioctl/pread). The memory is locked\n"
       "(mlockall) where that is permitted without a limit (LimitMEMLOCK=infinity or\n"
       "CAP_IPC_LOCK); otherwise a warning says it is not. SCHED_FIFO comes from the unit.\n\n"
-      "Exit status: 0 after SIGTERM/SIGINT/SIGHUP/SIGQUIT or --cycles (--safe-off: all done);\n"
-      "1 the segment, a channel or a device failed (e.g. another balancer runs; --safe-off: a\n"
-      "device could not be written); 2 usage or configuration error.",
+      "Exit status: 0 after SIGTERM/SIGINT/SIGHUP/SIGQUIT (waiting for cubed too) or --cycles\n"
+      "(--safe-off: all done); 1 the segment, a channel or a device failed (e.g. another\n"
+      "balancer runs; --safe-off: a device could not be written); 2 usage or configuration error.",
       "cube-balancer"};
   std::string config_path = balancer::kDefaultConfigPath;
   std::string check_path;
@@ -249,7 +252,12 @@ int main(int argc, char** argv) {
   install_signal_handlers();
   lock_memory();  // before the helper threads and the channels: their mappings are locked too
   try {
-    shm::SegmentReader state = open_state(cfg.channels.state, wait_s);
+    std::optional<shm::SegmentReader> opened = open_state(cfg.channels.state, wait_s);
+    if (!opened) {
+      say("stopped while waiting for cubed's state segment " + cfg.channels.state + " (the motor was never on)");
+      return 0;
+    }
+    shm::SegmentReader& state = *opened;
     const int64_t period_ns = state.period_ns();  // range-checked by open()
     if (period_ns > kMaxStatePeriodNs)
       throw shm::SegmentError(cfg.channels.state,

@@ -263,6 +263,21 @@ TEST(OperatorBinaries, WithoutThePrivilegeToLockMemoryTheBalancerWarnsAndRuns) {
   EXPECT_NE(out.find("is cubed running?"), std::string::npos) << "it must go on to wait for cubed\n" << out;
 }
 
+// `systemctl stop` (SIGTERM), or the terminal closing (SIGHUP), while the balancer still waits
+// for cubed: an orderly stop, exit 0, not "the segment is missing" and exit 1 (a failed unit).
+TEST(OperatorBinaries, ASignalToExitWhileWaitingForCubedIsAnOrderlyStop) {
+  for (int sig : {SIGTERM, SIGHUP}) {
+    const std::string log = work_dir() + "/op_wait_stop.log";
+    const std::string shm = "/cubed.opwaitstop." + std::to_string(::getpid());
+    const pid_t balancer = spawn(
+        {CUBE_BALANCER_EXE, "--config", source_dir() + "/config/balancer.toml", "--shm", shm, "--wait-s", "30"}, log);
+    ASSERT_TRUE(wait_until_catches(balancer, {sig})) << slurp(log);
+    ::kill(balancer, sig);
+    EXPECT_EQ(wait_exit_within(balancer, 5), 0) << "signal " << sig << "\n" << slurp(log);
+    EXPECT_NE(slurp(log).find("stopped while waiting for cubed's state segment"), std::string::npos) << slurp(log);
+  }
+}
+
 // --wait-s (the one option of seconds): a finite number in [0, 86400], else exit 2 naming it.
 TEST(OperatorBinaries, WaitSecondsMustBeFiniteAndInRange) {
   const std::string log = work_dir() + "/op_wait.log";
