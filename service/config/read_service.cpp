@@ -5,9 +5,13 @@
 #include <cubed/shm/names.hpp>
 
 #include "config/sections.hpp"
+#include "lsm9ds0/config_table.hpp"
 
 namespace cubed::config {
 namespace {
+
+static_assert(1000.0 / lsm9ds0::configured_odr_hz(0, lsm9ds0::Die::accel) == ServiceParams::kChipPeriodMs,
+              "the service's period is sensor 1's accelerometer's conversion period");
 
 bool valid_shm_name(const std::string& name) { return shm::valid_name(name); }
 
@@ -27,7 +31,10 @@ void read_sensor_addresses(TableReader& bus, const char* key, lsm9ds0::SensorPar
 void read_service(TableReader& root, Config& config) {
   ServiceParams& s = config.service;
   TableReader service = root.table("service");
-  service.number("period_ms", s.period_ms, {1, 100}, "milliseconds");
+  service.number_exactly("period_ms", s.period_ms, ServiceParams::kChipPeriodMs, "milliseconds",
+                         fmt::format(": the loop's clock is sensor 1's accelerometer's data-ready, and the driver "
+                                     "sets that die to {} Hz (lsm9ds0/config_table.hpp)",
+                                     lsm9ds0::configured_odr_hz(0, lsm9ds0::Die::accel)));
   service.number("deadline_ms", s.deadline_ms, {0, 100, true}, "milliseconds");
   if (s.deadline_ms > s.period_ms)
     service.fail("deadline_ms", fmt::format("{}", s.deadline_ms),
@@ -85,6 +92,12 @@ void read_service(TableReader& root, Config& config) {
     for (const char* key : {"chip", "line"})
       if (data_ready.has(key)) data_ready.fail(key, {}, "applies only to data_ready.kind = \"gpio\"");
   }
+  // A timer is the simulated cube's data-ready: on the real chips it would read them out of
+  // step with their conversions (and with a clock of its own), so the real bus takes only the line.
+  if (d.kind == DataReadyParams::Kind::timer && b.kind == BusParams::Kind::linux_i2c)
+    data_ready.fail("kind", "\"timer\"",
+                    "expected \"gpio\" with bus.kind = \"linux\": a timer is the simulated cube's data-ready "
+                    "(bus.kind = \"fake\"); the real chips are read on their own data-ready line");
   if (d.kind == DataReadyParams::Kind::gpio) {
     // Fault injection is the fake line's: a real line loses edges by itself.
     for (const char* key : {"drop_fraction", "drop_every_nth", "delay_every_nth", "delay_periods"})

@@ -17,7 +17,10 @@ namespace cubed::config {
 [[nodiscard]] inline int64_t ms_to_ns(double ms) noexcept { return static_cast<int64_t>(std::llround(ms * 1e6)); }
 
 struct ServiceParams {
-  double period_ms = 5.0;      // ms, [1, 100]: data-ready period (LSM9DS0 accel at 200 Hz, CTRL_REG1_XM AODR)
+  // The one period the chips give: sensor 1's accelerometer, whose data-ready clocks the loop,
+  // converts at the fixed 200 Hz the driver writes (CTRL_REG1_XM AODR, lsm9ds0/config_table.hpp).
+  static constexpr double kChipPeriodMs = 5.0;
+  double period_ms = kChipPeriodMs;  // ms, exactly kChipPeriodMs: the data-ready period
   double deadline_ms = 1.0;    // ms, (0, period_ms]: edge to published; later counts as a miss
   int priority = 80;           // SCHED_FIFO, [1, 99]: above PREEMPT_RT's irq threads (50)
   int cpu = 1;                 // CPU to pin the loop to, [-1, 1023]; -1 = no pinning

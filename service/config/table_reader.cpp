@@ -92,6 +92,19 @@ void TableReader::number(std::string_view key, double& out, NumberRange range, s
   out = value;
 }
 
+void TableReader::number_exactly(std::string_view key, double& out, double value, std::string_view unit,
+                                 std::string_view why) {
+  const toml::node* node = lookup(key);
+  if (node == nullptr) return;
+  const std::string expected = fmt::format("expected {} ({}){}", value, unit, why);
+  double found = 0;
+  if (const auto* i = node->as_integer()) found = double(i->get());
+  else if (const auto* f = node->as_floating_point()) found = f->get();
+  else fail(key, describe(*node), expected);
+  if (found != value) fail(key, describe(*node), expected);
+  out = value;
+}
+
 void TableReader::integer(std::string_view key, int64_t& out, int64_t lo, int64_t hi, std::string_view what) {
   const toml::node* node = lookup(key);
   if (node == nullptr) return;

@@ -37,6 +37,9 @@ class TableReader {
   // unit: how the message names the unit, e.g. "milliseconds" ("a number of milliseconds in
   // [1, 100]"); empty for a plain number. Integers are accepted as numbers.
   void number(std::string_view key, double& out, NumberRange range, std::string_view unit);
+  // A number that has one right value (set by something else, e.g. a chip's fixed rate): any
+  // other value, or another type, is "expected <value> (<unit>)<why>".
+  void number_exactly(std::string_view key, double& out, double value, std::string_view unit, std::string_view why);
   void integer(std::string_view key, int64_t& out, int64_t lo, int64_t hi, std::string_view what);
   template <typename Int>
   void integer(std::string_view key, Int& out, int64_t lo, int64_t hi, std::string_view what) {

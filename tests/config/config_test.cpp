@@ -140,7 +140,7 @@ TEST(Defaults, AbsentKeysKeepTheStructsDefaults) {
 }
 
 TEST(Defaults, IntegersAreAcceptedAsNumbersButNotTheOtherWay) {
-  EXPECT_DOUBLE_EQ(parse_config("[service]\nperiod_ms = 10\n" + kMinimal, "t").service.period_ms, 10.0);
+  EXPECT_DOUBLE_EQ(parse_config("[service]\nperiod_ms = 5\n" + kMinimal, "t").service.period_ms, 5.0);
   EXPECT_CONTAINS(error_of("[service]\npriority = 80.0\n" + kMinimal),
                   "test.toml:2:1: service.priority = 80: expected an integer SCHED_FIFO priority in [1, 99]");
 }
@@ -148,9 +148,9 @@ TEST(Defaults, IntegersAreAcceptedAsNumbersButNotTheOtherWay) {
 TEST(Errors, OutOfRangeNamesFileLineKeyFoundAndExpected) {
   std::string text = kMinimal;  // 4 lines
   for (int i = 5; i < 11; ++i) text += "# line " + std::to_string(i) + "\n";
-  text += "[service]\nperiod_ms = 0\n";  // lines 11, 12
+  text += "[service]\npriority = 0\n";  // lines 11, 12
   EXPECT_EQ(error_of(text, "config/sim.toml"),
-            "config/sim.toml:12:1: service.period_ms = 0: expected a number of milliseconds in [1, 100]");
+            "config/sim.toml:12:1: service.priority = 0: expected an integer SCHED_FIFO priority in [1, 99]");
 }
 
 TEST(Errors, UnknownKeyNamesItAndListsTheKnownOnes) {
@@ -165,7 +165,7 @@ TEST(Errors, UnknownKeyNamesItAndListsTheKnownOnes) {
 
 TEST(Errors, WrongTypeSaysWhatWasFoundAndExpected) {
   EXPECT_CONTAINS(error_of(kMinimal + "[service]\nperiod_ms = \"5\"\n"),
-                  "test.toml:6:1: service.period_ms = \"5\": expected a number of milliseconds in [1, 100]");
+                  "test.toml:6:1: service.period_ms = \"5\": expected 5 (milliseconds)");
   EXPECT_CONTAINS(error_of(kMinimal + "[service]\nallow_non_rt = 1\n"),
                   "service.allow_non_rt = 1: expected true or false");
   EXPECT_CONTAINS(error_of("service = 3\n" + kMinimal), "test.toml:1:1: service = 3: expected a table");
@@ -284,8 +284,8 @@ TEST(Errors, TheSimulatorsLoaderAndValidateRefuseTheSameValues) {
 }
 
 TEST(Errors, InconsistentValues) {
-  EXPECT_CONTAINS(error_of(kMinimal + "[service]\nperiod_ms = 2\ndeadline_ms = 3\n"),
-                  "test.toml:7:1: service.deadline_ms = 3: expected a number of milliseconds in (0, period_ms = 2]");
+  EXPECT_CONTAINS(error_of(kMinimal + "[service]\nperiod_ms = 5\ndeadline_ms = 6\n"),
+                  "test.toml:7:1: service.deadline_ms = 6: expected a number of milliseconds in (0, period_ms = 5]");
   // Radii less than 1 mm apart: mu = 1 measures nothing. Either sensor may be the inner one.
   EXPECT_CONTAINS(error_of(kMinimal + "[geometry]\nr1_m = 0.1\nr2_m = 0.1005\n"), "test.toml:7:1: geometry.r2_m");
   EXPECT_DOUBLE_EQ(parse_config(kMinimal + "[geometry]\nr1_m = 0.12\nr2_m = 0.05\n", "t").estimator.r1_m, 0.12);
@@ -299,8 +299,35 @@ TEST(Errors, InconsistentValues) {
   EXPECT_CONTAINS(error_of(kMinimal + "timeout_periods = 1\n"),
                   "data_ready.timeout_periods = 1: expected a number of periods in (1, 100]");
   EXPECT_CONTAINS(error_of(kMinimal + "drop_fraction = 0.6\n"), "data_ready.drop_fraction = 0.6");
-  // period 100 ms: the default max_gap_s (0.05 s) is now below 2 periods.
-  EXPECT_CONTAINS(error_of(kMinimal + "[service]\nperiod_ms = 100\n"), "estimator.max_gap_s");
+  // A gap of less than two periods would restart the filter on every lost edge.
+  EXPECT_CONTAINS(error_of(kMinimal + "[estimator]\nmax_gap_s = 0.005\n"), "estimator.max_gap_s");
+}
+
+// The loop's clock is sensor 1's accelerometer's data-ready at the 200 Hz the driver writes:
+// any other period would read the chips out of step with their conversions and give the
+// estimator a dt that is not the samples'.
+TEST(Errors, APeriodTheChipsDoNotGiveIsRefusedNamingTheExpectedValue) {
+  for (const char* period : {"1", "4.9", "10", "100", "2.5"}) {
+    const std::string text = kMinimal + "[service]\nperiod_ms = " + period + "\n";
+    EXPECT_EQ(error_of(text, "config/sim.toml"),
+              std::string("config/sim.toml:6:1: service.period_ms = ") + period +
+                  ": expected 5 (milliseconds): the loop's clock is sensor 1's accelerometer's data-ready, and "
+                  "the driver sets that die to 200 Hz (lsm9ds0/config_table.hpp)");
+  }
+  EXPECT_DOUBLE_EQ(parse_config(kMinimal + "[service]\nperiod_ms = 5.0\n", "t").service.period_ms, 5.0);
+  EXPECT_DOUBLE_EQ(parse_config(kMinimal, "t").service.period_ms, 5.0);
+}
+
+// A timer reads the real chips at its own instants, out of step with their conversions: it is
+// the simulated cube's data-ready only. No shipped config or test runs the real bus on one.
+TEST(Errors, ATimerDataReadyOnTheRealBusIsRefusedNamingBothKeys) {
+  const std::string e = error_of("[bus]\nkind = \"linux\"\n[data_ready]\nkind = \"timer\"\n");
+  EXPECT_CONTAINS(e, "test.toml:4:1: data_ready.kind = \"timer\": expected \"gpio\" with bus.kind = \"linux\"");
+  EXPECT_CONTAINS(e, "bus.kind = \"fake\"");
+  // With the timer's own fault injection set too, the kind is what is refused.
+  EXPECT_CONTAINS(error_of("[bus]\nkind = \"linux\"\n[data_ready]\nkind = \"timer\"\ndrop_every_nth = 7\n"),
+                  "data_ready.kind = \"timer\": expected \"gpio\"");
+  EXPECT_EQ(parse_config(kMinimal, "t").data_ready.kind, DataReadyParams::Kind::timer);
 }
 
 TEST(Errors, TheDelayedEdgeInjectionIsTheTimersAndItsDelayUnderAPeriod) {
@@ -419,15 +446,15 @@ TEST_F(DropIns, NoDirectoryIsJustTheMainFile) {
 }
 
 TEST_F(DropIns, LaterFilesOverrideEarlierKeysInByteOrderOfTheNames) {
-  const std::string b = dropin("20-b.toml", "[service]\nperiod_ms = 20\n");
-  const std::string a = dropin("10-a.toml", "[service]\nperiod_ms = 10\npriority = 70\n");
+  const std::string b = dropin("20-b.toml", "[service]\ndeadline_ms = 2\n");
+  const std::string a = dropin("10-a.toml", "[service]\ndeadline_ms = 1.5\npriority = 70\n");
   // Bytes, not a locale's collation: "B" (0x42) sorts before "b" (0x62).
-  const std::string upper = dropin("20-B.toml", "[service]\nperiod_ms = 30\npriority = 60\n");
+  const std::string upper = dropin("20-B.toml", "[service]\ndeadline_ms = 3\npriority = 60\n");
   const Config c = load_config(main_);
   EXPECT_EQ(c.files, (std::vector<std::string>{main_, a, upper, b}));
-  EXPECT_EQ(c.service.period_ms, 20.0);   // 20-b.toml last
+  EXPECT_EQ(c.service.deadline_ms, 2.0);  // 20-b.toml last
   EXPECT_EQ(c.service.priority, 60);      // 20-B.toml over 10-a.toml over the main file
-  EXPECT_EQ(c.service.deadline_ms, 1.0);  // only the main file sets it
+  EXPECT_EQ(c.service.period_ms, 5.0);    // only the main file sets it
 }
 
 TEST_F(DropIns, TablesMergeKeyByKeyAndArraysAreReplacedWhole) {

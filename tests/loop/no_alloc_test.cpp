@@ -1,7 +1,8 @@
 // The steady-state loop allocates nothing and takes no page fault. The loop is built in-process
 // from the library pieces in main.cpp's order (real-time set-up first, then the segment, the
-// simulated hardware, the sensors, the estimator), on config/sim.toml with a 1 ms period and
-// bus-time emulation off so 10^4 measured cycles take ~10 s; it is warmed up past one lap of
+// simulated hardware, the sensors, the estimator), on config/sim.toml with bus-time emulation
+// off and a 1 ms period, set past the loader (which takes only the chips' 5 ms), so 10^4
+// measured cycles take ~10 s; it is warmed up past one lap of
 // the segment's ring (every ring slot written once, so first-touch faults are behind us).
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -66,16 +67,18 @@ struct RingCheck {
 TEST(LoopSteadyState, NoAllocationNoPageFaultOverTenThousandCycles) {
   const std::string shm_name = "/cubed.loop_test." + std::to_string(getpid());
   const std::string config_path = write_sim_config_copy(
-      {{"period_ms", "1"},
-       {"deadline_ms", "1"},
+      {{"deadline_ms", "1"},
        {"emulate_bus_time", "false"},
        {"name", "\"" + shm_name + "\""},
        // At 1 ms a die converts every ~3-5 cycles (200-380 Hz); keep that from counting as frozen.
        {"reverify_every_cycles", "200\nstale_limit_cycles = 10"}},
       binary_dir() + "/loop_no_alloc_test.toml");
-  const config::Config cfg = config::load_config(config_path);
+  config::Config cfg = config::load_config(config_path);
+  // The loop five times faster than the chips convert (each die is then fresh every few
+  // cycles): what the loader refuses, set here only to make the measured cycles many.
+  cfg.service.period_ms = 1.0;
+  cfg.estimator.nominal_period_s = cfg.service.period_s();
   service::load_simulation_plugin(CUBED_SIM_PLUGIN);  // as cubed finds it beside itself
-  ASSERT_EQ(cfg.service.period_ms, 1.0);
   ASSERT_FALSE(cfg.bus.emulate_bus_time);
   const int64_t period_ns = 1'000'000;
 
