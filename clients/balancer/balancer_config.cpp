@@ -1,5 +1,6 @@
 #include "balancer_config.hpp"
 
+#include <cmath>
 
 #include <fmt/core.h>
 #include <toml++/toml.h>
@@ -111,18 +112,25 @@ void read_bias(TableReader& t, std::string_view key, GpioBias& out) {
 
 // A pull decides the level of a line nothing drives (the firmware's input at boot, a pin made
 // an input): it must pull towards `safe_active` (logical), or a released line acts.
+bool pull_holds(GpioBias bias, bool active_low, bool safe_active) {
+  if (bias != GpioBias::pull_down && bias != GpioBias::pull_up) return true;
+  const bool pulled_active = (bias == GpioBias::pull_up) != active_low;
+  return pulled_active == safe_active;
+}
+GpioBias pull_towards(bool active_low, bool safe_active) {
+  return (safe_active != active_low) ? GpioBias::pull_up : GpioBias::pull_down;
+}
+
 void check_pull(TableReader& t, const std::string& bias_key, GpioBias bias, const std::string& active_low_key,
                 bool active_low, bool safe_active, const std::string& safe_what) {
-  if (bias != GpioBias::pull_down && bias != GpioBias::pull_up) return;
+  if (pull_holds(bias, active_low, safe_active)) return;
   const bool pulled_high = bias == GpioBias::pull_up;
-  const bool pulled_active = pulled_high != active_low;
-  if (pulled_active == safe_active) return;
-  const char* want = (safe_active != active_low) ? "pull-up" : "pull-down";
+  const char* want = kBiasNames[static_cast<int>(pull_towards(active_low, safe_active))];
   t.fail(bias_key, fmt::format("\"{}\" with {} = {}", kBiasNames[static_cast<int>(bias)], active_low_key, active_low),
          fmt::format("expected \"{}\" (or \"disabled\"/\"as-is\" with an external resistor): with {} = {} a "
                      "released line pulled {} is {}, it must be {}",
                      want, active_low_key, active_low, pulled_high ? "high" : "low",
-                     pulled_active ? "active" : "inactive", safe_what));
+                     !safe_active ? "active" : "inactive", safe_what));
 }
 
 void read_hardware(TableReader& actuator, HardwareParams& h, bool required) {
@@ -131,6 +139,7 @@ void read_hardware(TableReader& actuator, HardwareParams& h, bool required) {
   t.string("pwm_chip", h.pwm_chip, absolute_path, "an absolute path (/sys/class/pwm/pwmchipN)");
   t.integer("pwm_channel", h.pwm_channel, 0, 1023, "PWM channel");
   t.integer("pwm_period_ns", h.pwm_period_ns, 1000, 1'000'000'000, "of nanoseconds");
+  t.choice("pwm_polarity", h.pwm_polarity, {{"normal", PwmPolarity::normal}, {"inversed", PwmPolarity::inversed}});
   t.number("duty_at_zero", h.duty_at_zero, {0, 1}, "");
   t.number("duty_per_nm", h.duty_per_nm, {-10, 10}, "1/(N m)");
   if (h.duty_per_nm == 0) t.fail("duty_per_nm", "0", "expected a non-zero duty fraction per N m");
@@ -152,7 +161,26 @@ void read_hardware(TableReader& actuator, HardwareParams& h, bool required) {
   t.string("wheel_speed_path", h.wheel_speed_path, absolute_path, "an absolute path to a sysfs attribute");
   t.number("wheel_speed_scale", h.wheel_speed_scale, {-1e6, 1e6}, "rad/s per unit");
   if (h.wheel_speed_scale == 0) t.fail("wheel_speed_scale", "0", "expected a non-zero scale");
+  t.integer("wheel_speed_stuck_cycles", h.wheel_speed_stuck_cycles, 2, 1000, "number of cycles");
+  t.number("wheel_speed_stuck_torque_nm", h.wheel_speed_stuck_torque_nm, {0, 5, true}, "N m");
   t.finish();
+}
+
+// The torque range must map into [0, 1] duty: a clamped duty is less torque than the motor
+// report says was applied, and in one direction only.
+void check_hardware_against_limits(TableReader& actuator, const HardwareParams& h, const Limits& l) {
+  TableReader t = actuator.table("hardware");
+  const double lo = h.duty_at_zero - std::abs(h.duty_per_nm) * l.max_torque_nm;
+  const double hi = h.duty_at_zero + std::abs(h.duty_per_nm) * l.max_torque_nm;
+  if (lo < 0 || hi > 1)
+    t.fail("duty_per_nm", fmt::format("{:g}", h.duty_per_nm),
+           fmt::format("expected duty_at_zero ± |duty_per_nm| · limits.max_torque_nm within [0, 1] (here {:g} ± "
+                       "{:g} · {:g} = [{:g}, {:g}]): the duty would clamp before the torque limit",
+                       h.duty_at_zero, std::abs(h.duty_per_nm), l.max_torque_nm, lo, hi));
+  if (h.wheel_speed_stuck_torque_nm >= l.max_torque_nm)
+    t.fail("wheel_speed_stuck_torque_nm", fmt::format("{:g}", h.wheel_speed_stuck_torque_nm),
+           "expected less than limits.max_torque_nm = " + fmt::format("{:g}", l.max_torque_nm) +
+               " (a stuck speed reading would never be found)");
 }
 
 BalancerConfig read(const toml::table& root_table, const std::string& name) {
@@ -168,6 +196,7 @@ BalancerConfig read(const toml::table& root_table, const std::string& name) {
   actuator.choice("kind", c.actuator,
                   {{"simulator", BalancerConfig::ActuatorKind::simulator}, {"hardware", BalancerConfig::ActuatorKind::hardware}});
   read_hardware(actuator, c.hardware, c.actuator == BalancerConfig::ActuatorKind::hardware);
+  if (c.actuator == BalancerConfig::ActuatorKind::hardware) check_hardware_against_limits(actuator, c.hardware, c.limits);
   actuator.finish();
   root.finish();
   check_channel_names(c);

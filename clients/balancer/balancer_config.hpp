@@ -65,10 +65,17 @@ struct Identify {
   double duration_s = 60.0;        // the experiment's length, [0, 86400], 0 = until stopped
 };
 
+// The sysfs PWM's polarity attribute (Documentation/driver-api/pwm.rst): "inversed" swaps the
+// active and inactive levels, so the duty the driver sees is 1 - duty_cycle/period.
+enum class PwmPolarity : uint8_t { normal, inversed };
+
 struct HardwareParams {          // [actuator.hardware]
   std::string pwm_chip = "/sys/class/pwm/pwmchip0";  // sysfs PWM chip directory
   uint32_t pwm_channel = 0;                          // pwmM under it (must be exported)
   int64_t pwm_period_ns = 50'000;                    // 20 kHz, [1000, 1e9]
+  // Set at open, while the PWM is disabled: the duty keys mean what they say whatever an
+  // overlay or an earlier user left. "normal" also passes a channel without the attribute.
+  PwmPolarity pwm_polarity = PwmPolarity::normal;
   double duty_at_zero = 0.5;     // duty fraction for 0 N m (ESCON-style 10..90 % set value), [0, 1]
   double duty_per_nm = 1.0;      // duty fraction per N m (0.4 N m -> +0.4), (0, 10], sign = wiring
   std::string enable_chip = "gpiochip0";  // motor driver enable line: chip (path, name, number, label)
@@ -88,6 +95,10 @@ struct HardwareParams {          // [actuator.hardware]
   int32_t heartbeat_line = -1;
   std::string wheel_speed_path;  // sysfs attribute with the driver's speed (an integer); required
   double wheel_speed_scale = 1.0;  // rad/s per unit of that attribute, non-zero
+  // A speed reading that has not changed for this many cycles in a row, each with at least
+  // wheel_speed_stuck_torque_nm applied, is stale (hardware_actuator.hpp). [2, 1000]
+  uint32_t wheel_speed_stuck_cycles = 10;
+  double wheel_speed_stuck_torque_nm = 0.05;  // (0, 5], below limits.max_torque_nm
 };
 
 struct BalancerConfig {

@@ -18,7 +18,7 @@ namespace cubed::balancer {
 HardwareActuator::HardwareActuator(const HardwareParams& p, std::unique_ptr<GpioOutput> enable,
                                    std::unique_ptr<GpioOutput> brake, double max_torque_nm, std::string motor_channel,
                                    int64_t period_ns, std::unique_ptr<GpioOutput> heartbeat)
-    : pwm_(p.pwm_chip, p.pwm_channel, p.pwm_period_ns),
+    : pwm_(p.pwm_chip, p.pwm_channel, p.pwm_period_ns, p.pwm_polarity),
       enable_(std::move(enable)),
       brake_(std::move(brake)),
       heartbeat_(std::move(heartbeat)),
@@ -28,7 +28,9 @@ HardwareActuator::HardwareActuator(const HardwareParams& p, std::unique_ptr<Gpio
       max_nm_(max_torque_nm),
       speed_scale_(p.wheel_speed_scale),
       speed_path_(p.wheel_speed_path),
-      report_(shm::ChannelWriter<shm::MotorReport>::create(std::move(motor_channel), period_ns)) {
+      report_(shm::ChannelWriter<shm::MotorReport>::create(std::move(motor_channel), period_ns)),
+      stuck_cycles_(p.wheel_speed_stuck_cycles),
+      stuck_torque_nm_(p.wheel_speed_stuck_torque_nm) {
   speed_fd_ = ::open(speed_path_.c_str(), O_RDONLY | O_CLOEXEC);
   if (speed_fd_ < 0)
     throw std::runtime_error("wheel speed: cannot open " + speed_path_ + " for reading: " + std::strerror(errno));
@@ -54,33 +56,41 @@ int64_t HardwareActuator::duty_ns_for(double torque_nm) const noexcept {
   return std::llround(duty * static_cast<double>(pwm_.period_ns()));
 }
 
-bool HardwareActuator::apply(const MotorOutput& out, Mode, FaultReason, int64_t now_ns) noexcept {
-  // One edge per cycle for the external monostable; a failed toggle is not a reason to fault
-  // (the monostable then cuts the motor itself, which is its purpose).
-  if (heartbeat_ != nullptr) {
+bool HardwareActuator::apply(const MotorOutput& out, Mode, FaultReason, int64_t) noexcept {
+  bool written = true;  // every write of this cycle went through
+  bool result = true;
+  if (!out.motor_enabled || !std::isfinite(out.torque_nm)) {
+    // Off first, then the neutral set value, then the brake: engaged if asked (the jump-up's
+    // brake phase), else at brake_safe.
+    const bool brake = out.brake || brake_safe_;
+    written = enable_ == nullptr || enable_->set(false);
+    written = pwm_.set_duty_ns(duty_ns_for(0.0)) && written;
+    const bool brake_ok = brake_ == nullptr || brake_->set(brake);
+    written = brake_ok && written;
+    applied_nm_ = 0.0;
+    // Reported off whatever failed: the enable line went first, and the driver is off without it.
+    publish_report(false, 0.0, brake && brake_ok);
+    result = written && !(out.motor_enabled && !std::isfinite(out.torque_nm));
+  } else {
+    // On: release the brake, the set value, then enable.
+    written = brake_ == nullptr || brake_->set(out.brake);
+    written = written && pwm_.set_duty_ns(duty_ns_for(out.torque_nm));
+    written = written && (enable_ == nullptr || enable_->set(true));
+    // A failed write leaves the device's state unknown: nothing is reported now, and the
+    // caller's disable() (it faults on false) publishes the motor off.
+    if (written) {
+      applied_nm_ = clamped_nm(out.torque_nm);
+      publish_report(true, applied_nm_, out.brake);
+    }
+    result = written;
+  }
+  // One edge per cycle for the external monostable, only for a cycle that was written; a failed
+  // toggle is not a reason to fault (the monostable then cuts the motor itself, its purpose).
+  if (heartbeat_ != nullptr && written) {
     heartbeat_level_ = !heartbeat_level_;
     (void)heartbeat_->set(heartbeat_level_);
   }
-  if (!out.motor_enabled || !std::isfinite(out.torque_nm)) {
-    // Off first, then the neutral set value and the brake as asked.
-    bool ok = enable_ == nullptr || enable_->set(false);
-    ok = pwm_.set_duty_ns(duty_ns_for(0.0)) && ok;
-    const bool brake_ok = brake_ == nullptr || brake_->set(out.brake);
-    ok = brake_ok && ok;
-    // Reported off whatever failed: the enable line went first, and the driver is off without it.
-    publish_report(false, 0.0, out.brake && brake_ok);
-    if (!std::isfinite(out.torque_nm) && out.motor_enabled) return false;
-    (void)now_ns;
-    return ok;
-  }
-  // On: release the brake, the set value, then enable.
-  bool ok = brake_ == nullptr || brake_->set(out.brake);
-  ok = ok && pwm_.set_duty_ns(duty_ns_for(out.torque_nm));
-  ok = ok && (enable_ == nullptr || enable_->set(true));
-  // A failed write leaves the device's state unknown: nothing is reported now, and the
-  // caller's disable() (it faults on false) publishes the motor off.
-  if (ok) publish_report(true, clamped_nm(out.torque_nm), out.brake);
-  return ok;
+  return result;
 }
 
 void HardwareActuator::publish_report(bool enabled, double torque_nm, bool brake) noexcept {
@@ -107,14 +117,28 @@ WheelReading HardwareActuator::wheel_speed(int64_t now_ns) noexcept {
   int64_t raw = 0;
   const auto [rest, ec] = std::from_chars(p, end, raw);
   if (ec != std::errc{} || (rest != end && *rest != '\n')) return {};
-  last_wheel_ = {true, static_cast<double>(raw) * speed_scale_, now_ns};
+  // Torque since the last read must move the wheel: an unchanged reading after enough such
+  // cycles is no longer a measurement. Stale until the reading changes.
+  const bool torqued = std::abs(applied_nm_) >= stuck_torque_nm_;
+  const bool stuck = unchanged_torqued_ >= stuck_cycles_;
+  if (!have_raw_ || raw != last_raw_) {
+    unchanged_torqued_ = 0;
+    vouched_ns_ = now_ns;
+  } else if (torqued) {
+    if (unchanged_torqued_ < stuck_cycles_) ++unchanged_torqued_;
+  } else if (!stuck) {
+    unchanged_torqued_ = 0;  // little torque, no change: a wheel at rest or steady
+    vouched_ns_ = now_ns;
+  }
+  have_raw_ = true;
+  last_raw_ = raw;
+  const int64_t time_ns = unchanged_torqued_ >= stuck_cycles_ ? vouched_ns_ : now_ns;
+  last_wheel_ = {true, static_cast<double>(raw) * speed_scale_, time_ns};
   return last_wheel_;
 }
 
 void HardwareActuator::disable(FaultReason reason, int64_t now_ns) noexcept {
-  MotorOutput off{};
-  off.brake = brake_safe_;
-  apply(off, Mode::fault, reason, now_ns);
+  apply(MotorOutput{}, Mode::fault, reason, now_ns);  // the brake at brake_safe, as every motor-off
 }
 
 std::unique_ptr<Actuator> open_hardware_actuator(const BalancerConfig& c, int64_t period_ns) {

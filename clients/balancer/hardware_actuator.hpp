@@ -5,6 +5,25 @@
 // the constructor; each cycle is a few pwrite/ioctl/pread calls, no allocation. With a
 // heartbeat line, each apply() also toggles it (one ioctl): a retriggerable monostable on the
 // driver's enable then cuts the motor when the cycles stop, the whole Pi included (README).
+// The toggle comes after the cycle's writes and only if they all went through: a cycle whose
+// torque or motor-off could not be written gives no edge, and the monostable cuts the motor.
+//
+// Every motor-off (idle, a fault, a stop, disable()) puts the brake at brake_safe; only an
+// output that asks for the brake with the motor off (the jump-up's brake phase) engages it
+// whatever brake_safe says. With the motor on, the brake is as asked (released in every mode
+// that runs the motor).
+//
+// The wheel speed is fresh only while it can be believed: a reading that has not changed for
+// wheel_speed_stuck_cycles reads in a row, each after a cycle that applied at least
+// wheel_speed_stuck_torque_nm, is stale (a driver's attribute frozen, a stuck ADC). Its time
+// then goes back to the last read that changed (or came with less torque), so the wheel
+// check (safety.hpp, 2 periods) faults the motor off and the motor report ages; it stays so
+// until the reading changes. The physics behind the defaults: the torque changes the wheel's
+// speed by T/Θ_w per second less its friction; at 0.05 N m against the friction at the
+// speed limit (C_w·320 rad/s = 0.016 N m for the simulated cube's 5e-5 N m s/rad, Θ_w =
+// 6e-4 kg m²) that is ≥ 57 rad/s², 0.28 rad/s per 5 ms period, 2.8 rad/s over 10 periods: many
+// counts of any speed input worth balancing on (1 rpm = 0.105 rad/s), while a reading at rest,
+// or steady with less torque than that, stays fresh.
 //
 // On the cube this actuator *is* the motor driver's interface, so it also plays the driver's
 // part towards cubed: it creates the motor channel (shm::MotorReport, [channels] motor, "" =
@@ -65,6 +84,15 @@ class HardwareActuator final : public Actuator {
   shm::ChannelWriter<shm::MotorReport> report_;
   uint64_t report_seq_ = 0;
   WheelReading last_wheel_{};  // the last good reading: a failed read never looks fresh
+  // The stuck-reading check: the torque set since the last read, the last raw value, how many
+  // reads in a row found it unchanged under torque, and when a read last vouched for it.
+  double applied_nm_ = 0.0;
+  uint32_t stuck_cycles_;
+  double stuck_torque_nm_;
+  bool have_raw_ = false;
+  int64_t last_raw_ = 0;
+  uint32_t unchanged_torqued_ = 0;
+  int64_t vouched_ns_ = 0;
 };
 
 // Opens the enable and brake lines from the config and builds the actuator; the report goes

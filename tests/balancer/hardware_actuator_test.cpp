@@ -1,6 +1,8 @@
 // The hardware actuator against a fake sysfs tree in a temporary directory (the PWM chip path
 // and the speed attribute are configurable), and its GPIO lines where /dev/gpiochip* exists;
-// the motor report it publishes for cubed, read back through a ChannelReader.
+// the motor report it publishes for cubed, read back through a ChannelReader; a speed reading
+// that stops changing under torque, through the mode machine's own checks; the loader's
+// [actuator.hardware] rules and the safe-off's lenient reading of them.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -18,6 +20,7 @@
 #include "config/config_error.hpp"
 #include "gpio_output.hpp"
 #include "hardware_actuator.hpp"
+#include "mode_machine.hpp"
 
 namespace cubed::test {
 namespace {
@@ -98,6 +101,42 @@ TEST_F(FakeSysfs, DestructionLeavesThePwmNeutralAndOff) {
   }
   EXPECT_EQ(pwm("duty_cycle"), "25000");
   EXPECT_EQ(pwm("enable"), "0");
+}
+
+TEST_F(FakeSysfs, AFailedOpenLeavesThePwmDisabled) {
+  // As a dead balancer left it; the period attribute cannot be opened.
+  std::ofstream(root_ / "pwmchip0" / "pwm1" / "duty_cycle") << "40000\n";
+  std::ofstream(root_ / "pwmchip0" / "pwm1" / "enable") << "1\n";
+  fs::remove(root_ / "pwmchip0" / "pwm1" / "period");
+  EXPECT_THROW((void)make(), std::runtime_error);
+  EXPECT_EQ(pwm("enable"), "0") << "the PWM a failed start found on must not stay on";
+}
+
+TEST_F(FakeSysfs, ThePolarityIsSetWhileThePwmIsOff) {
+  std::ofstream(root_ / "pwmchip0" / "pwm1" / "polarity") << "inversed\n";
+  {
+    balancer::HardwareActuator a = make();
+    EXPECT_EQ(pwm("polarity"), "normal") << "inversed, +0.2 N m (70 %) would drive the wheel at 30 %: -0.2 N m";
+    ASSERT_TRUE(a.apply({true, 0.2, false}, balancer::Mode::balance, balancer::FaultReason::none, 1));
+    EXPECT_EQ(pwm("duty_cycle"), "35000");
+  }
+  params_.pwm_polarity = balancer::PwmPolarity::inversed;
+  {
+    balancer::HardwareActuator a = make();
+    EXPECT_EQ(pwm("polarity"), "inversed") << "as configured";
+  }
+  fs::remove(root_ / "pwmchip0" / "pwm1" / "polarity");
+  try {
+    balancer::HardwareActuator a = make();
+    FAIL() << "a channel without polarity support was taken as inversed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("pwmchip0/pwm1/polarity"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("pwm_polarity"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(pwm("enable"), "0");
+  params_.pwm_polarity = balancer::PwmPolarity::normal;
+  balancer::HardwareActuator a = make();  // no polarity attribute: normal is what it does
+  EXPECT_EQ(pwm("enable"), "1");
 }
 
 TEST_F(FakeSysfs, AMissingChannelIsAClearError) {
@@ -192,6 +231,99 @@ TEST_F(FakeSysfs, OnDestructionTheLastReportIsMotorOffAndTheChannelStopped) {
   EXPECT_EQ(reader->writer_state(), shm::WriterState::stopped);
 }
 
+// A speed source that stops updating (a driver's attribute frozen, an ADC stuck): while torque
+// is applied the wheel's speed must change, so a reading unchanged for wheel_speed_stuck_cycles
+// torqued cycles is stale, and the balancer's own wheel check turns the motor off.
+class StuckSpeed : public FakeSysfs {
+ protected:
+  static constexpr int64_t kPeriod = 5'000'000;
+
+  // One cycle of the balancer's loop over this actuator, on a synthetic clock.
+  balancer::MotorOutput cycle(balancer::HardwareActuator& a, balancer::ModeMachine& m, double phi,
+                              balancer::Request request = balancer::Request::none) {
+    ++n_;
+    const int64_t now = n_ * kPeriod;
+    balancer::Observation obs;
+    obs.now_ns = now;
+    obs.period_ns = kPeriod;
+    obs.fresh = true;
+    obs.state.sample_seq = static_cast<uint64_t>(n_);
+    obs.state.publish_time_ns = now;
+    obs.state.status = shm::kValid;
+    obs.state.phi = phi;
+    obs.wheel = a.wheel_speed(now);
+    const balancer::MotorOutput out = m.step(obs, request);
+    EXPECT_TRUE(a.apply(out, m.mode(), m.reason(), now));
+    return out;
+  }
+  void set_speed(int64_t raw) { std::ofstream(root_ / "speed") << raw << "\n"; }
+
+  int64_t n_ = 0;
+  balancer::BalancerConfig config_;
+};
+
+TEST_F(StuckSpeed, AReadingFrozenUnderTorqueFaultsTheMotorOffWithinTheBound) {
+  params_.wheel_speed_scale = 1.0;
+  const uint32_t stuck = params_.wheel_speed_stuck_cycles;
+  balancer::HardwareActuator a = make();
+  balancer::ModeMachine m(config_);
+  // Upright at 0.03 rad: the LQR commands ~0.33 N m, well above wheel_speed_stuck_torque_nm.
+  set_speed(0);
+  balancer::MotorOutput out = cycle(a, m, 0.03, balancer::Request::start);
+  ASSERT_EQ(m.mode(), balancer::Mode::balance);
+  ASSERT_GT(std::abs(out.torque_nm), params_.wheel_speed_stuck_torque_nm);
+  for (int i = 1; i <= 30; ++i) {
+    set_speed(i);  // the wheel speeds up, the reading follows
+    cycle(a, m, 0.03);
+  }
+  ASSERT_EQ(m.mode(), balancer::Mode::balance) << balancer::to_string(m.reason());
+  const shm::MotorReport last_fresh = report();
+  // The reading freezes at 30 while the torque goes on.
+  int off_after = 0;
+  for (int i = 1; i <= 100 && m.mode() == balancer::Mode::balance; ++i) {
+    cycle(a, m, 0.03);
+    off_after = i;
+  }
+  ASSERT_EQ(m.mode(), balancer::Mode::fault) << "a frozen speed under torque passed as fresh for 100 cycles";
+  EXPECT_EQ(m.reason(), balancer::FaultReason::wheel_report_stale);
+  EXPECT_GE(off_after, static_cast<int>(stuck)) << "faulted before wheel_speed_stuck_cycles";
+  EXPECT_LE(off_after, static_cast<int>(stuck) + 2) << "the bound: N cycles, then the 2-period age check";
+  EXPECT_EQ(pwm("duty_cycle"), "25000") << "motor off: neutral set value";
+  const shm::MotorReport r = report();
+  EXPECT_EQ(r.flags & shm::kReportMotorEnabled, 0U);
+  EXPECT_EQ(r.time_ns, last_fresh.time_ns) << "the report ages from the reading's last change";
+  // Motor off, reading still frozen: it stays stale, and a start is refused by the same check.
+  for (int i = 0; i < 5; ++i) cycle(a, m, 0.03);
+  EXPECT_EQ(report().time_ns, last_fresh.time_ns) << "stale until the reading changes";
+  cycle(a, m, 0.03, balancer::Request::start);
+  EXPECT_EQ(m.mode(), balancer::Mode::fault);
+  EXPECT_EQ(m.reason(), balancer::FaultReason::wheel_report_stale);
+  set_speed(29);  // the source lives again
+  cycle(a, m, 0.03, balancer::Request::start);
+  EXPECT_EQ(m.mode(), balancer::Mode::balance) << balancer::to_string(m.reason());
+}
+
+TEST_F(StuckSpeed, AWheelAtRestWithoutTorqueStaysFresh) {
+  balancer::HardwareActuator a = make();
+  balancer::ModeMachine m(config_);
+  set_speed(0);
+  // Upright and still, wheel at rest: the LQR commands exactly 0 N m.
+  cycle(a, m, 0.0, balancer::Request::start);
+  ASSERT_EQ(m.mode(), balancer::Mode::balance);
+  for (int i = 0; i < 200; ++i) {
+    const balancer::MotorOutput out = cycle(a, m, 0.0);
+    ASSERT_EQ(m.mode(), balancer::Mode::balance) << "cycle " << i << ": " << balancer::to_string(m.reason());
+    ASSERT_LT(std::abs(out.torque_nm), params_.wheel_speed_stuck_torque_nm);
+  }
+  EXPECT_EQ(report().time_ns, n_ * kPeriod) << "the report is as fresh as the last read";
+  // Torque below the threshold between torqued cycles restarts the count: no false alarm from
+  // a reading that merely sat still while little torque was applied.
+  for (int i = 0; i < 100; ++i) {
+    cycle(a, m, (i % 4 == 0) ? 0.03 : 0.0);
+    ASSERT_EQ(m.mode(), balancer::Mode::balance) << "cycle " << i;
+  }
+}
+
 std::string config_error(const std::string& hardware_keys) {
   try {
     (void)balancer::parse_balancer_config("[actuator.hardware]\n" + hardware_keys, "hw.toml");
@@ -234,6 +366,33 @@ TEST(HardwareConfig, APullThatWouldActivateAReleasedLineIsRefusedNamingTheKeys) 
       << word;
   EXPECT_NE(config_error("heartbeat_line = -2\n").find("heartbeat_line"), std::string::npos);
   EXPECT_NE(config_error("brake_safe = \"on\"\n").find("expected \"released\" or \"engaged\""), std::string::npos);
+}
+
+std::string config_error_in(const std::string& text) {
+  try {
+    (void)balancer::parse_balancer_config(text, "hw.toml");
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(HardwareConfig, TheDutyRangeMustHoldTheTorqueRange) {
+  const std::string hw = "[actuator]\nkind = \"hardware\"\n[actuator.hardware]\nwheel_speed_path = \"/s\"\n";
+  EXPECT_EQ(config_error_in(hw), "") << "0.5 ± 1 · 0.4 fits";
+  const std::string wide = config_error_in(hw + "duty_per_nm = 2.0\n");
+  EXPECT_NE(wide.find("actuator.hardware.duty_per_nm = 2"), std::string::npos) << wide;
+  EXPECT_NE(wide.find("[-0.3, 1.3]"), std::string::npos) << wide;
+  EXPECT_NE(config_error_in(hw + "duty_at_zero = 0.2\n").find("duty_per_nm"), std::string::npos);
+  EXPECT_EQ(config_error_in("[actuator.hardware]\nduty_per_nm = 2.0\n"), "") << "not checked for the simulator";
+  const std::string stuck = config_error_in(hw + "wheel_speed_stuck_torque_nm = 0.4\n");
+  EXPECT_NE(stuck.find("expected less than limits.max_torque_nm = 0.4"), std::string::npos) << stuck;
+  EXPECT_NE(config_error("wheel_speed_stuck_cycles = 1\n").find("in [2, 1000]"), std::string::npos);
+  EXPECT_NE(config_error("pwm_polarity = \"inverted\"\n").find("expected \"normal\" or \"inversed\""),
+            std::string::npos);
+  const balancer::BalancerConfig d = balancer::parse_balancer_config("", "empty.toml");
+  EXPECT_EQ(d.hardware.pwm_polarity, balancer::PwmPolarity::normal);
+  EXPECT_EQ(d.hardware.wheel_speed_stuck_cycles, 10U);
 }
 
 TEST(GpioLines, EnableAndBrakeLinesOnARealChip) {

@@ -3,12 +3,14 @@
 // keeps its duty (the GPIO double's pins live in memory shared across fork and outlive the
 // child; the PWM is a fake sysfs tree in a temporary directory). The test shows the motor is
 // still on after the kill, then runs the safe-off (what `cube-balancer --safe-off` calls) and
-// checks the safe state. Also: the heartbeat toggles once per cycle; a device that cannot be
-// written is named and the others are still done. The hardware actuator's and the safe-off's
-// own sources, compiled against the libgpiod double of the API the build found.
+// checks the safe state. Also: the heartbeat toggles once per cycle whose writes all went through; a device that
+// cannot be written is named and the others are still done; every motor-off of the running
+// balancer puts the brake at brake_safe. The hardware actuator's and the safe-off's own
+// sources, compiled against the libgpiod double of the API the build found.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -213,6 +215,72 @@ TEST_F(SafeOff, TheHeartbeatTogglesOncePerCycle) {
     levels.push_back(line(kHeartbeat).level);
   }
   EXPECT_EQ(levels, (std::vector<int>{1, 0, 1, 0, 1, 0})) << "one edge per apply, motor on or off";
+}
+
+
+TEST_F(SafeOff, TheHeartbeatStopsWhenTheOutputsCannotBeWritten) {
+  const std::unique_ptr<HardwareActuator> a = open(true);
+  ASSERT_TRUE(a->apply({true, 0.1, false}, Mode::balance, FaultReason::none, 1));
+  const int before = line(kHeartbeat).level;
+  // Every later PWM write comes out short ("25000\n" is 6 bytes): as a driver refusing writes.
+  struct sigaction ignore {}, old {};
+  ignore.sa_handler = SIG_IGN;
+  ::sigaction(SIGXFSZ, &ignore, &old);
+  rlimit saved{};
+  ::getrlimit(RLIMIT_FSIZE, &saved);
+  rlimit small = saved;
+  small.rlim_cur = 3;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  const bool on = a->apply({true, 0.2, false}, Mode::balance, FaultReason::none, 2);
+  const int after_on = line(kHeartbeat).level;
+  a->disable(FaultReason::actuator_error, 3);  // the loop's answer to a false apply
+  const int after_off = line(kHeartbeat).level;
+  ::setrlimit(RLIMIT_FSIZE, &saved);
+  ::sigaction(SIGXFSZ, &old, nullptr);
+  EXPECT_FALSE(on) << "a short write is a failed write";
+  EXPECT_EQ(after_on, before) << "no edge for a cycle whose torque was not set: the monostable must time out";
+  EXPECT_EQ(after_off, before) << "nor for a motor-off that could not be written";
+  ASSERT_TRUE(a->apply({false, 0.0, false}, Mode::idle, FaultReason::none, 4));
+  EXPECT_NE(line(kHeartbeat).level, before) << "edges again once the writes go through";
+}
+
+// brake_safe is the brake of every motor-off, not only of the exit: idle, a fault, a stop.
+// Only the jump-up's brake phase (motor off, out.brake set) engages it whatever brake_safe says.
+TEST_F(SafeOff, EveryMotorOffOfTheRunningBalancerPutsTheBrakeAtBrakeSafe) {
+  p_.brake_safe_engaged = true;
+  {
+    const std::unique_ptr<HardwareActuator> a = open();
+    struct Cycle {
+      MotorOutput out;
+      Mode mode;
+      int brake_level;
+    };
+    const Cycle cycles[] = {
+        {{}, Mode::idle, 1},                  {{}, Mode::idle, 1},
+        {{true, 0.2, false}, Mode::balance, 0},  // running: released
+        {{}, Mode::fault, 1},                 {{}, Mode::fault, 1},
+        {{true, 0.2, false}, Mode::spin_up, 0}, {{false, 0.0, true}, Mode::brake, 1},
+        {{true, 0.1, false}, Mode::balance, 0}, {{}, Mode::idle, 1},
+    };
+    int n = 0;
+    for (const Cycle& c : cycles) {
+      ASSERT_TRUE(a->apply(c.out, c.mode, FaultReason::none, ++n));
+      EXPECT_EQ(line(kBrake).level, c.brake_level) << "cycle " << n << ", mode " << static_cast<int>(c.mode);
+    }
+    ASSERT_TRUE(a->apply({true, 0.1, false}, Mode::balance, FaultReason::none, ++n));
+    a->disable(FaultReason::tilt_limit, ++n);
+    EXPECT_EQ(line(kBrake).level, 1) << "disable()";
+  }
+  EXPECT_EQ(line(kBrake).level, 1) << "released at brake_safe on destruction";
+
+  p_.brake_safe_engaged = false;
+  const std::unique_ptr<HardwareActuator> a = open();
+  ASSERT_TRUE(a->apply({}, Mode::idle, FaultReason::none, 1));
+  EXPECT_EQ(line(kBrake).level, 0) << "brake_safe released: idle releases it";
+  ASSERT_TRUE(a->apply({false, 0.0, true}, Mode::brake, FaultReason::none, 2));
+  EXPECT_EQ(line(kBrake).level, 1) << "the jump-up's brake phase engages it";
+  ASSERT_TRUE(a->apply({}, Mode::fault, FaultReason::jump_failed, 3));
+  EXPECT_EQ(line(kBrake).level, 0);
 }
 
 }  // namespace
