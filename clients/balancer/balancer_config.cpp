@@ -1,6 +1,11 @@
 #include "balancer_config.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <exception>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include <fmt/core.h>
 #include <toml++/toml.h>
@@ -183,6 +188,125 @@ void check_hardware_against_limits(TableReader& actuator, const HardwareParams& 
                " (a stuck speed reading would never be found)");
 }
 
+// --safe-off's reading (balancer_config.hpp, SafeOffConfig): each key on its own.
+constexpr int kMaxDroppedLines = 32;
+
+// Parses text, dropping each line toml++ cannot parse (named in problems) until the rest
+// parses; nullopt when it never does (no line to blame, or no progress).
+std::optional<toml::table> parse_dropping_bad_lines(std::string text, const std::string& name,
+                                                    std::vector<std::string>& problems) {
+  for (int dropped = 0; dropped <= kMaxDroppedLines; ++dropped) {
+    try {
+      return config::parse_toml(text, name);
+    } catch (const config::ConfigError& e) {
+      const uint32_t line = e.position().line;
+      size_t begin = 0;
+      for (uint32_t l = 1; l < line && begin != std::string::npos; ++l) {
+        begin = text.find('\n', begin);
+        if (begin != std::string::npos) ++begin;
+      }
+      const size_t end = begin == std::string::npos ? begin : text.find('\n', begin);
+      const size_t length = (end == std::string::npos ? text.size() : end) - std::min(begin, text.size());
+      if (line == 0 || begin == std::string::npos || length == 0 || dropped == kMaxDroppedLines) {
+        problems.push_back(std::string(e.what()) + "; the file cannot be read as TOML");
+        return std::nullopt;
+      }
+      problems.push_back(fmt::format("{}; line {} ignored, the rest read", e.what(), line));
+      text.erase(begin, length);
+    }
+  }
+  return std::nullopt;
+}
+
+std::string shown(const std::string& s) { return "\"" + s + "\""; }
+std::string shown(bool b) { return b ? "true" : "false"; }
+std::string shown(GpioBias b) { return shown(std::string(kBiasNames[static_cast<int>(b)])); }
+
+// Runs one read; a ConfigError becomes a problem line and the value keeps its default.
+template <typename Read>
+void leniently(std::vector<std::string>& problems, const std::string& default_text, Read read) {
+  try {
+    read();
+  } catch (const config::ConfigError& e) {
+    problems.push_back(std::string(e.what()) + "; using " + default_text);
+  }
+}
+
+TableReader lenient_table(TableReader& parent, std::string_view key, std::vector<std::string>& problems,
+                          bool* unreadable = nullptr) {
+  try {
+    return parent.table(key);
+  } catch (const config::ConfigError& e) {
+    problems.push_back(std::string(e.what()) + "; every key of it at its default");
+    if (unreadable != nullptr) *unreadable = true;
+    return TableReader(parent.file_of(key), nullptr, parent.dotted(key), parent.position_of(key));
+  }
+}
+
+// A pull the full loader would refuse, or one that could not be read, becomes the pull that
+// holds the line at its safe level.
+void safe_bias(std::vector<std::string>& problems, const TableReader& t, const std::string& key, GpioBias& bias,
+               bool active_low, bool safe_active, bool unreadable) {
+  if (!unreadable && pull_holds(bias, active_low, safe_active)) return;
+  const GpioBias want = pull_towards(active_low, safe_active);
+  if (!unreadable) {
+    const config::SourcePosition at = t.position_of(key);
+    const std::string where = at.line != 0 ? fmt::format("{}:{}:{}", t.file_of(key), at.line, at.column) : t.file_of(key);
+    problems.push_back(fmt::format("{}: {} = {} would pull the line {}: using {}", where, t.dotted(key), shown(bias),
+                                   safe_active ? "inactive" : "active", shown(want)));
+  }
+  bias = want;
+}
+
+void read_safe_off_hardware(TableReader& t, HardwareParams& h, std::vector<std::string>& problems) {
+  const HardwareParams d;
+  const auto number_text = [](auto v) { return fmt::format("{}", v); };
+  leniently(problems, shown(d.pwm_chip), [&] {
+    t.string("pwm_chip", h.pwm_chip, absolute_path, "an absolute path (/sys/class/pwm/pwmchipN)");
+  });
+  leniently(problems, number_text(d.pwm_channel), [&] { t.integer("pwm_channel", h.pwm_channel, 0, 1023, "PWM channel"); });
+  leniently(problems, number_text(d.pwm_period_ns), [&] {
+    t.integer("pwm_period_ns", h.pwm_period_ns, 1000, 1'000'000'000, "of nanoseconds");
+  });
+  leniently(problems, "\"normal\"", [&] {
+    t.choice("pwm_polarity", h.pwm_polarity, {{"normal", PwmPolarity::normal}, {"inversed", PwmPolarity::inversed}});
+  });
+  leniently(problems, number_text(d.duty_at_zero), [&] { t.number("duty_at_zero", h.duty_at_zero, {0, 1}, ""); });
+  leniently(problems, shown(d.enable_chip), [&] {
+    t.string("enable_chip", h.enable_chip, non_empty, "a GPIO chip path, name, number or label");
+  });
+  leniently(problems, number_text(d.enable_line), [&] { t.integer("enable_line", h.enable_line, 0, 1023, "line offset"); });
+  leniently(problems, shown(d.enable_active_low), [&] { t.boolean("enable_active_low", h.enable_active_low); });
+  bool enable_bias_unreadable = false;
+  leniently(problems, "the pull towards inactive", [&] {
+    try {
+      read_bias(t, "enable_bias", h.enable_bias);
+    } catch (const config::ConfigError&) {
+      enable_bias_unreadable = true;
+      throw;
+    }
+  });
+  leniently(problems, shown(d.brake_chip), [&] {
+    t.string("brake_chip", h.brake_chip, non_empty, "a GPIO chip path, name, number or label");
+  });
+  leniently(problems, number_text(d.brake_line), [&] { t.integer("brake_line", h.brake_line, 0, 1023, "line offset"); });
+  leniently(problems, shown(d.brake_active_low), [&] { t.boolean("brake_active_low", h.brake_active_low); });
+  bool brake_bias_unreadable = false;
+  leniently(problems, "the pull towards brake_safe", [&] {
+    try {
+      read_bias(t, "brake_bias", h.brake_bias);
+    } catch (const config::ConfigError&) {
+      brake_bias_unreadable = true;
+      throw;
+    }
+  });
+  leniently(problems, "\"released\"", [&] {
+    t.choice("brake_safe", h.brake_safe_engaged, {{"released", false}, {"engaged", true}});
+  });
+  safe_bias(problems, t, "enable_bias", h.enable_bias, h.enable_active_low, false, enable_bias_unreadable);
+  safe_bias(problems, t, "brake_bias", h.brake_bias, h.brake_active_low, h.brake_safe_engaged, brake_bias_unreadable);
+}
+
 BalancerConfig read(const toml::table& root_table, const std::string& name) {
   BalancerConfig c;
   c.path = name;
@@ -214,6 +338,57 @@ void check_channel_names(const BalancerConfig& c) {
                                    use("command", c.channels.command, c.command_channel(), ".command"),
                                    use("motor", c.channels.motor, c.motor_channel(), ".motor"),
                                    use("controller", c.channels.controller, c.controller_channel(), ".controller")});
+}
+
+SafeOffConfig parse_safe_off_config(std::string_view text, const std::string& name) {
+  SafeOffConfig out;
+  std::vector<std::string>& problems = out.problems;
+  try {
+    const size_t before = problems.size();
+    const std::optional<toml::table> doc = parse_dropping_bad_lines(std::string(text), name, problems);
+    bool whole = problems.size() == before;
+    if (!doc) {
+      problems.push_back(name + ": every key at its default, [actuator] kind taken as \"hardware\"");
+      return out;
+    }
+    TableReader root(name, &*doc, "", {1, 1});
+    bool actuator_unreadable = false;
+    TableReader actuator = lenient_table(root, "actuator", problems, &actuator_unreadable);
+    whole = whole && !actuator_unreadable;
+    // Left out of a file read whole: the loader's default. Otherwise the cube's motor may be there.
+    BalancerConfig::ActuatorKind kind =
+        whole ? BalancerConfig::ActuatorKind::simulator : BalancerConfig::ActuatorKind::hardware;
+    if (actuator.has("kind")) {
+      kind = BalancerConfig::ActuatorKind::hardware;  // if it cannot be read
+      leniently(problems, "\"hardware\"", [&] {
+        actuator.choice("kind", kind, {{"simulator", BalancerConfig::ActuatorKind::simulator},
+                                       {"hardware", BalancerConfig::ActuatorKind::hardware}});
+      });
+    } else if (!whole) {
+      problems.push_back(name + ": actuator.kind not found in what could be read: taken as \"hardware\"");
+    }
+    out.hardware = kind == BalancerConfig::ActuatorKind::hardware;
+    if (!out.hardware) return out;
+    TableReader hardware = lenient_table(actuator, "hardware", problems);
+    read_safe_off_hardware(hardware, out.params, problems);
+  } catch (const std::exception& e) {
+    // Not a ConfigError (those are caught key by key): keep what was read, still drive.
+    problems.push_back(name + ": " + e.what() + "; the keys not yet read at their defaults");
+    out.hardware = true;
+  }
+  return out;
+}
+
+SafeOffConfig read_safe_off_config(const std::string& path) {
+  std::string text;
+  try {
+    text = config::read_config_file(path);
+  } catch (const std::exception& e) {
+    SafeOffConfig out;
+    out.problems.push_back(std::string(e.what()) + "; every key at its default, [actuator] kind taken as \"hardware\"");
+    return out;
+  }
+  return parse_safe_off_config(text, path);
 }
 
 BalancerConfig parse_balancer_config(std::string_view text, const std::string& name) {

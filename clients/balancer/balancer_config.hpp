@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "gpio_bias.hpp"
 
@@ -122,6 +124,23 @@ struct BalancerConfig {
     return channels.controller.empty() ? channels.state + ".controller" : channels.controller;
   }
 };
+
+// What `cube-balancer --safe-off` reads (safe_off.hpp): [actuator] kind and the keys of
+// [actuator.hardware] its steps use, each on its own: a key that is missing keeps its default,
+// one that cannot be read (wrong type, out of range) gets its default and a problem line. Lines
+// of the file that are not TOML are dropped one by one (each named) and the rest is read; a
+// file that cannot be read at all leaves every default. kind is "hardware" unless the file,
+// read whole, says "simulator" or leaves it out: a safe-off that drives absent pins fails
+// harmlessly, one that skips the cube's motor does not. A bias that would pull its line away
+// from its safe level (or cannot be read) becomes the pull towards it. Never throws a
+// ConfigError; nothing else of the file (gains, limits, the other hardware keys) is looked at.
+struct SafeOffConfig {
+  bool hardware = true;     // [actuator] kind
+  HardwareParams params;    // only the safe-off's keys read, the others at their defaults
+  std::vector<std::string> problems;  // "file:line:column: key = found: expected ...; using ..."
+};
+SafeOffConfig read_safe_off_config(const std::string& path);
+SafeOffConfig parse_safe_off_config(std::string_view text, const std::string& name);
 
 // Throws config::ConfigError (file, line, key, found, expected).
 BalancerConfig load_balancer_config(const std::string& path);

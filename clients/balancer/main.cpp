@@ -6,7 +6,9 @@
 //      and a guard turns it off on every way out of main;
 //   4. the loop, until SIGTERM/SIGINT/SIGHUP/SIGQUIT (motor off, exit 0).
 // Signal handlers and mlockall come right after 1: nothing is opened before them.
-// --safe-off does none of that: it drives the hardware to its safe state and exits (safe_off.hpp).
+// --safe-off does none of that: it reads only what its steps need of the configuration, each key
+// on its own (a bad edit elsewhere must not stop it), drives the hardware to its safe state and
+// exits (safe_off.hpp).
 #include <signal.h>
 
 #include <cmath>
@@ -93,22 +95,7 @@ void lock_memory() {
 }
 
 // --safe-off: 0 all done, 1 a device could not be written (each named; the others still done).
-int run_safe_off(const cubed::balancer::BalancerConfig& cfg) {
-  using cubed::balancer::BalancerConfig;
-  if (cfg.actuator == BalancerConfig::ActuatorKind::simulator) {
-    // The simulated driver (in cubed) turns its motor off by itself once the newest command is
-    // older than 2 periods; the command channel is left as the dead balancer left it.
-    say("safe-off: actuator \"simulator\": nothing to drive (cubed's simulated driver turns the motor off "
-        "itself when the commands stop)");
-    return 0;
-  }
-  std::vector<std::string> done;
-  const std::vector<std::string> errors = cubed::balancer::safe_off(cfg.hardware, &done);
-  for (const std::string& d : done) say("safe-off: " + d);
-  for (const std::string& e : errors) say("safe-off: FAILED: " + e);
-  if (errors.empty()) say("safe-off: motor off");
-  return errors.empty() ? 0 : 1;
-}
+int run_safe_off(const std::string& config_path) { return cubed::balancer::safe_off_command(config_path, say); }
 
 // Seconds a flag may take: finite and in [0, kMaxWaitS] (an int64 of ns either way).
 constexpr double kMaxWaitS = 86400.0;
@@ -220,10 +207,20 @@ int main(int argc, char** argv) {
                "  cubeid fit --in FILE       (J, m l, C_b, C_w; see cubeid --help)");
   app.add_flag("--safe-off", safe_off,
                "Drive the motor hardware to its safe state and exit, without cubed and without a\n"
-               "running balancer (the unit's ExecStopPost=). [actuator] kind = \"hardware\": the\n"
-               "enable line inactive first, then PWM duty_cycle 0 and enable 0, then the brake to\n"
-               "[actuator.hardware] brake_safe; every step tried even if one fails, each failure\n"
-               "named (file or line, cause), exit 1 then. kind = \"simulator\": nothing to drive, exit 0.");
+               "running balancer (the unit's ExecStopPost=). It reads only [actuator] kind and the\n"
+               "[actuator.hardware] keys its steps use (pwm_chip, pwm_channel, pwm_period_ns,\n"
+               "pwm_polarity, duty_at_zero, enable_/brake_ chip, line, active_low, bias, brake_safe),\n"
+               "never the rest of the file: a key that is missing or cannot be read falls back to its\n"
+               "default, and each one it could not read is named on stderr (file, line, key, what was\n"
+               "expected). A line with a TOML syntax error is named and ignored, the rest read; a file\n"
+               "it cannot read at all leaves every default. A kind it cannot read (or lost with such a\n"
+               "line) is taken as \"hardware\"; a bias that would pull its line away from its safe\n"
+               "level becomes the pull towards it. kind = \"hardware\": the enable line inactive\n"
+               "first, then PWM duty_cycle 0 and enable 0, then the brake to brake_safe; if the enable\n"
+               "line cannot be set, the PWM goes to the 0 N m set value (duty_at_zero) and stays on\n"
+               "instead. Every step is tried even if one fails, each failure named (file or line,\n"
+               "cause); the exit status says whether every step worked: 0 yes, 1 no.\n"
+               "kind = \"simulator\": nothing to drive, exit 0.");
   app.add_option("--cycles", cycles, "Exit after N cycles (tests); 0 = run until SIGTERM")->capture_default_str();
   app.add_option("--wait,--wait-s", wait_s, "Wait up to S seconds for cubed's state segment to appear")
       ->check(wait_seconds())
@@ -242,6 +239,9 @@ int main(int argc, char** argv) {
     }
   }
 
+  // Before the default file's check and the whole file's validation: neither may stop it.
+  if (safe_off) return run_safe_off(config_path);
+
   if (const auto status = cubed::cli::check_default_config(app, config_opt->count() > 0, config_path)) return *status;
   balancer::BalancerConfig cfg;
   try {
@@ -254,8 +254,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cube-balancer: %s\n", e.what());
     return config::kConfigErrorExitStatus;
   }
-  if (safe_off) return run_safe_off(cfg);
-
   install_signal_handlers();
   lock_memory();  // before the helper threads and the channels: their mappings are locked too
   try {

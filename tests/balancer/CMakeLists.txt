@@ -49,6 +49,14 @@ set_tests_properties(balancer_identify_test PROPERTIES RUN_SERIAL TRUE)
 cubed_tests_spawn(balancer_binaries_test balancer_jump_up_test balancer_dropped_edges_test)
 # The hardware actuator and the safe-off over a fake sysfs tree and the libgpiod double whose
 # pins outlive a killed child: kill -9 of the balancer, then the safe-off (tests/hw).
+# The safe-off command reads its config leniently (balancer_config.cpp).
 cubed_add_gtest(NAME balancer_safe_off_test SOURCES safe_off_test.cpp ${CUBED_BALANCER_HW_SOURCES}
-                LIBS cubed_gpiod_double cubed::shm Eigen3::Eigen fmt::fmt LABELS gpiod TIMEOUT 30)
-target_include_directories(balancer_safe_off_test PRIVATE ${PROJECT_SOURCE_DIR}/clients/balancer)
+                ${PROJECT_SOURCE_DIR}/clients/balancer/balancer_config.cpp
+                LIBS cubed_gpiod_double cubed_config cubed::shm Eigen3::Eigen fmt::fmt LABELS gpiod TIMEOUT 30)
+target_include_directories(balancer_safe_off_test PRIVATE ${PROJECT_SOURCE_DIR}/clients/balancer
+                           ${PROJECT_SOURCE_DIR}/service)
+# `cube-balancer --safe-off`, the shipped binary, after an operator's bad edit of its config.
+cubed_add_gtest(NAME balancer_safe_off_binary_test SOURCES safe_off_binary_test.cpp TIMEOUT 30)
+target_compile_definitions(balancer_safe_off_binary_test PRIVATE CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>")
+add_dependencies(balancer_safe_off_binary_test cube-balancer)
+cubed_tests_spawn(balancer_safe_off_binary_test)

@@ -200,12 +200,20 @@ TEST(Binaries, SafeOffNeedsNoCubedAndNamesWhatItCouldNotWrite) {
   // One pwrite at offset 0, as sysfs takes it: a regular file keeps the old tail, so the
   // value is the first line.
   const auto first_line = [](const std::string& path) { return slurp(path).substr(0, slurp(path).find('\n')); };
-  EXPECT_EQ(first_line(dir + "/pwmchip0/pwm0/duty_cycle"), "0") << out;
-  EXPECT_EQ(first_line(dir + "/pwmchip0/pwm0/enable"), "0") << out;
+  // The enable line's state unknown: the PWM at the 0 N m set value (duty_at_zero 0.5 of the
+  // default 50000 ns period), left on.
+  EXPECT_EQ(first_line(dir + "/pwmchip0/pwm0/duty_cycle"), "25000") << out;
+  EXPECT_EQ(first_line(dir + "/pwmchip0/pwm0/enable"), "1") << out;
 
-  std::ofstream(cfg) << "[actuator.hardware]\nenable_active_low = true\n";
-  EXPECT_EQ(wait_exit(spawn({CUBE_BALANCER_EXE, "--safe-off", "--config", cfg}, log)), 2) << slurp(log);
-  EXPECT_NE(slurp(log).find("actuator.hardware.enable_bias"), std::string::npos) << slurp(log);
+  // A key the loader refuses does not stop the safe-off: it is named, and the safe value used.
+  std::ofstream(cfg) << "[actuator]\nkind = \"hardware\"\n[actuator.hardware]\nenable_active_low = true\n"
+                     << "enable_chip = \"/dev/gpiochip-none\"\nbrake_chip = \"/dev/gpiochip-none\"\npwm_chip = \"" << dir
+                     << "/pwmchip0\"\n";
+  EXPECT_EQ(wait_exit(spawn({CUBE_BALANCER_EXE, "--safe-off", "--config", cfg}, log)), 1) << slurp(log);
+  EXPECT_NE(slurp(log).find("actuator.hardware.enable_bias = \"pull-down\" would pull the line active: using "
+                            "\"pull-up\""),
+            std::string::npos)
+      << slurp(log);
 }
 
 TEST(Binaries, HelpTellsWhatTurnsTheMotorOffOnTheCube) {

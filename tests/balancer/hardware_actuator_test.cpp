@@ -395,6 +395,93 @@ TEST(HardwareConfig, TheDutyRangeMustHoldTheTorqueRange) {
   EXPECT_EQ(d.hardware.wheel_speed_stuck_cycles, 10U);
 }
 
+// --safe-off's reading: only [actuator] and the safe-off's keys, each on its own.
+TEST(SafeOffConfig, TheRestOfTheFileIsNotLookedAt) {
+  const balancer::SafeOffConfig c = balancer::parse_safe_off_config(
+      "[gains]\nk_phi = 5000.0\n[limits]\nmax_torque_nm = -1\nbogus = 1\n[actuator]\nkind = \"hardware\"\n"
+      "[actuator.hardware]\npwm_chip = \"/x/pwmchip3\"\npwm_channel = 2\nenable_line = 17\nduty_per_nm = 99\n",
+      "b.toml");
+  EXPECT_TRUE(c.hardware);
+  EXPECT_EQ(c.params.pwm_chip, "/x/pwmchip3");
+  EXPECT_EQ(c.params.pwm_channel, 2U);
+  EXPECT_EQ(c.params.enable_line, 17U);
+  EXPECT_TRUE(c.problems.empty()) << c.problems.front();
+}
+
+TEST(SafeOffConfig, AnUnreadableKeyGetsItsDefaultAndIsNamed) {
+  const balancer::SafeOffConfig c = balancer::parse_safe_off_config(
+      "[actuator]\nkind = \"hardware\"\n[actuator.hardware]\nenable_line = \"seventeen\"\nbrake_line = 27\n"
+      "brake_safe = \"on\"\n",
+      "b.toml");
+  ASSERT_EQ(c.problems.size(), 2U);
+  EXPECT_EQ(c.problems[0],
+            "b.toml:4:1: actuator.hardware.enable_line = \"seventeen\": expected an integer line offset in [0, 1023]; "
+            "using 0");
+  EXPECT_NE(c.problems[1].find("actuator.hardware.brake_safe = \"on\""), std::string::npos) << c.problems[1];
+  EXPECT_NE(c.problems[1].find("using \"released\""), std::string::npos) << c.problems[1];
+  EXPECT_EQ(c.params.enable_line, 0U);
+  EXPECT_EQ(c.params.brake_line, 27U);
+  EXPECT_FALSE(c.params.brake_safe_engaged);
+}
+
+TEST(SafeOffConfig, SyntaxErrorsDropTheirLinesOnly) {
+  const balancer::SafeOffConfig c = balancer::parse_safe_off_config(
+      "[gains]\nk_phi = -12.0.4\n[actuator]\nkind = \"hardware\"\n[actuator.hardware]\npwm_channel = 2\n"
+      "enable_line = 17 17\nbrake_line = 27\n",
+      "b.toml");
+  ASSERT_EQ(c.problems.size(), 2U);
+  EXPECT_NE(c.problems[0].find("b.toml:2:"), std::string::npos) << c.problems[0];
+  EXPECT_NE(c.problems[0].find("line 2 ignored"), std::string::npos) << c.problems[0];
+  EXPECT_NE(c.problems[1].find("line 7 ignored"), std::string::npos) << c.problems[1];
+  EXPECT_TRUE(c.hardware);
+  EXPECT_EQ(c.params.pwm_channel, 2U);
+  EXPECT_EQ(c.params.enable_line, 0U) << "its line dropped: the default";
+  EXPECT_EQ(c.params.brake_line, 27U);
+}
+
+TEST(SafeOffConfig, WhatCannotBeReadIsTakenAsTheCube) {
+  // kind left out of a file read whole: the loader's default, the simulator.
+  EXPECT_FALSE(balancer::parse_safe_off_config("[gains]\nk_phi = 5000.0\n", "b.toml").hardware);
+  EXPECT_FALSE(balancer::parse_safe_off_config("[actuator]\nkind = \"simulator\"\n", "b.toml").hardware);
+  // The line that said which is gone, or says it wrongly: the cube's motor may be there.
+  const balancer::SafeOffConfig dropped =
+      balancer::parse_safe_off_config("[actuator]\nkind = \"hardware\n", "b.toml");
+  EXPECT_TRUE(dropped.hardware);
+  ASSERT_EQ(dropped.problems.size(), 2U);
+  EXPECT_NE(dropped.problems[1].find("taken as \"hardware\""), std::string::npos) << dropped.problems[1];
+  EXPECT_TRUE(balancer::parse_safe_off_config("[actuator]\nkind = \"hardwar\"\n", "b.toml").hardware);
+  EXPECT_TRUE(balancer::parse_safe_off_config("actuator = 3\n", "b.toml").hardware) << "[actuator] unreadable";
+  // Nothing readable at all: every default, as the cube.
+  const balancer::SafeOffConfig none = balancer::read_safe_off_config("/nonexistent/balancer.toml");
+  EXPECT_TRUE(none.hardware);
+  ASSERT_EQ(none.problems.size(), 1U);
+  EXPECT_NE(none.problems[0].find("/nonexistent/balancer.toml"), std::string::npos) << none.problems[0];
+  EXPECT_NE(none.problems[0].find("every key at its default"), std::string::npos) << none.problems[0];
+  EXPECT_EQ(none.params.pwm_chip, balancer::HardwareParams{}.pwm_chip);
+  // Dropping lines has a bound (32): a file of nothing but bad lines is given up on.
+  std::string bad_lines;
+  for (int i = 0; i < 40; ++i) bad_lines += "= =\n";
+  const balancer::SafeOffConfig garbage = balancer::parse_safe_off_config(bad_lines, "b.toml");
+  EXPECT_TRUE(garbage.hardware);
+  EXPECT_EQ(garbage.problems.size(), 34U) << "32 lines ignored, the 33rd given up on, the defaults said";
+  EXPECT_NE(garbage.problems.back().find("every key at its default"), std::string::npos) << garbage.problems.back();
+}
+
+TEST(SafeOffConfig, APullTowardsTheActiveLevelBecomesThePullTowardsTheSafeOne) {
+  const balancer::SafeOffConfig c = balancer::parse_safe_off_config(
+      "[actuator]\nkind = \"hardware\"\n[actuator.hardware]\nenable_active_low = true\nbrake_safe = \"engaged\"\n"
+      "brake_bias = \"up\"\n",
+      "b.toml");
+  EXPECT_EQ(c.params.enable_bias, balancer::GpioBias::pull_up) << "active-low: pulled high is off";
+  EXPECT_EQ(c.params.brake_bias, balancer::GpioBias::pull_up) << "engaged, active-high: pulled high";
+  ASSERT_EQ(c.problems.size(), 2U);
+  EXPECT_NE(c.problems[0].find("brake_bias"), std::string::npos) << c.problems[0];
+  EXPECT_NE(c.problems[1].find("actuator.hardware.enable_bias = \"pull-down\" would pull the line active: "
+                               "using \"pull-up\""),
+            std::string::npos)
+      << c.problems[1];
+}
+
 TEST(GpioLines, EnableAndBrakeLinesOnARealChip) {
   if (!fs::exists("/dev/gpiochip0")) GTEST_SKIP() << "no /dev/gpiochip0 on this machine";
   balancer::GpioOutput line("/dev/gpiochip0", 0, false, "cube-balancer-test");

@@ -3,7 +3,8 @@
 // keeps its duty (the GPIO double's pins live in memory shared across fork and outlive the
 // child; the PWM is a fake sysfs tree in a temporary directory). The test shows the motor is
 // still on after the kill, then runs the safe-off (what `cube-balancer --safe-off` calls) and
-// checks the safe state. Also: the heartbeat toggles once per cycle whose writes all went through; a device that
+// checks the safe state. Also: the safe-off command after an operator's bad edit of the
+// config; the heartbeat toggles once per cycle whose writes all went through; a device that
 // cannot be written is named and the others are still done; every motor-off of the running
 // balancer puts the brake at brake_safe. The hardware actuator's and the safe-off's own
 // sources, compiled against the libgpiod double of the API the build found.
@@ -194,14 +195,22 @@ TEST_F(SafeOff, AFailedDeviceIsNamedAndTheOthersAreStillDone) {
   ASSERT_EQ(errors.size(), 1U);
   EXPECT_NE(errors[0].find("/dev/gpiochip9"), std::string::npos) << errors[0];
   EXPECT_NE(errors[0].find("No such file"), std::string::npos) << errors[0];
-  EXPECT_EQ(pwm("duty_cycle"), "0") << "the PWM still written";
-  EXPECT_EQ(pwm("enable"), "0");
-  EXPECT_EQ(done.size(), 3U) << "duty, enable and brake reported done";
+  // The driver may still be enabled: the PWM goes to the 0 N m set value and stays on, not to
+  // duty 0 (full reverse on a driver whose set value is the duty, 0..100 % = -max..+max).
+  EXPECT_EQ(pwm("duty_cycle"), "25000") << "duty_at_zero 0.5 of the period the channel has";
+  EXPECT_EQ(pwm("enable"), "1");
+  ASSERT_EQ(done.size(), 3U) << "duty, enable and brake reported done";
+  EXPECT_NE(done[0].find("0 N m"), std::string::npos) << done[0];
+  // A channel whose period was never set cannot be enabled: the configured period first.
+  std::ofstream(root_ / "pwmchip0" / "pwm1" / "period") << "0\n";
+  EXPECT_TRUE(safe_off(p_).size() == 1U);
+  EXPECT_EQ(pwm("period"), "50000");
+  EXPECT_EQ(pwm("duty_cycle"), "25000");
 
   p_.enable_chip = "gpiochip0";
   p_.pwm_channel = 7;  // not exported
   const std::vector<std::string> pwm_errors = safe_off(p_);
-  ASSERT_EQ(pwm_errors.size(), 2U);
+  ASSERT_EQ(pwm_errors.size(), 2U) << pwm_errors.front();
   EXPECT_NE(pwm_errors[0].find("pwmchip0/pwm7/duty_cycle"), std::string::npos) << pwm_errors[0];
   EXPECT_NE(pwm_errors[1].find("pwmchip0/pwm7/enable"), std::string::npos) << pwm_errors[1];
   EXPECT_EQ(line(kEnable).level, 0);
@@ -281,6 +290,65 @@ TEST_F(SafeOff, EveryMotorOffOfTheRunningBalancerPutsTheBrakeAtBrakeSafe) {
   EXPECT_EQ(line(kBrake).level, 1) << "the jump-up's brake phase engages it";
   ASSERT_TRUE(a->apply({}, Mode::fault, FaultReason::jump_failed, 3));
   EXPECT_EQ(line(kBrake).level, 0);
+}
+
+// The command `cube-balancer --safe-off` runs (main.cpp calls exactly this), after a kill -9,
+// with the config an operator broke while the balancer ran: the PWM and the lines it names
+// still end off.
+class SafeOffCommand : public SafeOff {
+ protected:
+  std::string actuator_tables() const {
+    return "[actuator]\nkind = \"hardware\"\n[actuator.hardware]\npwm_chip = \"" + p_.pwm_chip +
+           "\"\npwm_channel = 1\nenable_chip = \"gpiochip0\"\nenable_line = 17\nbrake_chip = \"gpiochip0\"\n"
+           "brake_line = 27\nwheel_speed_path = \"" + p_.wheel_speed_path + "\"\n";
+  }
+  // The child on, killed; then the command with this config. Returns its exit status.
+  int kill_then_command(const std::string& config_text) {
+    const pid_t child = start_motor_child(false);
+    ::usleep(10'000);
+    ::kill(child, SIGKILL);
+    ::waitpid(child, nullptr, 0);
+    EXPECT_EQ(line(kEnable).level, 1) << "left on by the dead child";
+    EXPECT_EQ(pwm("enable"), "1");
+    const fs::path cfg = root_ / "balancer.toml";
+    std::ofstream(cfg) << config_text;
+    said_.clear();
+    return safe_off_command(cfg.string(), [this](const std::string& l) { said_ += l + "\n"; });
+  }
+  void expect_off() const {
+    EXPECT_EQ(line(kEnable).level, 0) << said_;
+    EXPECT_EQ(holder(kEnable), 0) << "released after the request";
+    EXPECT_EQ(pwm("duty_cycle"), "0") << said_;
+    EXPECT_EQ(pwm("enable"), "0") << said_;
+    EXPECT_EQ(line(kBrake).level, 0) << said_;
+    EXPECT_NE(said_.find("motor off"), std::string::npos) << said_;
+  }
+  int holder(unsigned offset) const { return line(offset).holder_pid; }
+  std::string said_;
+};
+
+TEST_F(SafeOffCommand, AGainOutOfRangeDoesNotStopIt) {
+  EXPECT_EQ(kill_then_command("[gains]\nk_phi = 5000.0\n" + actuator_tables()), 0) << said_;
+  expect_off();
+}
+
+TEST_F(SafeOffCommand, ASyntaxErrorDoesNotStopIt) {
+  EXPECT_EQ(kill_then_command("[gains]\nk_phi = = -12\n[limits\n" + actuator_tables()), 0) << said_;
+  expect_off();
+  EXPECT_NE(said_.find("line 2 ignored"), std::string::npos) << said_;
+  EXPECT_NE(said_.find("line 3 ignored"), std::string::npos) << said_;
+}
+
+TEST_F(SafeOffCommand, AKeyItCannotReadIsNamedAndTheRestStillDone) {
+  std::string text = actuator_tables();
+  text.replace(text.find("brake_line = 27"), 15, "brake_line = 2700");
+  EXPECT_EQ(kill_then_command(text), 0) << said_;
+  EXPECT_NE(said_.find("actuator.hardware.brake_line = 2700: expected an integer line offset in [0, 1023]; using 1"),
+            std::string::npos)
+      << said_;
+  EXPECT_EQ(line(kEnable).level, 0);
+  EXPECT_EQ(pwm("enable"), "0");
+  EXPECT_TRUE(line(1).output) << "the default brake line driven";
 }
 
 }  // namespace
