@@ -26,7 +26,8 @@ struct ServiceParams {
   int cpu = 1;                 // CPU to pin the loop to, [-1, 1023]; -1 = no pinning
   bool allow_non_rt = false;   // true: run degraded when RT set-up fails (header: rt_degraded)
   bool cpu_dma_latency = true; // hold /dev/cpu_dma_latency at 0 like cyclictest
-  bool watchdog = true;        // send WATCHDOG=1 at half of WatchdogSec= when systemd asks for it
+  bool watchdog = true;        // send WATCHDOG=1 at half of WatchdogSec= when systemd asks for it;
+                               // false: never, whatever systemd asks
 
   [[nodiscard]] int64_t period_ns() const noexcept { return ms_to_ns(period_ms); }
   [[nodiscard]] int64_t deadline_ns() const noexcept { return ms_to_ns(deadline_ms); }

@@ -109,6 +109,13 @@ int main(int argc, char** argv) {
       "Woken by the IMU's data-ready edge every period, reads both LSM9DS0 in one I2C burst,\n"
       "estimates phi, phi_dot, phi_ddot and theta, and publishes them into the POSIX shared\n"
       "memory segment [shm] name, where controllers and cubestat read them without syscalls.\n\n"
+      "A sample is stamped with its conversion's time: the edge's kernel timestamp or, after a\n"
+      "lost edge, the conversion the edges before it predict; an edge less than half a period\n"
+      "after the last sample is that conversion's late interrupt, not a new sample (counted in\n"
+      "overruns). A transfer the I2C adapter ended part-way is a bus error (that sample is\n"
+      "invalid). [service] period_ms must be 5: sensor 1's accelerometer, which the driver sets\n"
+      "to 200 Hz, clocks the loop. data_ready.kind = \"timer\" only with bus.kind = \"fake\".\n"
+      "[service] watchdog = false: never WATCHDOG=1, whatever systemd asks.\n\n"
       "Exit status: 0 stopped by SIGTERM/SIGINT (or after --cycles); 1 a device, the segment or\n"
       "real-time set-up failed; 2 usage or configuration error.",
       "cubed"};
@@ -180,7 +187,12 @@ int main(int argc, char** argv) {
           const service::Loop* l = running_loop.load(std::memory_order_acquire);
           return l ? l->published() : uint64_t{0};
         },
-        period_ns, "publishing");
+        period_ns, "publishing", cfg.service.watchdog);
+    if (!cfg.service.watchdog && rt::SdWatchdog::requested_usec() > 0)
+      log_line(fmt::format("[service] watchdog = false: no WATCHDOG=1, although systemd asks for one every {} ms "
+                           "(WatchdogSec=); systemd will stop cubed",
+                           rt::SdWatchdog::requested_usec() / 1000),
+               cli::Priority::warning);
     // The motor driver's report: opened (and reopened) by the follower's own thread; the loop
     // only reads it. Absent is not an error (no controller running yet). Created here, before
     // mlockall, like the other helpers: a thread created after it has its whole stack locked.

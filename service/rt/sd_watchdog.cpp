@@ -12,10 +12,11 @@
 
 namespace cubed::rt {
 
-SdWatchdog::SdWatchdog(std::function<uint64_t()> progress, int64_t period_ns, std::string ready_status)
+SdWatchdog::SdWatchdog(std::function<uint64_t()> progress, int64_t period_ns, std::string ready_status, bool pet)
     : progress_(std::move(progress)),
       period_ns_(period_ns),
       ready_message_("READY=1\nSTATUS=" + ready_status),
+      pet_(pet),
       thread_([this](std::stop_token stop) { run(std::move(stop)); }) {}
 
 SdWatchdog::~SdWatchdog() {
@@ -24,11 +25,16 @@ SdWatchdog::~SdWatchdog() {
   sd_notify(0, "STOPPING=1");
 }
 
+uint64_t SdWatchdog::requested_usec() noexcept {
+  // sd_watchdog_enabled: > 0 when systemd set WatchdogSec= for us (WATCHDOG_USEC in the env).
+  uint64_t usec = 0;
+  return sd_watchdog_enabled(0, &usec) > 0 ? usec : 0;
+}
+
 void SdWatchdog::run(std::stop_token stop) {
   become_helper_thread("watchdog");
-  // sd_watchdog_enabled: > 0 when systemd set WatchdogSec= for us (WATCHDOG_USEC in the env).
-  uint64_t watchdog_usec = 0;
-  const bool watchdog = sd_watchdog_enabled(0, &watchdog_usec) > 0 && watchdog_usec > 0;
+  const uint64_t watchdog_usec = pet_ ? requested_usec() : 0;
+  const bool watchdog = watchdog_usec > 0;
   // Check at least 20 times per period of the watchdog, and never slower than 10 loop periods.
   auto tick = std::chrono::nanoseconds(period_ns_ * 10);
   if (watchdog) tick = std::min(tick, std::chrono::nanoseconds(watchdog_usec * 1000 / 20));

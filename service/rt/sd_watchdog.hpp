@@ -18,12 +18,15 @@ class SdWatchdog {
  public:
   // progress(): the loop's counter (read from this thread: an atomic). period_ns: the loop's,
   // bounds the check interval (10 periods at most). ready_status: STATUS= sent with READY=1.
-  SdWatchdog(std::function<uint64_t()> progress, int64_t period_ns, std::string ready_status);
+  // pet = false: never WATCHDOG=1, whatever systemd asks (READY=1 and STOPPING=1 as always).
+  SdWatchdog(std::function<uint64_t()> progress, int64_t period_ns, std::string ready_status, bool pet = true);
   ~SdWatchdog();  // stops and joins at once (it does not wait out its tick); sends STOPPING=1
   SdWatchdog(const SdWatchdog&) = delete;
   SdWatchdog& operator=(const SdWatchdog&) = delete;
 
   bool ready_sent() const noexcept { return ready_.load(std::memory_order_relaxed); }
+  // systemd's WatchdogSec= for this process (WATCHDOG_USEC, WATCHDOG_PID), µs; 0 = none.
+  static uint64_t requested_usec() noexcept;
 
  private:
   void run(std::stop_token stop);
@@ -31,6 +34,7 @@ class SdWatchdog {
   std::function<uint64_t()> progress_;
   int64_t period_ns_;
   std::string ready_message_;
+  bool pet_;
   std::atomic<bool> ready_{false};
   std::jthread thread_;  // last: started after every member it uses exists
 };

@@ -10,6 +10,12 @@ add_dependencies(loop_syscall_test cubed)
 # They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
 cubed_tests_spawn(loop_syscall_test)
 
+# [service] watchdog: the real cubed against a socket standing in for systemd's.
+cubed_add_gtest(NAME loop_watchdog_key_test SOURCES watchdog_key_test.cpp LIBS cubed_test_support TIMEOUT 60)
+target_compile_definitions(loop_watchdog_key_test PRIVATE CUBED_EXE="$<TARGET_FILE:cubed>")
+add_dependencies(loop_watchdog_key_test cubed cubed-sim-hardware)
+cubed_tests_spawn(loop_watchdog_key_test)
+
 # A lost data-ready edge polled a quarter period late, the fake line's level kept high meanwhile.
 cubed_add_gtest(NAME loop_lost_edge_test SOURCES lost_edge_test.cpp LIBS cubed_service cubed_test_support TIMEOUT 60)
 
