@@ -55,6 +55,8 @@ void SegmentReader::adopt(Mapping mapping) noexcept {
   seg_ = static_cast<const Segment*>(mapping_.address());
   period_ns_ = seg_->header.period_ns;  // validated by map_validated
   writer_ = identify_process(static_cast<pid_t>(seg_->header.writer_pid));
+  state_stuck_.forget();
+  stats_stuck_.forget();
 }
 
 const char* to_string(WriterCheck c) noexcept {

@@ -33,3 +33,6 @@ target_include_directories(shm_hostile_test PRIVATE ${PROJECT_SOURCE_DIR}/shm/sr
 # The readers' fuzz test, a few seconds (CUBED_FUZZ_SECONDS). Label `fuzz` puts it into the
 # AddressSanitizer run of `make test` (target cubed_fuzz_tests, test preset `asan`).
 cubed_add_gtest(NAME shm_fuzz_test SOURCES fuzz_test.cpp LIBS cubed::shm LABELS fuzz TIMEOUT 60)
+
+# A counter left odd by a dead writer costs one read's budget, not one per read.
+cubed_add_gtest(NAME shm_stuck_counter_test SOURCES stuck_counter_test.cpp LIBS cubed::shm TIMEOUT 60)

@@ -185,9 +185,9 @@ class ChannelReader {
   ChannelReader& operator=(ChannelReader&&) noexcept = default;
 
   // No syscall, no allocation; busy if the writer stayed mid-write for `budget_ns` (or died in
-  // a write).
+  // a write), and then busy at once while the counter stays at that odd value (StuckCounter).
   [[nodiscard]] ReadResult read(T& out, int64_t budget_ns = kDefaultReadBudgetNs) const noexcept {
-    return seg_->slot.load(out, budget_ns);
+    return seg_->slot.load(out, stuck_, budget_ns);
   }
   // The seqlock counter: 0 = nothing published yet; it advances by 2 per publish.
   [[nodiscard]] uint64_t sequence() const noexcept { return seg_->slot.sequence(); }
@@ -214,6 +214,7 @@ class ChannelReader {
   std::string writer_user_;
   Mapping mapping_;
   const ChannelSegment<T>* seg_ = nullptr;
+  mutable StuckCounter stuck_;  // this reader's own
 };
 
 }  // namespace cubed::shm

@@ -52,8 +52,11 @@ class SegmentReader {
   SegmentReader(SegmentReader&&) noexcept = default;
   SegmentReader& operator=(SegmentReader&&) noexcept = default;
 
-  [[nodiscard]] ReadResult read_state(State& out) const noexcept { return seg_->state.load(out); }
-  [[nodiscard]] ReadResult read_stats(Stats& out) const noexcept { return seg_->stats.load(out); }
+  // busy: the writer stayed mid-write for a whole read budget (kDefaultReadBudgetNs); once a
+  // block's counter outlasted one budget at one odd value, reads answer busy at once while it
+  // stays there (StuckCounter, seqlock.hpp), and read again as soon as it moves.
+  [[nodiscard]] ReadResult read_state(State& out) const noexcept { return seg_->state.load(out, state_stuck_); }
+  [[nodiscard]] ReadResult read_stats(Stats& out) const noexcept { return seg_->stats.load(out, stats_stuck_); }
   // Bins may be up to one writer cycle apart from each other (see Histograms).
   // A Metric beyond kMetricCount reads as empty.
   [[nodiscard]] BinCounts read_histogram(Metric m) const noexcept {
@@ -107,6 +110,7 @@ class SegmentReader {
   const Segment* seg_ = nullptr;
   int64_t period_ns_ = 0;
   ProcessIdentity writer_;  // writer_pid's process as found at open()/reopen()
+  mutable StuckCounter state_stuck_, stats_stuck_;  // this reader's, reset by reopen()
 };
 
 }  // namespace cubed::shm

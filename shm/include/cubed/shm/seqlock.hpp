@@ -15,7 +15,9 @@
 // foreign write to the shared counter (a bug, or a process that could write the segment) costs
 // at most the reads that overlap it until the writer's next store, never a permanent odd/even
 // flip. Readers retry for at most `budget_ns` of CLOCK_MONOTONIC (the vDSO: no syscall) and then
-// answer ReadResult::busy: a writer killed mid-write leaves the counter odd for ever.
+// answer ReadResult::busy: a writer killed mid-write leaves the counter odd for ever. A reader
+// that keeps a StuckCounter spins that budget once per odd value: a later read that finds the
+// same odd value answers busy at once, so polling a dead writer every cycle costs nothing.
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -46,6 +48,30 @@ inline void cpu_relax() noexcept {
 #endif
 }
 }  // namespace detail
+
+// A reader's note of the one odd counter value that outlasted a whole read budget: its writer
+// died mid-write (or stays stopped in one). A read that finds that same odd value again answers
+// busy at once instead of spinning its budget again; any other value (the writer's next store,
+// another write) is read as usual, so a writer that resumes is read again at its next store.
+// It lives in the reader's own memory, never in the segment. A relaxed atomic: threads sharing
+// one reader may race on it, and it only ever decides how long a read may spin, never what an
+// ok read returns (that is the counter's acquire/release protocol alone).
+class StuckCounter {
+ public:
+  StuckCounter() noexcept = default;
+  StuckCounter(const StuckCounter& o) noexcept : odd_(o.value()) {}
+  StuckCounter& operator=(const StuckCounter& o) noexcept {
+    odd_.store(o.value(), std::memory_order_relaxed);
+    return *this;
+  }
+  // The odd value given up on, or 0 (even: none).
+  [[nodiscard]] uint64_t value() const noexcept { return odd_.load(std::memory_order_relaxed); }
+  void remember(uint64_t odd) noexcept { odd_.store(odd, std::memory_order_relaxed); }
+  void forget() noexcept { remember(0); }
+
+ private:
+  std::atomic<uint64_t> odd_{0};
+};
 
 template <class T>
 class alignas(64) Seqlock {
@@ -81,18 +107,47 @@ class alignas(64) Seqlock {
 
   // Any number of readers; no syscall, no allocation. `out` is written only on ok.
   [[nodiscard]] ReadResult load(T& out, int64_t budget_ns = kDefaultReadBudgetNs) const noexcept {
+    return bounded_load(out, nullptr, budget_ns);
+  }
+  // The same, and busy at once on the odd value `stuck` holds; a read that spins its whole budget
+  // on one odd value leaves that value in `stuck`.
+  [[nodiscard]] ReadResult load(T& out, StuckCounter& stuck, int64_t budget_ns = kDefaultReadBudgetNs) const noexcept {
+    return bounded_load(out, &stuck, budget_ns);
+  }
+
+  // The raw counter: even = at rest, odd = a write in progress (or a writer died in one).
+  [[nodiscard]] uint64_t sequence() const noexcept { return seq_.load(std::memory_order_acquire); }
+
+ private:
+  ReadResult bounded_load(T& out, StuckCounter* stuck, int64_t budget_ns) const noexcept {
     uint64_t buf[kWords];
     int64_t give_up_ns = 0;  // 0 before the first attempt, -1 after it, then the deadline
+    uint64_t odd_seen = 0;   // the odd value of every attempt so far, 0 if any differed or was even
+    bool first = true;
     for (;; detail::cpu_relax()) {
       if (give_up_ns == 0) {
         give_up_ns = -1;  // the first attempt reads no clock
       } else {
         const int64_t now = monotonic_ns();
         if (give_up_ns < 0) give_up_ns = now + budget_ns;
-        else if (now >= give_up_ns) return ReadResult::busy;
+        else if (now >= give_up_ns) {
+          if (stuck != nullptr && odd_seen != 0) stuck->remember(odd_seen);
+          return ReadResult::busy;
+        }
       }
       const uint64_t s0 = seq_.load(std::memory_order_acquire);  // words after this load
-      if (s0 & 1U) continue;
+      if (s0 & 1U) {
+        if (first) {
+          if (stuck != nullptr && s0 == stuck->value()) return ReadResult::busy;  // given up on before
+          odd_seen = s0;
+        } else if (s0 != odd_seen) {
+          odd_seen = 0;  // the counter moved: a live writer, not a stuck one
+        }
+        first = false;
+        continue;
+      }
+      first = false;
+      odd_seen = 0;
 #if defined(__SANITIZE_THREAD__)
       // Acquire on every word orders the final counter load after it (see store()).
       for (std::size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_acquire);
@@ -108,10 +163,6 @@ class alignas(64) Seqlock {
     }
   }
 
-  // The raw counter: even = at rest, odd = a write in progress (or a writer died in one).
-  [[nodiscard]] uint64_t sequence() const noexcept { return seq_.load(std::memory_order_acquire); }
-
- private:
   std::atomic<uint64_t> seq_{0};
   std::atomic<uint64_t> words_[kWords] = {};
 };
