@@ -36,3 +36,6 @@ cubed_add_gtest(NAME shm_fuzz_test SOURCES fuzz_test.cpp LIBS cubed::shm LABELS 
 
 # A counter left odd by a dead writer costs one read's budget, not one per read.
 cubed_add_gtest(NAME shm_stuck_counter_test SOURCES stuck_counter_test.cpp LIBS cubed::shm TIMEOUT 60)
+
+# Hand-corrupted ring slots: skipped and counted, the cursor never stalls or jumps on them.
+cubed_add_gtest(NAME shm_ring_corrupt_test SOURCES ring_corrupt_test.cpp LIBS cubed::shm TIMEOUT 60)
