@@ -35,6 +35,16 @@ void check_range(const char* key, uint64_t value, uint64_t lo, uint64_t hi) {
 
 bool is_nack(int error) { return error == -ENXIO || error == -EREMOTEIO; }
 
+// Every setting owns bits that must read 0, so all ones fails every one of them.
+constexpr uint8_t kMatchesNoSetting = 0xFF;
+constexpr bool matches_no_setting(uint8_t value) {
+  for (unsigned s = 0; s < 2; ++s)
+    for (const RegisterSetting& e : config_table(s))
+      if (matches(e, value)) return false;
+  return true;
+}
+static_assert(matches_no_setting(kMatchesNoSetting));
+
 }  // namespace
 
 Lsm9ds0Pair::Lsm9ds0Pair(hw::I2cBus& bus, const Params& params)
@@ -206,15 +216,18 @@ DriverFault Lsm9ds0Pair::recover() noexcept {
     }
   }
   for (unsigned s = 0; s < 2; ++s) {
+    bool rewritten = false;
     for (Die die : {Die::gyro, Die::accel}) {
       DriverFault f = verify_die(s, die);
       if (f.kind == DriverFault::Kind::mismatch) {  // e.g. the chip lost power: rewrite
         ++counters_.reconfigurations;
+        rewritten = true;
         f = configure_die(s, die);
       }
       if (f) return f;
     }
     sensor_[s] = SensorState{Phase::settling};
+    sensor_[s].rewritten_unread = rewritten;
   }
   return {};
 }
@@ -258,8 +271,10 @@ BurstResult Lsm9ds0Pair::read_burst() noexcept {
     burst_[kDies].addr = address(s, e.die);
   }
   // The buffers are the last cycle's until the bus writes them: a read that did not happen
-  // must not pass for a new conversion, so each STATUS starts as "no new data".
+  // must not pass for a new conversion, so each STATUS starts as "no new data", and the
+  // re-verified register as a value no setting accepts.
   for (auto& bytes : burst_data_) bytes[0] = 0;
+  reverify_value_ = kMatchesNoSetting;
   const std::size_t n = kDies + (reverify ? 1 : 0);
   const int r = do_run({burst_.data(), n});
   if (r < 0) {
@@ -268,6 +283,15 @@ BurstResult Lsm9ds0Pair::read_burst() noexcept {
     mark_bus_down();
   } else {
     decode_into(result);
+    // A die rewritten by this cycle's recovery still holds conversions made before the
+    // rewrite, new to the host (it read nothing while the bus was down): not yet this
+    // configuration's data. The next burst's are.
+    for (unsigned s = 0; s < 2; ++s) {
+      if (!sensor_[s].rewritten_unread) continue;
+      sensor_[s].rewritten_unread = false;
+      sensor_[s].phase = Phase::settling;
+      result.sensor[s].ok = false;
+    }
     if (reverify) check_reverify(result);
     check_frozen(result);
     retry_pending_rewrites(result);

@@ -25,7 +25,8 @@
 // once, and rewritten if it was lost. A bus error marks both sensors not ok; the next cycle,
 // and then every recovery_interval_cycles, re-probes WHO_AM_I and verifies (rewrites where
 // needed) every die before trusting data again. A sensor is ok again only after a burst in
-// which both its dies delivered a new conversion.
+// which both its dies delivered a new conversion, made after any rewrite (a die rewritten by
+// the recovery holds conversions from before it: the burst of that cycle does not count).
 #pragma once
 
 #include <array>
@@ -133,6 +134,7 @@ class Lsm9ds0Pair {
     uint32_t rewrite_countdown = 0;         // rewrite_pending: cycles until that attempt
     std::array<uint32_t, 2> stale_run{};    // [die]: cycles without new data
     std::array<bool, 2> frozen_checked{};   // [die]: verified since it froze
+    bool rewritten_unread = false;          // a die was rewritten by recover(), no burst since
   };
   std::array<SensorState, 2> sensor_{};
   bool bus_down_ = false;

@@ -1,5 +1,5 @@
-// A burst whose transfers did not all happen: no die's data from last cycle's buffer may pass
-// for this cycle's conversion. Two ways it happens: the controller ends a transfer part-way
+// A burst whose transfers did not all happen: no die's data (and no re-verified register) from
+// last cycle's buffer may pass for this cycle's. Two ways it happens: the controller ends a transfer part-way
 // and i2c-dev reports the count of messages it did (a bus error, counted as one), and a bus
 // that leaves a read unwritten without saying so (the buffer's STATUS then reads "no new data").
 #include <gtest/gtest.h>
@@ -101,6 +101,25 @@ TEST_F(DriverTest, ADieWhoseReadNeverHappenedIsNotFreshFromLastCyclesStatus) {
                            r.sensor[1].gyro_fresh};
     for (int other = 0; other < 4; ++other)
       EXPECT_EQ(fresh[other], other != die) << "die " << other << (other == die ? " was never read" : " was read");
+  }
+}
+
+// The re-verified register's read lost the same way, every cycle of a whole rotation (the
+// fixture re-verifies every cycle, the register last): never taken as verified, whatever the
+// register read before it held.
+TEST_F(DriverTest, AReverifiedRegisterWhoseReadNeverHappenedIsNeverVerified) {
+  ReadLosingBus losing(bus);
+  Lsm9ds0Pair d(losing, params);
+  ASSERT_EQ(start_error(d), "");
+  ASSERT_EQ(params.reverify_every_cycles, 1u);
+  for (std::size_t slot = 0; slot < 2 * kConfigEntriesPerSensor; ++slot) {
+    losing.lose_read_of_transfer(4);
+    ++k;
+    clock.set_ns(k * kPeriodNs + 100'000);
+    const BurstResult r = d.read_burst();
+    EXPECT_TRUE(r.register_mismatch) << "slot " << slot << ": "
+                                     << config_table(static_cast<unsigned>(slot / kConfigEntriesPerSensor))
+                                            [slot % kConfigEntriesPerSensor].name;
   }
 }
 

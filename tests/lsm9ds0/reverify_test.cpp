@@ -104,6 +104,30 @@ TEST_F(DriverTest, BusErrorsAreCountedAndRecoveredWithoutARetryStorm) {
   EXPECT_EQ(cycle().transfers, 5u);
 }
 
+// The chips convert on while the bus is down, unread, so after the recovery their outputs hold
+// "new" conversions from before it. A die the recovery had to rewrite made those under the
+// wrong configuration: its sensor is ok only from the next burst, whose data it converted after.
+TEST_F(DriverTest, ADieRewrittenByTheBusRecoveryIsNotOkOnTheConversionItHeldFromBefore) {
+  ASSERT_EQ(start_error(driver), "");
+  ASSERT_TRUE(cycle().sensor[1].ok);
+  bus.fail_next_transfers(1, EIO);
+  ASSERT_EQ(cycle().error, -EIO);
+  bus.die(1, Die::gyro).revert(0x23);  // CTRL_REG4_G back to 0x00 (BDU off) while the bus was down
+  const BurstResult r = cycle();      // the recovery, then the burst
+  EXPECT_EQ(r.error, 0);
+  EXPECT_TRUE(r.reconfigured);
+  EXPECT_EQ(driver.counters().reconfigurations, 1u);
+  EXPECT_TRUE(r.sensor[1].gyro_fresh) << "the conversion it held, from before the rewrite";
+  EXPECT_FALSE(r.sensor[1].ok);
+  EXPECT_TRUE(r.sensor[0].ok) << "verified as it was: its data are its configuration's";
+  EXPECT_EQ(bus.die(1, Die::gyro).reg(0x23), 0x80);
+  // Back once a burst has a new conversion from both dies (the long recovery cycle may leave
+  // the next burst too soon for one of the accelerometer's).
+  bool back = false;
+  for (int c = 0; c < 3 && !back; ++c) back = cycle().sensor[1].ok;
+  EXPECT_TRUE(back);
+}
+
 TEST_F(DriverTest, UnpluggedChipIsNackedThenReconfiguredAfterPowerReturns) {
   ASSERT_EQ(start_error(driver), "");
   cycle();
