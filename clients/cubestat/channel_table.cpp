@@ -54,13 +54,17 @@ struct RateMeter {
   }
 };
 
-// Whether the writer's pid lives, asked at most once per second.
+// Whether the writer's pid lives, asked at most once per second, and at once for a new writer
+// (another pid or creation time: a restart), so no verdict on one writer is shown for the next.
 struct LivenessCache {
   int64_t next_ns = 0;
+  int64_t pid = 0, created_ns = 0;
   bool alive = true;
-  bool update(int64_t pid, int64_t created_ns, int64_t now_ns) {
-    if (now_ns >= next_ns) {
+  bool update(int64_t writer_pid, int64_t writer_created_ns, int64_t now_ns) {
+    if (now_ns >= next_ns || writer_pid != pid || writer_created_ns != created_ns) {
       next_ns = now_ns + kSlowEveryNs;
+      pid = writer_pid;
+      created_ns = writer_created_ns;
       alive = shm::alive_since(static_cast<pid_t>(pid), created_ns);
     }
     return alive;
@@ -94,18 +98,23 @@ struct Probe {
   LivenessCache liveness;
 
   ChannelRow look(int64_t now_ns) {
-    const bool looking = !reader || reader->writer_state() == shm::WriterState::stopped;
+    // Absent, stopped or gone (kill -9 leaves a channel "running" for ever): a restarted writer
+    // made a new channel under the name, with a new generation.
+    const bool looking = !reader || reader->writer_state() == shm::WriterState::stopped ||
+                         !liveness.update(reader->header().writer_pid, reader->header().created_time_ns, now_ns);
     if (looking && now_ns >= next_open_ns) {
       next_open_ns = now_ns + kSlowEveryNs;
       for (const std::string& user : users) {
         try {
-          if (!reader || reader->generation_changed()) {
-            reader = shm::ChannelReader<T>::open(name, user);
+          shm::ChannelReader<T> found = shm::ChannelReader<T>::open(name, user);
+          if (!reader || found.header().generation != reader->header().generation) {
+            reader = std::move(found);
             owner = owner_of(name);
           }
           break;
         } catch (const shm::SegmentError&) {
-          // Absent, or not written by this user: try the next, else shown as absent.
+          // Absent, or not written by this user: try the next; the old channel (if any) stays
+          // shown as what it is (stopped, gone), else absent.
         }
       }
     }

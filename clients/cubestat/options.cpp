@@ -71,8 +71,10 @@ JSON (--json, one object per line; --once --json prints exactly one)
   the I2C controller), transfer_plan (combined: one transfer a cycle; per_transaction: one
   per die, as on every Raspberry Pi), transfers_per_cycle, plan_trial (what the adapter
   said to the combined form at start-up)}, controller (null when no controller publishes
-  on <segment>.controller) {mode, reason, stopped, age_ns, torque_nm, motor_enabled, brake,
-  holding (no new sample: the last command held), sample_seq, late_samples (came after the
+  on <segment>.controller) {mode, reason, writer (running | stale | stopped | gone, below),
+  writer_pid, current (writer running), stopped, age_ns, torque_nm, motor_enabled, brake,
+  holding (no new sample: the last command held; these four null unless current),
+  sample_seq, late_samples (came after the
   2-period deadline, writer alive), held_cycles, writer_lost (times the writer was found
   stopped or gone), rejected_ridden, faults, longest_gap_ns}. Values that do not exist yet are null. With --hist also: histograms {wakeup,
   processing: {total, underflow, overflow, bins [{lo_ns, hi_ns, count}]}}.
@@ -117,15 +119,23 @@ CHANNELS (--channels; also in --watch, and as "channels" in --json)
   the channels, and for the motor report also the --writer user, cubed on the
   simulated cube); rate: publishes per second since the previous table (--once: over
   --poll seconds, default 0.2); age: now minus the newest message's own time stamp.
-  A stale channel shows its age growing while its writer is "running": it hangs.
+  A stale channel shows its age growing while its writer is "running": it hangs. A gone
+  or stopped writer's channel is looked for again once a second: a restarted writer's (a
+  new generation) replaces its row.
   JSON: channels [{name, kind, carries, present, writer_user, writer_pid, writer,
   rate_hz, age_ns, messages}] (rate_hz is null on the first object).
 
 CONTROLLER
   A controller beside cubed (cube-balancer) publishes its status on <segment>.controller;
   --once prints it under the row, --watch and --json show it:
-    controller MODE (REASON)[, STOPPED], torque T N m[, HOLDING]; late N (held C),
+    controller MODE (REASON), torque T N m[, HOLDING]; late N (held C),
     writer lost W, ridden R, faults F, longest gap G ms
+  A status is current only while its writer runs and it is at most 3 of the channel's
+  periods old. A controller that shut down (STOPPED), whose process died (GONE: kill -9, a
+  crash; checked once a second) or whose status is older (STALE: it hangs) shows its last
+  mode and reason, then WORD (pid P, last status A ms ago) instead of the torque: its last
+  torque, motor enable, brake and holding are never shown as current (null in --json).
+  A controller started again (a new channel under the name) is shown within a second.
   late: samples that came after the 2-period deadline while cubed lived (the controller
   held its last command meanwhile, C cycles in all); writer lost: times cubed was found
   stopped or gone (the motor then goes off at once); ridden: samples not valid or

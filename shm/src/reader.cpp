@@ -59,15 +59,6 @@ void SegmentReader::adopt(Mapping mapping) noexcept {
   stats_stuck_.forget();
 }
 
-const char* to_string(WriterCheck c) noexcept {
-  switch (c) {
-    case WriterCheck::alive: return "alive";
-    case WriterCheck::stopped: return "stopped";
-    case WriterCheck::gone: return "gone";
-  }
-  return "unknown";
-}
-
 WriterCheck SegmentReader::check_writer() const noexcept {
   if (writer_state() == WriterState::stopped) return WriterCheck::stopped;
   return check_process(writer_) == ProcessCheck::gone ? WriterCheck::gone : WriterCheck::alive;

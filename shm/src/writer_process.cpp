@@ -97,4 +97,13 @@ ProcessCheck check_process(const ProcessIdentity& id) noexcept {
   return ProcessCheck::alive;
 }
 
+const char* to_string(WriterCheck c) noexcept {
+  switch (c) {
+    case WriterCheck::alive: return "alive";
+    case WriterCheck::stopped: return "stopped";
+    case WriterCheck::gone: return "gone";
+  }
+  return "unknown";
+}
+
 }  // namespace cubed::shm

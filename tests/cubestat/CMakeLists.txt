@@ -13,6 +13,8 @@ cubed_add_gtest(NAME cubestat_json_test SOURCES json_test.cpp LIBS cubestat_test
 cubed_add_gtest(NAME cubestat_discovery_test SOURCES discovery_test.cpp LIBS cubestat_test_support)
 cubed_add_gtest(NAME cubestat_channels_test SOURCES channels_test.cpp
                 LIBS cubestat_test_support nlohmann_json::nlohmann_json)
+cubed_add_gtest(NAME cubestat_controller_restart_test SOURCES controller_restart_test.cpp
+                LIBS cubestat_test_support nlohmann_json::nlohmann_json TIMEOUT 120)
 cubed_add_gtest(NAME cubestat_core_test SOURCES core_test.cpp LIBS cubestat_core cubestat_test_support)
 
 # Against the real service on the simulated cube (needs the `cubed` target of service/loop).
@@ -26,4 +28,4 @@ if(TARGET cubed)
 endif()
 # They start the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
 cubed_tests_spawn(cubestat_golden_test cubestat_discovery_test cubestat_exit_status_test cubestat_record_test cubestat_watch_test cubestat_json_test
-                  cubestat_channels_test)
+                  cubestat_channels_test cubestat_controller_restart_test)

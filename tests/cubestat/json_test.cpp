@@ -90,7 +90,8 @@ TEST(CubestatJson, TheControllersStatusIsShownWhenOnePublishes) {
     ASSERT_EQ(o.exit_status, 0) << o.err;
     EXPECT_TRUE(nlohmann::json::parse(o.out).at("controller").is_null()) << o.out;
   }
-  auto channel = shm::ChannelWriter<shm::ControllerStatus>::create(seg.name + ".controller", kGrid);
+  // Written once on a channel of a long period: current for the whole test.
+  auto channel = shm::ChannelWriter<shm::ControllerStatus>::create(seg.name + ".controller", kHour);
   shm::ControllerStatus st{};
   st.seq = 7;
   st.time_ns = shm::monotonic_ns();
@@ -114,6 +115,9 @@ TEST(CubestatJson, TheControllersStatusIsShownWhenOnePublishes) {
   EXPECT_EQ(c.at("mode"), "balance");
   EXPECT_EQ(c.at("reason"), "none");
   EXPECT_EQ(c.at("stopped"), false);
+  EXPECT_EQ(c.at("writer"), "running");
+  EXPECT_EQ(c.at("writer_pid"), ::getpid());
+  EXPECT_EQ(c.at("current"), true);
   EXPECT_DOUBLE_EQ(c.at("torque_nm").get<double>(), 0.125);
   EXPECT_EQ(c.at("motor_enabled"), true);
   EXPECT_EQ(c.at("brake"), false);

@@ -30,6 +30,7 @@
 #include <cubed/shm/layout.hpp>
 #include <cubed/shm/mapping.hpp>
 #include <cubed/shm/seqlock.hpp>
+#include <cubed/shm/writer_process.hpp>
 
 namespace cubed::shm {
 
@@ -197,6 +198,17 @@ class ChannelReader {
   [[nodiscard]] const ChannelHeader& header() const noexcept { return seg_->header; }
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
   [[nodiscard]] bool mapped_read_only() const noexcept { return !mapping_.writable(); }
+
+  // Is this channel's writer alive? Its writer_state, then its process: the header's pid lives
+  // and has lived since the channel was created (alive_since, writer_process.hpp: a killed
+  // writer, a zombie or a reused pid is gone). A writer killed with SIGKILL leaves its channel
+  // "running" with its last message readable for ever: a monitor asks this before it shows that
+  // message as current. Syscalls (/proc), no allocation: not for every cycle of a real-time loop.
+  [[nodiscard]] WriterCheck check_writer() const noexcept {
+    if (writer_state() == WriterState::stopped) return WriterCheck::stopped;
+    return alive_since(static_cast<pid_t>(seg_->header.writer_pid), seg_->header.created_time_ns) ? WriterCheck::alive
+                                                                                                  : WriterCheck::gone;
+  }
 
   // A valid channel of another generation exists under the name (a restarted writer).
   // Opens the name: syscalls, for a stale path or a helper thread only.

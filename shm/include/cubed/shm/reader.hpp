@@ -32,14 +32,6 @@ struct LivenessReport {
 
 enum class WaitResult : uint8_t { sample, timeout };
 
-// A late writer, or a lost one? (SegmentReader::check_writer)
-enum class WriterCheck : uint8_t {
-  alive,    // its process lives (it may be stopped by a signal or starved): merely late
-  stopped,  // it marked the segment stopped: a clean shutdown
-  gone,     // its process exited or was killed (a zombie counts), or the pid is another's
-};
-const char* to_string(WriterCheck c) noexcept;
-
 class SegmentReader {
  public:
   // Opens `name` read-only. Throws SegmentError: missing ("is cubed running?"), not

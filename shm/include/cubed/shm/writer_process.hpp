@@ -30,4 +30,12 @@ struct ProcessIdentity {
 // stamped a header at that time, not a later one that reuses its pid. Without /proc: kill(pid, 0).
 [[nodiscard]] bool alive_since(pid_t pid, int64_t since_ns) noexcept;
 
+// A late writer, or a lost one? (SegmentReader::check_writer, ChannelReader::check_writer)
+enum class WriterCheck : uint8_t {
+  alive,    // its process lives (it may be stopped by a signal or starved): merely late
+  stopped,  // it marked the segment stopped: a clean shutdown
+  gone,     // its process exited or was killed (a zombie counts), or the pid is another's
+};
+const char* to_string(WriterCheck c) noexcept;
+
 }  // namespace cubed::shm
