@@ -1,6 +1,8 @@
 #include "cli/command_line.hpp"
 #include "options.hpp"
 
+#include <cmath>
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -11,6 +13,26 @@
 
 namespace cubed::cubestat {
 namespace {
+
+// Every seconds value becomes int64 nanoseconds for a sleep or a deadline: finite, at least 1 ms
+// (the loops would spin below) and at most kMaxSeconds (its nanoseconds and a deadline that far
+// ahead fit int64 with room), so the conversion is always defined.
+constexpr double kMinSeconds = 0.001;
+constexpr double kMaxSeconds = 1e7;  // 115 days
+
+const CLI::Validator& seconds() {
+  static const CLI::Validator v(
+      [](std::string& text) -> std::string {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(text, value) || !std::isfinite(value) || value < kMinSeconds ||
+            value > kMaxSeconds)
+          return fmt::format("expected a finite number of seconds from {} to {:g}, got {}", kMinSeconds, kMaxSeconds,
+                             text);
+        return {};
+      },
+      fmt::format("{}..{:g}", kMinSeconds, kMaxSeconds));
+  return v;
+}
 
 std::string manual() {
   std::string m = R"(
@@ -151,6 +173,9 @@ EXIT STATUS
      line makes it 1), also when Ctrl-C ends it. With --record: 1 if any sample was lost.
   2  usage or segment error: bad command line, no such segment, not readable, ABI
      mismatch, or the --record file could not be written. The message says what to do.
+     Every seconds value (INTERVAL, --window, --poll, --duration) must be a finite number
+     from 0.001 to 1e7 (115 days): inf, nan, 0, a negative or a larger one is refused
+     before anything runs, naming the flag.
 
 EXAMPLES
   cubestat                        one line per second until Ctrl-C
@@ -176,7 +201,7 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   CLI::App app{"cubestat - monitor of the cubed state segment (shared memory)", "cubestat"};
   app.footer(manual());
   app.get_formatter()->column_width(26);
-  app.add_option("interval", o.interval_s, "Seconds between lines (default 1)")->check(cubed::cli::positive());
+  app.add_option("interval", o.interval_s, "Seconds between lines (default 1)")->check(seconds());
   app.add_option("count", o.count, "Number of lines, then exit (default: until Ctrl-C)")->check(cubed::cli::positive());
   auto* shm_opt = app.add_option("--shm", o.shm, "Segment name (default: [shm] name of --config, else /cubed.state)");
   app.add_option("--config", o.config,
@@ -197,14 +222,14 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   app.add_flag("--wide", o.wide, "The table with every column (theta, status mask, maxima, counters); default: 80 columns");
   auto* record = app.add_option("--record", o.record, "Record every published sample to FILE (CSV)")->type_name("FILE");
   app.add_option("--duration", o.duration_s, "With --record: stop after S seconds")
-      ->type_name("S")->check(cubed::cli::positive())->needs(record);
+      ->type_name("S")->check(seconds())->needs(record);
   app.add_option("--samples", o.samples, "With --record: stop after N samples")
       ->type_name("N")->check(cubed::cli::positive())->needs(record);
   app.add_option("--poll", o.poll_s,
                  "With --record: seconds between reads of the ring; with --channels --once: the rate's span (default 0.2)")
-      ->type_name("S")->check(cubed::cli::positive());
+      ->type_name("S")->check(seconds());
   auto* window = app.add_option("--window", o.window_s, "Seconds of ring history for the rate statistics (default 1)")
-                     ->type_name("S")->check(cubed::cli::positive());
+                     ->type_name("S")->check(seconds());
   watch->excludes(once)->excludes(json)->excludes(hist)->excludes(record);
   record->excludes(once)->excludes(json)->excludes(hist);
   channels->excludes(watch)->excludes(hist)->excludes(record);

@@ -126,6 +126,41 @@ TEST(CubestatExit, UsageErrorsAreTwo) {
   }
 }
 
+// Seconds become int64 nanoseconds: inf, NaN and values whose nanoseconds do not fit (or that
+// would make a loop spin) are refused before anything runs, naming the flag. A short timeout:
+// a value let through would record or sleep (nearly) for ever.
+TEST(CubestatExit, NonFiniteOrOutOfRangeSecondsAreRefusedNamingTheFlag) {
+  const FixedSegment seg("seconds");
+  const std::string csv = "/tmp/cubestat.seconds." + std::to_string(::getpid()) + ".csv";
+  struct Case {
+    std::vector<std::string> args;
+    std::string flag, value;
+  };
+  const std::vector<Case> cases = {
+      {{"--record", csv, "--duration", "inf"}, "--duration", "inf"},
+      {{"--record", csv, "--duration", "nan"}, "--duration", "nan"},
+      {{"--record", csv, "--duration", "1e300"}, "--duration", "1e300"},
+      {{"--record", csv, "--duration", "1e-300"}, "--duration", "1e-300"},
+      {{"--record", csv, "--samples", "1", "--poll", "inf"}, "--poll", "inf"},
+      {{"--record", csv, "--samples", "1", "--poll", "-inf"}, "--poll", "-inf"},
+      {{"--channels", "--once", "--poll", "1e20"}, "--poll", "1e20"},
+      {{"--once", "--window", "inf"}, "--window", "inf"},
+      {{"inf", "2"}, "interval", "inf"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> a{"--shm", seg.name};
+    a.insert(a.end(), c.args.begin(), c.args.end());
+    const Output o = run(a, 5'000);
+    SCOPED_TRACE(c.flag + " " + c.value);
+    EXPECT_EQ(o.exit_status, 2) << o.out << o.err;
+    EXPECT_EQ(o.out, "");
+    EXPECT_TRUE(contains(o.err, "cubestat: " + c.flag + ": expected a finite number of seconds")) << o.err;
+    EXPECT_TRUE(contains(o.err, "got " + c.value)) << o.err;
+    EXPECT_TRUE(contains(o.err, "cubestat --help")) << o.err;
+  }
+  ::unlink(csv.c_str());
+}
+
 TEST(CubestatExit, HelpIsZeroAndDocumentsExitStatusAndLetters) {
   const Output o = run({"--help"});
   EXPECT_EQ(o.exit_status, 0);
