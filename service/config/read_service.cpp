@@ -105,7 +105,7 @@ void read_service(TableReader& root, Config& config) {
   }
   data_ready.string("chip", d.chip, non_empty, "a gpiochip path, name or label, e.g. \"gpiochip0\"");
   data_ready.integer("line", d.line, 0, 1023, "line offset");
-  data_ready.number("timeout_periods", d.timeout_periods, {1, 100, true}, "periods");
+  data_ready.number("timeout_periods", d.timeout_periods, {1, 2, true, true}, "periods");
   data_ready.number("drop_fraction", d.drop_fraction, {0, 0.5}, "");
   data_ready.integer("drop_every_nth", d.drop_every_nth, 0, 1'000'000, "edge count");
   data_ready.integer("delay_every_nth", d.delay_every_nth, 0, 1'000'000, "edge count");

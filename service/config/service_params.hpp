@@ -68,7 +68,8 @@ struct DataReadyParams {
   // No edge by this many periods after the last one (or the last poll): poll the sensors by
   // their STATUS registers instead. The LSM9DS0's data-ready is a level that stays high until
   // the data are read, so after one lost edge no further edge comes until the poll reads them:
-  // the poll must come soon (a quarter period late), not after whole periods. (1, 100], 1.25.
+  // the poll must come soon (a quarter period late), not after whole periods: from 2 on a lost
+  // edge would cost a sample, and a gap that cube-balancer takes for a late cubed. (1, 2), 1.25.
   double timeout_periods = 1.25;
   // timer only, fault injection for tests: drop this fraction of edges at random (the
   // interrupt is lost, the level stays high), [0, 0.5], default 0; and/or every n-th edge,

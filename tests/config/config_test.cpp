@@ -297,7 +297,7 @@ TEST(Errors, InconsistentValues) {
                            "drop_fraction = 0.01\n"),
                   "test.toml:7:1: data_ready.drop_fraction: applies only to data_ready.kind = \"timer\"");
   EXPECT_CONTAINS(error_of(kMinimal + "timeout_periods = 1\n"),
-                  "data_ready.timeout_periods = 1: expected a number of periods in (1, 100]");
+                  "data_ready.timeout_periods = 1: expected a number of periods in (1, 2)");
   EXPECT_CONTAINS(error_of(kMinimal + "drop_fraction = 0.6\n"), "data_ready.drop_fraction = 0.6");
   // A gap of less than two periods would restart the filter on every lost edge.
   EXPECT_CONTAINS(error_of(kMinimal + "[estimator]\nmax_gap_s = 0.005\n"), "estimator.max_gap_s");
@@ -316,6 +316,19 @@ TEST(Errors, APeriodTheChipsDoNotGiveIsRefusedNamingTheExpectedValue) {
   }
   EXPECT_DOUBLE_EQ(parse_config(kMinimal + "[service]\nperiod_ms = 5.0\n", "t").service.period_ms, 5.0);
   EXPECT_DOUBLE_EQ(parse_config(kMinimal, "t").service.period_ms, 5.0);
+}
+
+// The LSM9DS0's data-ready is a level: after a lost edge no edge comes until the poll reads
+// the data. A poll 2 or more periods after the last edge loses a sample for each lost edge,
+// and at 20 periods leaves cube-balancer (off after 5 silent periods) without samples long
+// enough to stop the motor of a cube whose estimator is alive.
+TEST(Errors, APollTimeoutOfWholePeriodsIsRefused) {
+  for (const char* periods : {"2", "5", "20", "100"}) {
+    EXPECT_CONTAINS(error_of(kMinimal + "timeout_periods = " + periods + "\n"),
+                    std::string("test.toml:5:1: data_ready.timeout_periods = ") + periods +
+                        ": expected a number of periods in (1, 2)");
+  }
+  EXPECT_DOUBLE_EQ(parse_config(kMinimal + "timeout_periods = 1.9\n", "t").data_ready.timeout_periods, 1.9);
 }
 
 // A timer reads the real chips at its own instants, out of step with their conversions: it is
