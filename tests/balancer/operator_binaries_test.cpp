@@ -244,23 +244,42 @@ TEST(OperatorBinaries, SighupWhileBalancingTurnsTheMotorOffAndExits) {
   }
 }
 
-// Where locking would starve later mappings (a finite RLIMIT_MEMLOCK without CAP_IPC_LOCK,
-// as for a user's shell), the balancer does not lock, says so, and runs.
+// Where locking would starve later mappings (a finite RLIMIT_MEMLOCK, here a user's usual
+// 8 MiB, without CAP_IPC_LOCK), the balancer does not lock, says so, and runs: its threads
+// and channels are mapped, the loop cycles, SIGTERM ends it.
 TEST(OperatorBinaries, WithoutThePrivilegeToLockMemoryTheBalancerWarnsAndRuns) {
-  const std::string log = work_dir() + "/op_nolock_balancer.log";
-  const std::string shm = "/cubed.opnolock." + std::to_string(::getpid());
   if (::access("/usr/bin/setpriv", X_OK) != 0 || ::access("/usr/bin/prlimit", X_OK) != 0)
     GTEST_SKIP() << "needs setpriv and prlimit (util-linux)";
-  const pid_t balancer =
-      spawn({"/usr/bin/setpriv", "--bounding-set", "-ipc_lock", "--inh-caps", "-ipc_lock", "/usr/bin/prlimit",
-             "--memlock=65536:65536", CUBE_BALANCER_EXE, "--config", source_dir() + "/config/balancer.toml", "--shm",
-             shm, "--wait-s", "0.2"},
-            log);
-  EXPECT_EQ(wait_exit_within(balancer, 10), 1) << slurp(log);  // no cubed: the segment is missing
+  const std::string shm = "/cubed.opnolock." + std::to_string(::getpid());
+  const std::string log = work_dir() + "/op_nolock_balancer.log";
+  const std::string cubed_log = work_dir() + "/op_nolock_cubed.log";
+  const pid_t cubed = spawn(cubed_argv(shm), cubed_log);
+  auto motor = open_when_there<shm::MotorReport>(shm + ".motor", cubed);
+  std::vector<std::string> argv;
+  if (::getuid() == 0)  // root holds CAP_IPC_LOCK: drop it (a user has none to drop)
+    argv = {"/usr/bin/setpriv", "--bounding-set", "-ipc_lock", "--inh-caps", "-ipc_lock"};
+  for (const std::string& a : {std::string("/usr/bin/prlimit"), std::string("--memlock=8388608:8388608"),
+                               std::string(CUBE_BALANCER_EXE), std::string("--config"),
+                               source_dir() + "/config/balancer.toml", std::string("--shm"), shm})
+    argv.push_back(a);
+  const pid_t balancer = spawn(argv, log);
+  auto controller = open_when_there<shm::ControllerStatus>(shm + ".controller", balancer);
+  shm::ControllerStatus st{};
+  for (int i = 0; controller && i < 5000 && st.seq < 100; ++i) {  // 100 cycles
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    (void)controller->read(st);
+  }
+  const long locked_kib = vm_lck_kib(balancer);
+  ::kill(balancer, SIGTERM);
+  EXPECT_EQ(wait_exit_within(balancer, 5), 0) << slurp(log);
+  ::kill(cubed, SIGTERM);
+  EXPECT_EQ(wait_exit_within(cubed, 5), 0) << slurp(cubed_log);
+  ASSERT_TRUE(motor && controller) << slurp(log) << slurp(cubed_log);
   const std::string out = slurp(log);
-  EXPECT_NE(out.find("memory not locked: RLIMIT_MEMLOCK is 64 KiB and CAP_IPC_LOCK is missing"), std::string::npos)
+  EXPECT_NE(out.find("memory not locked: RLIMIT_MEMLOCK is 8192 KiB and CAP_IPC_LOCK is missing"), std::string::npos)
       << out;
-  EXPECT_NE(out.find("is cubed running?"), std::string::npos) << "it must go on to wait for cubed\n" << out;
+  EXPECT_GE(st.seq, 100u) << "the loop did not run unlocked\n" << out;
+  EXPECT_EQ(locked_kib, 0);
 }
 
 // `systemctl stop` (SIGTERM), or the terminal closing (SIGHUP), while the balancer still waits
