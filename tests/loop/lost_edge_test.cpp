@@ -1,5 +1,5 @@
-// A lost or late data-ready edge costs a quarter period and no sample, and never the sample's
-// time. The loop built as main.cpp builds it on config/sim.toml, with every 7th edge's
+// A lost or late data-ready edge (or a late loop) costs a quarter period and no sample, and
+// never the sample's time. The loop built as main.cpp builds it on config/sim.toml, with every 7th edge's
 // interrupt lost (or delivered half a period late): the fake line keeps the LSM9DS0's level
 // high until a read (as the chip does), so without the loop's poll no edge would ever come
 // again. Each such edge must be polled about 1.25 periods after the edge before it, with fresh
@@ -37,17 +37,27 @@ namespace {
 constexpr uint64_t kCycles = 700;  // 3.5 s: 100 lost (or late) edges
 constexpr int64_t kPeriodNs = 5'000'000;
 
-// The data-ready as the loop sees it, with each wait's outcome and the time it returned.
+// The data-ready as the loop sees it, with each wait's outcome, the edge's time and the time
+// it returned; and, to make the loop late, every n-th edge handed over only 1.3 periods after
+// it (a loop woken late).
 class RecordingDataReady final : public hw::DataReady {
  public:
   struct Wait {
     hw::Edge::Kind kind;
+    int64_t edge_ns;
     int64_t returned_ns;
   };
-  explicit RecordingDataReady(hw::DataReady& inner) : inner_(inner) { waits_.reserve(4 * kCycles); }
+  RecordingDataReady(hw::DataReady& inner, uint32_t stall_every_nth_edge)
+      : inner_(inner), stall_every_nth_(stall_every_nth_edge) {
+    waits_.reserve(4 * kCycles);
+  }
   hw::Edge wait(int64_t timeout_ns) noexcept override {
     const hw::Edge e = inner_.wait(timeout_ns);
-    if (waits_.size() < waits_.capacity()) waits_.push_back({e.kind, shm::monotonic_ns()});
+    if (e.kind == hw::Edge::Kind::edge && stall_every_nth_ != 0 && ++edges_ % stall_every_nth_ == 0) {
+      while (shm::monotonic_ns() < e.edge_time_ns + kPeriodNs * 13 / 10) {
+      }
+    }
+    if (waits_.size() < waits_.capacity()) waits_.push_back({e.kind, e.edge_time_ns, shm::monotonic_ns()});
     return e;
   }
   const char* name() const noexcept override { return inner_.name(); }
@@ -55,6 +65,8 @@ class RecordingDataReady final : public hw::DataReady {
 
  private:
   hw::DataReady& inner_;
+  uint32_t stall_every_nth_;
+  uint64_t edges_ = 0;
   std::vector<Wait> waits_;
 };
 
@@ -67,7 +79,8 @@ struct LoopRun {
 };
 
 // kCycles cycles of the loop on sim.toml with these [data_ready] keys replaced.
-LoopRun run_loop(const std::string& label, const std::map<std::string, std::string>& data_ready) {
+LoopRun run_loop(const std::string& label, const std::map<std::string, std::string>& data_ready,
+                 uint32_t stall_every_nth_edge = 0) {
   const std::string shm_name = "/cubed.lost_edge." + label + "." + std::to_string(getpid());
   std::map<std::string, std::string> keys = data_ready;
   keys["name"] = "\"" + shm_name + "\"";
@@ -83,7 +96,7 @@ LoopRun run_loop(const std::string& label, const std::map<std::string, std::stri
     shm::SegmentWriter segment =
         shm::SegmentWriter::create(cfg.shm.name, shm::WriterInfo{kPeriodNs, shm::kSimulated});
     service::Hardware hardware = service::open_hardware(cfg);
-    RecordingDataReady recording(*hardware.data_ready);
+    RecordingDataReady recording(*hardware.data_ready, stall_every_nth_edge);
     lsm9ds0::Lsm9ds0Pair sensors(*hardware.bus, cfg.lsm9ds0);
     sensors.start();
     estimator::Estimator estimator(cfg.estimator, cfg.calibration);
@@ -111,7 +124,7 @@ LoopRun run_loop(const std::string& label, const std::map<std::string, std::stri
 // What every run must show: one sample per cycle, in order, each at a later conversion than the
 // one before, a whole number of periods on (to a tenth of a period): a poll is stamped with the
 // conversion it read, not the wake-up.
-void expect_sample_times_on_the_conversion_grid(const LoopRun& run) {
+void expect_sample_times_on_the_conversion_grid(const LoopRun& run, bool with_polls = true) {
   ASSERT_EQ(run.samples.size(), kCycles);
   uint64_t polled_dt_checked = 0;
   for (std::size_t i = 0; i < run.samples.size(); ++i) {
@@ -128,7 +141,9 @@ void expect_sample_times_on_the_conversion_grid(const LoopRun& run) {
         << "sample " << s.sample_seq << (polled ? " (at a poll)" : "") << ": dt " << dt << " ns";
     if (polled) ++polled_dt_checked;
   }
-  EXPECT_GT(polled_dt_checked, 0u);
+  if (with_polls) {
+    EXPECT_GT(polled_dt_checked, 0u);
+  }
 }
 
 uint64_t polled(const LoopRun& run) {
@@ -198,6 +213,28 @@ TEST(LostEdge, ALateEdgeOfAConversionAlreadyPolledIsNotASecondSample) {
   EXPECT_GE(run.counters.overruns, polls * 9 / 10);
   EXPECT_GE(run.waits.size(), kCycles + polls * 9 / 10);
   EXPECT_LT(run.took_ns, static_cast<int64_t>(kCycles) * kPeriodNs + 300'000'000);
+}
+
+// Every 50th edge taken 1.3 periods late (the loop woken late): its read gets the conversion
+// after the edge's (sensor 1's accelerometer overwrote it: ZYXOR, the overrun letter), and
+// that later conversion's time is the sample's, not the edge's.
+TEST(LostEdge, ALateReadIsStampedWithTheConversionItGot) {
+  const LoopRun run = run_loop("stalled", {}, 50);
+  expect_sample_times_on_the_conversion_grid(run, false);
+  ASSERT_EQ(run.waits.size(), kCycles);
+  uint64_t late = 0;
+  for (std::size_t i = 0; i < kCycles; ++i) {
+    const RecordingDataReady::Wait& w = run.waits[i];
+    const shm::State& s = run.samples[i];
+    if (w.kind != hw::Edge::Kind::edge || w.returned_ns - w.edge_ns < kPeriodNs * 13 / 10) continue;
+    ++late;
+    EXPECT_NE(s.status & shm::kOverrun, 0u) << "sample " << s.sample_seq << " read a newer conversion";
+    EXPECT_EQ(s.edge_time_ns, w.edge_ns + kPeriodNs) << "sample " << s.sample_seq;
+  }
+  std::printf("%llu of %llu cycles woken 1.3 periods after their edge; overrun samples %llu\n",
+              static_cast<unsigned long long>(late), static_cast<unsigned long long>(kCycles),
+              static_cast<unsigned long long>(run.counters.overrun_samples));
+  EXPECT_GE(late, kCycles / 50 - 1);
 }
 
 }  // namespace
