@@ -3,7 +3,7 @@
 configure_file(cli/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/cli/version.hpp @ONLY)
 add_library(cubed_cli STATIC cli/command_line.cpp cli/journal_priority.cpp)
 target_include_directories(cubed_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(cubed_cli PUBLIC CLI11::CLI11)
+target_link_libraries(cubed_cli PUBLIC CLI11::CLI11 PRIVATE fmt::fmt)
 
 # bash completion: one script for every tool, installed under each tool's name (bash-completion
 # loads completions/COMMAND on first use).

@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
   auto* scenario_opt =
       app.add_option("--scenario", scenario_spec, "Scenario NAME[:DEG], see above (e.g. static:15, balance, jumpup); "
                                                   "required without --config");
-  app.add_option("--duration", duration_s, "Simulated time in seconds")->required()->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--duration", duration_s, "Simulated time in seconds")->required()->check(cubed::cli::seconds(0, 86400));
   app.add_option("--out", raw_path, "Raw log CSV to write")->required();
   app.add_option("--truth", truth_path, "Truth CSV to write")->required();
   auto* seed_opt =

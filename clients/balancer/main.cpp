@@ -97,20 +97,6 @@ void lock_memory() {
 // --safe-off: 0 all done, 1 a device could not be written (each named; the others still done).
 int run_safe_off(const std::string& config_path) { return cubed::balancer::safe_off_command(config_path, say); }
 
-// Seconds a flag may take: finite and in [0, kMaxWaitS] (an int64 of ns either way).
-constexpr double kMaxWaitS = 86400.0;
-const CLI::Validator& wait_seconds() {
-  static const CLI::Validator v(
-      [](std::string& text) -> std::string {
-        double value = 0;
-        if (!CLI::detail::lexical_cast(text, value) || !std::isfinite(value) || value < 0 || value > kMaxWaitS)
-          return fmt::format("expected a finite number of seconds in [0, {}], got {}", kMaxWaitS, text);
-        return {};
-      },
-      "S in [0, 86400]");
-  return v;
-}
-
 // Nothing if a signal to exit came while waiting (an orderly stop: the motor was never on).
 std::optional<cubed::shm::SegmentReader> open_state(const std::string& name, double wait_s) {
   const int64_t until = cubed::shm::monotonic_ns() + static_cast<int64_t>(wait_s * 1e9);
@@ -223,7 +209,7 @@ int main(int argc, char** argv) {
                "kind = \"simulator\": nothing to drive, exit 0.");
   app.add_option("--cycles", cycles, "Exit after N cycles (tests); 0 = run until SIGTERM")->capture_default_str();
   app.add_option("--wait,--wait-s", wait_s, "Wait up to S seconds for cubed's state segment to appear")
-      ->check(wait_seconds())
+      ->check(cubed::cli::seconds(0, 86400))
       ->capture_default_str();
   cubed::cli::add_version_flag(app);
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;

@@ -1,8 +1,6 @@
 #include "cli/command_line.hpp"
 #include "options.hpp"
 
-#include <cmath>
-
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -14,25 +12,10 @@
 namespace cubed::cubestat {
 namespace {
 
-// Every seconds value becomes int64 nanoseconds for a sleep or a deadline: finite, at least 1 ms
-// (the loops would spin below) and at most kMaxSeconds (its nanoseconds and a deadline that far
-// ahead fit int64 with room), so the conversion is always defined.
-constexpr double kMinSeconds = 0.001;
-constexpr double kMaxSeconds = 1e7;  // 115 days
-
-const CLI::Validator& seconds() {
-  static const CLI::Validator v(
-      [](std::string& text) -> std::string {
-        double value = 0;
-        if (!CLI::detail::lexical_cast(text, value) || !std::isfinite(value) || value < kMinSeconds ||
-            value > kMaxSeconds)
-          return fmt::format("expected a finite number of seconds from {} to {:g}, got {}", kMinSeconds, kMaxSeconds,
-                             text);
-        return {};
-      },
-      fmt::format("{}..{:g}", kMinSeconds, kMaxSeconds));
-  return v;
-}
+// Every seconds value becomes int64 nanoseconds for a sleep or a deadline: at least 1 ms (the
+// loops would spin below) and at most 1e7 s, 115 days (its nanoseconds and a deadline that far
+// ahead fit int64 with room).
+CLI::Validator seconds() { return cubed::cli::seconds(0.001, 1e7); }
 
 std::string manual() {
   std::string m = R"(

@@ -2,9 +2,12 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <iostream>
 #include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "cli/version.hpp"
 
@@ -25,6 +28,18 @@ const CLI::Validator& positive() {
       },
       "> 0");
   return v;
+}
+
+CLI::Validator seconds(double min_s, double max_s) {
+  const std::string range = fmt::format("[{:g}, {:g}]", min_s, max_s);
+  return CLI::Validator(
+      [min_s, max_s, range](std::string& text) -> std::string {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(text, value) || !std::isfinite(value) || value < min_s || value > max_s)
+          return fmt::format("expected a finite number of seconds in {}, got {}", range, text);
+        return {};
+      },
+      "S in " + range);
 }
 
 std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {

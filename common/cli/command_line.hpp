@@ -26,6 +26,12 @@ void add_version_flag(CLI::App& app, const std::string& detail = {});
 // A number > 0 ("expected a number > 0, got 0"; CLI::PositiveNumber quotes DBL_MAX instead).
 const CLI::Validator& positive();
 
+// Seconds that become int64 nanoseconds (a sleep, a deadline, a count of periods): a finite
+// number in [min_s, max_s] ("expected a finite number of seconds in [0, 86400], got inf").
+// CLI::Range lets NaN through (every comparison with it is false), and a cast of NaN or of a
+// value past 9.2e9 s to int64 is undefined behaviour.
+CLI::Validator seconds(double min_s, double max_s);
+
 // Parses argv. Returns nothing when the program should go on; otherwise the exit status:
 // 0 after --help or --version (on stdout), 2 after a usage error (on stderr, "PROGRAM: ERROR"
 // and "Run `PROGRAM --help` for more information.").

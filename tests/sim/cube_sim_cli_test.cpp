@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "logfmt/raw_log.hpp"
@@ -156,6 +157,23 @@ TEST(CubeSimCli, DriveColumnsCarryTheAppliedTorqueAndTheBrake) {
 TEST(CubeSimCli, RejectsAnUnknownScenario) {
   EXPECT_NE(run_cube_sim("--scenario wobble --duration 1 --out /dev/null --truth /dev/null"), 0);
   EXPECT_NE(run_cube_sim("--duration 1 --out /dev/null --truth /dev/null"), 0);
+}
+
+// --duration becomes a count of periods (int64): NaN and inf are usage errors naming the flag,
+// never a cast of NaN (CLI::Range lets NaN through).
+TEST(CubeSimCli, ADurationThatIsNotAFiniteNumberOfSecondsIsAUsageError) {
+  const fs::path err = fs::temp_directory_path() / ("cube_sim_duration_" + std::to_string(getpid()) + ".err");
+  for (const char* bad : {"nan", "inf", "-1", "1e300"}) {
+    const std::string cmd = std::string(CUBE_SIM_EXE) + " --scenario static:15 --duration " + bad +
+                            " --out /dev/null --truth /dev/null > /dev/null 2> " + err.string();
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << bad;
+    EXPECT_EQ(WEXITSTATUS(status), 2) << bad;
+    EXPECT_NE(slurp(err).find("--duration: expected a finite number of seconds in [0, 86400], got " + std::string(bad)),
+              std::string::npos)
+        << bad << ": " << slurp(err);
+  }
+  fs::remove(err);
 }
 
 }  // namespace
