@@ -21,6 +21,9 @@ class Actuator {
   // relative to the body), brake. mode/reason ride along for monitors where the device can
   // carry them. Order on the device: torque before enable, disable before anything else.
   virtual bool apply(const MotorOutput& out, Mode mode, FaultReason reason, int64_t now_ns) noexcept = 0;
+  // The brake apply() sets for this output, which monitors are shown: as asked, unless the
+  // device puts every motor-off at a safe brake state of its own (hardware_actuator.hpp).
+  [[nodiscard]] virtual bool brake_applied(const MotorOutput& out) const noexcept { return out.brake; }
   // The motor driver's wheel speed psi_dot (rad/s), with its measurement time.
   virtual WheelReading wheel_speed(int64_t now_ns) noexcept = 0;
   // The safe state: motor disabled, zero torque, brake at its safe state (released unless the

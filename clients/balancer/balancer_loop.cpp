@@ -59,7 +59,7 @@ void BalancerLoop::publish_status(const MotorOutput& out, const Observation& obs
   st.time_ns = now_ns;
   st.sample_seq = last_seq_;
   st.torque_nm = out.motor_enabled ? out.torque_nm : 0.0;
-  st.flags = (out.motor_enabled ? shm::kControllerMotorEnabled : 0U) | (out.brake ? shm::kControllerBrakeOn : 0U) |
+  st.flags = (out.motor_enabled ? shm::kControllerMotorEnabled : 0U) | (actuator_.brake_applied(out) ? shm::kControllerBrakeOn : 0U) |
              (!obs.fresh && obs.late ? shm::kControllerHolding : 0U) |
              (obs.writer_lost ? shm::kControllerWriterLost : 0U);
   st.mode = static_cast<uint32_t>(machine_.mode());

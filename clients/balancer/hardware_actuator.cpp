@@ -56,13 +56,18 @@ int64_t HardwareActuator::duty_ns_for(double torque_nm) const noexcept {
   return std::llround(duty * static_cast<double>(pwm_.period_ns()));
 }
 
+bool HardwareActuator::brake_applied(const MotorOutput& out) const noexcept {
+  const bool off = !out.motor_enabled || !std::isfinite(out.torque_nm);
+  return out.brake || (off && brake_safe_);
+}
+
 bool HardwareActuator::apply(const MotorOutput& out, Mode, FaultReason, int64_t) noexcept {
   bool written = true;  // every write of this cycle went through
   bool result = true;
   if (!out.motor_enabled || !std::isfinite(out.torque_nm)) {
     // Off first, then the neutral set value, then the brake: engaged if asked (the jump-up's
     // brake phase), else at brake_safe.
-    const bool brake = out.brake || brake_safe_;
+    const bool brake = brake_applied(out);
     written = enable_ == nullptr || enable_->set(false);
     written = pwm_.set_duty_ns(duty_ns_for(0.0)) && written;
     const bool brake_ok = brake_ == nullptr || brake_->set(brake);

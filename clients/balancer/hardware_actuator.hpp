@@ -62,6 +62,8 @@ class HardwareActuator final : public Actuator {
   ~HardwareActuator() override;
 
   bool apply(const MotorOutput& out, Mode mode, FaultReason reason, int64_t now_ns) noexcept override;
+  // Engaged if asked; with the motor off (or a non-finite torque) also when brake_safe is.
+  [[nodiscard]] bool brake_applied(const MotorOutput& out) const noexcept override;
   WheelReading wheel_speed(int64_t now_ns) noexcept override;
   // Motor off, neutral set value, brake at brake_safe.
   void disable(FaultReason reason, int64_t now_ns) noexcept override;

@@ -275,6 +275,7 @@ TEST_F(SafeOff, EveryMotorOffOfTheRunningBalancerPutsTheBrakeAtBrakeSafe) {
     for (const Cycle& c : cycles) {
       ASSERT_TRUE(a->apply(c.out, c.mode, FaultReason::none, ++n));
       EXPECT_EQ(line(kBrake).level, c.brake_level) << "cycle " << n << ", mode " << static_cast<int>(c.mode);
+      EXPECT_EQ(a->brake_applied(c.out), c.brake_level == 1) << "what monitors are shown, cycle " << n;
     }
     ASSERT_TRUE(a->apply({true, 0.1, false}, Mode::balance, FaultReason::none, ++n));
     a->disable(FaultReason::tilt_limit, ++n);

@@ -35,7 +35,11 @@ class RecordingActuator final : public balancer::Actuator {
   }
   balancer::WheelReading wheel_speed(int64_t now_ns) noexcept override { return {wheel_ok, wheel_rad_s, now_ns}; }
   void disable(FaultReason, int64_t) noexcept override { enabled = false; }
+  bool brake_applied(const balancer::MotorOutput& out) const noexcept override {
+    return out.brake || (!out.motor_enabled && brake_safe_engaged);
+  }
   const char* name() const noexcept override { return "recording"; }
+  bool brake_safe_engaged = false;  // as a hardware actuator with brake_safe = "engaged"
   bool enabled = false;
   bool wheel_ok = true;  // false: the driver's report is absent (the read failed)
   bool apply_ok = true;  // false: the device refused the write
@@ -293,6 +297,22 @@ TEST_F(Safety, ARefusedActuatorWriteFaultsAndDisables) {
   EXPECT_EQ(loop_.mode(), Mode::fault);
   EXPECT_EQ(loop_.reason(), FaultReason::actuator_error);
   EXPECT_EQ(loop_.status().flags & shm::kControllerMotorEnabled, 0U);
+}
+
+// The controller status shows the brake the actuator set, not the one the mode asked for: with
+// brake_safe engaged, idle and a fault show it engaged, balancing released.
+TEST_F(Safety, TheStatusShowsTheBrakeTheActuatorSet) {
+  actuator_.brake_safe_engaged = true;
+  publish(0.01, 0.0, shm::kValid);
+  loop_.cycle();
+  ASSERT_EQ(loop_.mode(), Mode::idle);
+  EXPECT_NE(loop_.status().flags & shm::kControllerBrakeOn, 0U) << "idle, brake_safe engaged";
+  balance();
+  EXPECT_EQ(loop_.status().flags & shm::kControllerBrakeOn, 0U) << "balancing";
+  publish(20.0 * M_PI / 180.0, 0.0, shm::kValid);
+  loop_.cycle();
+  ASSERT_EQ(loop_.mode(), Mode::fault);
+  EXPECT_NE(loop_.status().flags & shm::kControllerBrakeOn, 0U) << "fault, brake_safe engaged";
 }
 
 TEST(MotorOffGuard, DisablesOnScopeExitByException) {
