@@ -55,12 +55,16 @@ void SegmentReader::adopt(Mapping mapping) noexcept {
   seg_ = static_cast<const Segment*>(mapping_.address());
   period_ns_ = seg_->header.period_ns;  // validated by map_validated
   writer_ = identify_process(static_cast<pid_t>(seg_->header.writer_pid));
+  // The writer may have died before this open, its pid gone to a later process: identified now,
+  // that one would pass for the writer for ever.
+  writer_since_created_ = alive_since(writer_.pid, seg_->header.created_time_ns);
   state_stuck_.forget();
   stats_stuck_.forget();
 }
 
 WriterCheck SegmentReader::check_writer() const noexcept {
   if (writer_state() == WriterState::stopped) return WriterCheck::stopped;
+  if (!writer_since_created_) return WriterCheck::gone;
   return check_process(writer_) == ProcessCheck::gone ? WriterCheck::gone : WriterCheck::alive;
 }
 
@@ -81,7 +85,7 @@ LivenessReport SegmentReader::liveness(int64_t now_ns) const noexcept {
   if (ws == WriterState::stopped) rep.liveness = Liveness::stopped;
   else if (r == ReadResult::busy) rep.liveness = Liveness::busy;
   else if (s.sample_seq == 0) rep.liveness = Liveness::starting;
-  else if (rep.age_ns > 2 * period_ns_) rep.liveness = Liveness::stale;
+  else if (rep.age_ns > 2 * period_ns_ || rep.age_ns < -period_ns_) rep.liveness = Liveness::stale;
   return rep;
 }
 

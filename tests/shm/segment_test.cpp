@@ -369,6 +369,48 @@ TEST(ShmSegment, RingCursorReportsLossesExactly) {
   EXPECT_EQ(rs.state.sample_seq, seq - kRingCapacity + 1);
 }
 
+// A publish time ahead of the reader's clock is not of this clock (a writer's bug, a foreign
+// write): such a sample never ages, so its writer would read "running" for ever after it died.
+TEST(ShmSegment, ASampleStampedInTheFutureIsStaleNotRunning) {
+  const ScopedName seg("future");
+  SegmentWriter w = SegmentWriter::create(seg.name, WriterInfo{5'000'000, 0});
+  w.set_running();
+  const SegmentReader r = SegmentReader::open(seg.name);
+  State s = state_for(1);
+  s.publish_time_ns = monotonic_ns() + 3600 * kNsPerSecond;
+  w.publish(s);
+  EXPECT_EQ(r.liveness(monotonic_ns()).liveness, Liveness::stale);
+  s = state_for(2);
+  s.publish_time_ns = monotonic_ns();
+  w.publish(s);
+  EXPECT_EQ(r.liveness(s.publish_time_ns + 1'000'000).liveness, Liveness::running);
+  EXPECT_EQ(r.liveness(s.publish_time_ns - 1'000'000).liveness, Liveness::running)
+      << "a clock read just before the sample's publish: within a period";
+}
+
+// What wait_for_new_sample hands a controller right after open() may be a long-dead writer's
+// last sample; fresh() says whether it may act on it.
+TEST(ShmSegment, FreshIsASampleOfTheLastTwoPeriodsByThisClock) {
+  const ScopedName seg("fresh");
+  SegmentWriter w = SegmentWriter::create(seg.name, WriterInfo{5'000'000, 0});
+  w.set_running();
+  State old = state_for(7);
+  old.publish_time_ns = monotonic_ns() - kNsPerSecond;
+  w.publish(old);
+  const SegmentReader r = SegmentReader::open(seg.name);
+  State s{};
+  ASSERT_EQ(r.wait_for_new_sample(0, monotonic_ns() + kNsPerSecond, s), WaitResult::sample);
+  EXPECT_EQ(s.sample_seq, 7U) << "newer than last_seq 0, although a second old";
+  EXPECT_FALSE(r.fresh(s, monotonic_ns()));
+  const int64_t t = monotonic_ns();
+  s.publish_time_ns = t;
+  EXPECT_TRUE(r.fresh(s, t + 9'000'000));
+  EXPECT_FALSE(r.fresh(s, t + 11'000'000)) << "more than 2 periods";
+  EXPECT_TRUE(r.fresh(s, t - 4'000'000)) << "a clock read just before the publish";
+  EXPECT_FALSE(r.fresh(s, t - 3600 * kNsPerSecond)) << "stamped an hour ahead: not this clock";
+  EXPECT_FALSE(r.fresh(State{}, t)) << "no sample";
+}
+
 TEST(ShmSegment, WaitForNewSampleReturnsASampleOrTimesOut) {
   const ScopedName seg("wait");
   SegmentWriter w = SegmentWriter::create(seg.name, WriterInfo{});

@@ -8,13 +8,17 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstddef>
 #include <thread>
 
+#include <cubed/shm/channel.hpp>
+#include <cubed/shm/motor_messages.hpp>
 #include <cubed/shm/reader.hpp>
 #include <cubed/shm/segment_error.hpp>
 #include <cubed/shm/writer.hpp>
 #include <cubed/shm/writer_process.hpp>
 
+#include "raw_mapping.hpp"
 #include "test_names.hpp"
 
 namespace cubed::shm::test {
@@ -78,6 +82,38 @@ TEST(WriterCheck, AliveStoppedBySignalStillAliveKilledAndReapedGone) {
   EXPECT_EQ(reader.check_writer(), WriterCheck::gone) << "a killed writer, not yet reaped";
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   EXPECT_EQ(reader.check_writer(), WriterCheck::gone) << "a killed writer, reaped";
+}
+
+// The writer died before this reader opened its segment, and its pid now belongs to a process
+// started later. Identified at open, that process would pass for the writer for ever; it has
+// not lived since the segment was created, so it is not its writer.
+TEST(WriterCheck, APidReusedBeforeTheReaderOpenedIsGone) {
+  const ScopedName name("writer_reused");
+  SegmentWriter w = SegmentWriter::create(name.name, WriterInfo{kPeriod, 0});
+  w.set_running();
+  const ScopedName ch("writer_reused.channel");
+  auto cw = ChannelWriter<MotorReport>::create(ch.name, kPeriod);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // /proc's start time counts clock ticks
+  const pid_t impostor = ::fork();
+  ASSERT_GE(impostor, 0);
+  if (impostor == 0) {
+    ::pause();
+    _exit(0);
+  }
+  RawMapping raw(name.name, sizeof(Segment));  // the header as a dead writer's pid reused leaves it
+  ASSERT_NE(raw.mem, nullptr);
+  raw.poke<int64_t>(offsetof(Header, writer_pid), impostor);
+  RawMapping craw(ch.name, sizeof(ChannelSegment<MotorReport>));
+  ASSERT_NE(craw.mem, nullptr);
+  craw.poke<int64_t>(offsetof(ChannelHeader, writer_pid), impostor);
+
+  const SegmentReader reader = SegmentReader::open(name.name);
+  EXPECT_EQ(check_process(identify_process(impostor)), ProcessCheck::alive) << "the impostor lives";
+  EXPECT_EQ(reader.check_writer(), WriterCheck::gone);
+  const auto channel = ChannelReader<MotorReport>::open(ch.name);
+  EXPECT_EQ(channel.check_writer(), WriterCheck::gone);
+  ::kill(impostor, SIGKILL);
+  ::waitpid(impostor, nullptr, 0);
 }
 
 TEST(WriterCheck, ACleanShutdownIsStopped) {

@@ -19,7 +19,8 @@ namespace cubed::shm {
 enum class Liveness : uint8_t {
   starting,  // the writer created the segment but has published no sample yet
   running,   // a sample was published within the last 2 nominal periods
-  stale,     // no publish within 2 periods: the writer hangs or died (kill -9)
+  stale,     // no publish within 2 periods: the writer hangs or died (kill -9); or the latest
+             // publish time is ahead of this clock by more than a period (not of this clock)
   busy,      // the counter stayed odd for a whole bounded read: writer died mid-write
   stopped,   // the writer shut down cleanly
 };
@@ -63,10 +64,20 @@ class SegmentReader {
     return static_cast<WriterState>(seg_->header.writer_state.load(std::memory_order_acquire));
   }
   [[nodiscard]] LivenessReport liveness(int64_t now_ns) const noexcept;
+  // Whether a controller may act on `s` at `now_ns`: a sample, published within the last 2
+  // nominal periods by this clock (liveness()'s rule). wait_for_new_sample() hands out any sample
+  // newer than its last_seq however old it is: right after open() that is the newest sample of a
+  // writer that may have died long before.
+  [[nodiscard]] bool fresh(const State& s, int64_t now_ns) const noexcept {
+    const int64_t age_ns = now_ns - s.publish_time_ns;
+    return s.sample_seq != 0 && age_ns <= 2 * period_ns_ && age_ns >= -period_ns_;
+  }
 
   // For a controller whose samples stopped coming: is the writer alive? The segment's
   // writer_state, then the writer's process (writer_process.hpp: /proc, its start time as
-  // identified when this reader opened the segment). Syscalls, no allocation: the late path only.
+  // identified when this reader opened the segment; a process found then under writer_pid that
+  // has not lived since the segment was created is a reused pid: gone). Syscalls, no allocation:
+  // the late path only.
   [[nodiscard]] WriterCheck check_writer() const noexcept;
 
   // Writer restart: a new writer unlinks the old segment and creates a new one, so this
@@ -102,6 +113,7 @@ class SegmentReader {
   const Segment* seg_ = nullptr;
   int64_t period_ns_ = 0;
   ProcessIdentity writer_;  // writer_pid's process as found at open()/reopen()
+  bool writer_since_created_ = true;  // that process has lived since created_time_ns
   mutable StuckCounter state_stuck_, stats_stuck_;  // this reader's, reset by reopen()
 };
 
