@@ -191,5 +191,38 @@ TEST(CubestatControllerRestart, OnceOnAKilledControllerSaysGoneWithNoCurrentMoto
   EXPECT_EQ(text.out.find("torque"), std::string::npos) << "no torque shown as current:\n" << text.out;
 }
 
+// A controller that hangs (SIGSTOP: alive, not publishing) is STALE, not gone, and its motor is
+// not shown as current; once it runs again (SIGCONT) it is current again.
+TEST(CubestatControllerRestart, AHungControllerIsStaleWithNoCurrentMotorStateUntilItRunsAgain) {
+  const FixedSegment seg("ctrl_hung");
+  Controllers ctl{seg.name + ".controller", {}};
+  const pid_t pid = start_controller(ctl.name, "balance", true);
+  ASSERT_GT(pid, 0);
+  ctl.live.push_back(pid);
+  ::kill(pid, SIGSTOP);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, WUNTRACED), pid);
+  const timespec pause{0, 4 * kStaleAfterPeriods * kControllerPeriodNs};
+  ::nanosleep(&pause, nullptr);
+  const Output hung = run({"--shm", seg.name, "--once", "--json"});
+  const nlohmann::json h = nlohmann::json::parse(hung.out).at("controller");
+  ASSERT_TRUE(h.is_object()) << hung.out;
+  EXPECT_EQ(h.value("writer", ""), "stale") << h.dump();
+  EXPECT_EQ(h.value("current", true), false) << h.dump();
+  EXPECT_TRUE(h.at("motor_enabled").is_null()) << h.dump();
+  EXPECT_NE(run({"--shm", seg.name, "--once"}).out.find("controller balance (none), STALE (pid " + std::to_string(pid)),
+            std::string::npos);
+
+  ::kill(pid, SIGCONT);
+  nlohmann::json a = nlohmann::json::object();
+  for (int i = 0; i < 20 && a.value("writer", "") != "running"; ++i) {  // a loaded machine may delay it
+    ::nanosleep(&pause, nullptr);
+    const nlohmann::json c = nlohmann::json::parse(run({"--shm", seg.name, "--once", "--json"}).out).at("controller");
+    if (c.is_object()) a = c;
+  }
+  EXPECT_EQ(a.value("writer", ""), "running") << a.dump();
+  EXPECT_EQ(a.at("motor_enabled"), true) << a.dump();
+}
+
 }  // namespace
 }  // namespace cubed::cubestat::test

@@ -1,4 +1,5 @@
 // --once --json prints exactly one object with the documented keys and the segment's values.
+#include <cstring>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -137,6 +138,28 @@ TEST(CubestatJson, TheControllersStatusIsShownWhenOnePublishes) {
                           "ridden 2, faults 5, longest gap 14.5 ms"),
             std::string::npos)
       << once.out;
+}
+
+// The controller's text fields come from another process: one that fills them to the end, with
+// no NUL, is shown up to its size, never with the bytes after it.
+TEST(CubestatJson, ControllerTextWithoutANulIsCutAtItsSize) {
+  const FixedSegment seg("json_ctrl_text");
+  auto channel = shm::ChannelWriter<shm::ControllerStatus>::create(seg.name + ".controller", kHour);
+  shm::ControllerStatus st{};
+  st.seq = 1;
+  st.time_ns = shm::monotonic_ns();
+  std::memset(st.mode_text, 'm', sizeof st.mode_text);
+  std::memset(st.reason_text, 'r', sizeof st.reason_text);
+  st.late_samples = 0x4141414141414141ULL;  // "AAAAAAAA" right after the reason
+  channel.publish(st);
+  const Output o = run({"--shm", seg.name, "--once", "--json"});
+  ASSERT_EQ(o.exit_status, 0) << o.err;
+  const auto c = nlohmann::json::parse(o.out).at("controller");
+  EXPECT_EQ(c.at("mode"), std::string(sizeof st.mode_text, 'm'));
+  EXPECT_EQ(c.at("reason"), std::string(sizeof st.reason_text, 'r'));
+  const Output text = run({"--shm", seg.name, "--once"});
+  EXPECT_NE(text.out.find("controller " + std::string(16, 'm') + " (" + std::string(64, 'r') + "),"), std::string::npos)
+      << text.out;
 }
 
 TEST(CubestatJson, HistJsonCarriesTheBins) {
