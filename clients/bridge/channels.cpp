@@ -1,9 +1,10 @@
 #include "channels.hpp"
 
+#include <cstdio>
+#include <cstring>
 #include <string>
 #include <utility>
 
-#include "controller_view.hpp"
 #include "counters.hpp"
 #include "snapshot.hpp"
 
@@ -18,6 +19,8 @@ json number(const char* d) { return typed("number", d); }
 json integer(const char* d) { return typed("integer", d); }
 json boolean(const char* d) { return typed("boolean", d); }
 json text(const char* d) { return typed("string", d); }
+// A claim about the motor now: null while its writer is not live (not its last words).
+json claim(const char* type, const char* d) { return {{"type", json::array({type, "null"})}, {"description", d}}; }
 json object(const char* description, json properties) {
   json required = json::array();
   for (const auto& [key, value] : properties.items()) required.push_back(key);
@@ -88,18 +91,25 @@ json jitter_schema() {
   return object("the loop's latency summaries over the last complete second", std::move(p));
 }
 
+constexpr const char* kWriterDescription =
+    "the writer as the bridge sees it: live, late (nothing new, its process alive), gone (exited or killed), "
+    "stopped (shut down) or none; only a live writer's values are shown";
+
 json controller_schema() {
   return object(
       "the controller beside cubed (cube-balancer): its status, its motor command, the driver's report",
-      {{"present", boolean("a controller publishes its status")},
-       {"mode", text("the controller's mode, e.g. balance")},
-       {"reason", text("why the motor is off, or none")},
+      {{"present", boolean("a controller's status channel has a status")},
+       {"live", boolean("the controller writes its status now: only then are mode and motor_enabled current")},
+       {"writer", text(kWriterDescription)},
+       {"pid", integer("the controller's process id (0: none)")},
+       {"mode", text("the controller's mode, e.g. balance; none, late, gone or stopped when it is not live")},
+       {"reason", text("why the motor is off, or none; when not live, what its last status said")},
        {"stopped", boolean("the controller shut down")},
        {"age_ns", integer("age of the status, ns")},
-       {"torque_nm", number("torque commanded this cycle, N m")},
-       {"motor_enabled", boolean("the output has the motor on")},
-       {"brake", boolean("the brake is commanded on")},
-       {"holding", boolean("no new sample: the last command is held")},
+       {"torque_nm", claim("number", "torque commanded this cycle, N m (null unless live)")},
+       {"motor_enabled", claim("boolean", "the output has the motor on (null unless live)")},
+       {"brake", claim("boolean", "the brake is commanded on (null unless live)")},
+       {"holding", claim("boolean", "no new sample: the last command is held (null unless live)")},
        {"sample_seq", integer("the newest state sample the controller has")},
        {"late_samples", integer("samples late while cubed lived")},
        {"held_cycles", integer("cycles that held the last command")},
@@ -108,19 +118,23 @@ json controller_schema() {
        {"faults", integer("entries into the fault mode")},
        {"longest_gap_ns", integer("longest gap between two samples' publish times, ns")},
        {"command", object("the motor command channel",
-                          {{"present", boolean("a controller writes commands")},
+                          {{"present", boolean("a controller has written commands")},
+                           {"live", boolean("its writer writes commands now")},
+                           {"writer", text(kWriterDescription)},
                            {"seq", integer("command number")},
-                           {"torque_nm", number("commanded torque, N m")},
-                           {"enable", boolean("the driver may apply the torque")},
-                           {"brake", boolean("engage the wheel brake")}})},
+                           {"torque_nm", claim("number", "commanded torque, N m (null unless live)")},
+                           {"enable", claim("boolean", "the driver may apply the torque (null unless live)")},
+                           {"brake", claim("boolean", "engage the wheel brake (null unless live)")}})},
        {"motor", object("the motor driver's report",
-                        {{"present", boolean("a driver reports")},
+                        {{"present", boolean("a driver has reported")},
+                         {"live", boolean("the driver reports now")},
+                         {"writer", text(kWriterDescription)},
                          {"seq", integer("report number")},
-                         {"wheel_speed_rad_s", number("wheel speed relative to the body, rad/s")},
-                         {"applied_torque_nm", number("torque the driver applies now, N m")},
-                         {"enabled", boolean("the output stage is on")},
-                         {"brake", boolean("the brake is on")},
-                         {"watchdog", text("ok, or why the driver turned itself off")}})}});
+                         {"wheel_speed_rad_s", claim("number", "wheel speed relative to the body, rad/s (null unless live)")},
+                         {"applied_torque_nm", claim("number", "torque the driver applies now, N m (null unless live)")},
+                         {"enabled", claim("boolean", "the output stage is on (null unless live)")},
+                         {"brake", claim("boolean", "the brake is on (null unless live)")},
+                         {"watchdog", text("ok, or why the driver turned itself off; the writer's state unless live")}})}});
 }
 
 json status_schema() {
@@ -128,6 +142,8 @@ json status_schema() {
   for (const cubestat::CounterName& c : cubestat::kCounterNames) counters[c.name] = integer("count since cubed started");
   return object("cubed's fault counters since start, its liveness, and the bridge's own counters, 1 Hz",
                 {{"liveness", text("starting, running, stale, busy or stopped")},
+                 {"writer", text("cubed as the bridge sees it: live, late (its process alive), gone (exited or "
+                                 "killed) or stopped")},
                  {"age_s", number("age of the newest sample, s")},
                  {"rt_degraded", boolean("cubed runs without real-time priority or locked memory")},
                  {"simulated", boolean("the sensors are the simulated cube's")},
@@ -137,6 +153,9 @@ json status_schema() {
                                     {"samples_read", integer("ring samples read")},
                                     {"ring_lost", integer("samples overwritten before the bridge read them")},
                                     {"messages_dropped", integer("messages dropped from slow clients' queues")},
+                                    {"requests_refused", integer("client requests refused (answered with an error)")},
+                                    {"clients_disconnected", integer("clients closed for exceeding a bound")},
+                                    {"clients_refused", integer("connections turned away: too many clients")},
                                     {"segment_reopens", integer("a restarted cubed's segment mapped")}})}});
 }
 
@@ -151,7 +170,41 @@ const char* watchdog_text(uint32_t w) {
   return "unknown";
 }
 
+// A text field up to its NUL or its end: another process wrote it, a NUL is not promised.
+template <std::size_t N>
+std::string text_of(const char (&field)[N]) {
+  return std::string(field, strnlen(field, N));
+}
+
+// "spin-up, motor on, torque 0.060 N m" / "idle (stopped), motor off".
+std::string last_status_text(const shm::ControllerStatus& s) {
+  char torque[32];
+  std::snprintf(torque, sizeof torque, "%.3f", s.torque_nm);
+  const std::string reason = text_of(s.reason_text);
+  return text_of(s.mode_text) +
+         (reason.empty() || reason == "none" ? "" : " (" + reason + ")") +
+         ((s.flags & shm::kControllerMotorEnabled) != 0 ? ", motor on, torque " + std::string(torque) + " N m"
+                                                        : ", motor off");
+}
+
+std::string seconds_text(int64_t ns) {
+  char t[32];
+  std::snprintf(t, sizeof t, "%.1f s", static_cast<double>(ns) * 1e-9);
+  return t;
+}
+
 }  // namespace
+
+const char* writer_view_name(WriterView v) noexcept {
+  switch (v) {
+    case WriterView::none: return "none";
+    case WriterView::live: return "live";
+    case WriterView::late: return "late";
+    case WriterView::gone: return "gone";
+    case WriterView::stopped: return "stopped";
+  }
+  return "unknown";
+}
 
 json channel_schema(ChannelId id) {
   switch (id) {
@@ -206,36 +259,80 @@ ordered_json jitter_payload(const shm::Stats& stats) {
 }
 
 ordered_json controller_payload(const ControllerInputs& in) {
-  // The status as cubestat --json shows it; with no controller, a named "none".
-  shm::ControllerStatus s = in.status.value_or(shm::ControllerStatus{});
-  if (!in.status) {
-    shm::set_text(s.mode_text, "none");
-    shm::set_text(s.reason_text, "no controller");
+  const ChannelView<shm::ControllerStatus>& st = in.status;
+  const shm::ControllerStatus s = st.last.value_or(shm::ControllerStatus{});
+  const bool live = st.live();
+  const int64_t age_ns = st.last ? in.now_ns - s.time_ns : 0;
+  // A claim about the motor now: the value while its writer is live, else null (unknown).
+  const auto now = [](bool is_live, auto value) { return is_live ? ordered_json(value) : ordered_json(); };
+  std::string mode = text_of(s.mode_text);
+  std::string reason = text_of(s.reason_text);
+  if (!live) {
+    const std::string pid = "controller pid " + std::to_string(st.pid);
+    const std::string last = st.last ? "; its last status (" + seconds_text(age_ns) + " old): " + last_status_text(s) : "";
+    reason = "no controller";
+    switch (st.writer) {
+      case WriterView::late: reason = pid + " writes nothing, its process alive (hung or stopped by a signal)"; break;
+      case WriterView::gone: reason = pid + " exited or was killed"; break;
+      case WriterView::stopped: reason = pid + " shut down"; break;
+      case WriterView::none:
+      case WriterView::live: break;
+    }
+    mode = st.writer == WriterView::live ? "none" : writer_view_name(st.writer);
+    reason += last;
   }
-  const cubestat::ControllerView view{s, in.status ? in.now_ns - s.time_ns : 0, in.status_stopped};
-  ordered_json j = {{"present", in.status.has_value()}};
-  const ordered_json status = cubestat::controller_json(view);
-  for (const auto& [key, value] : status.items()) j[key] = value;
-  const shm::MotorCommand c = in.command.value_or(shm::MotorCommand{});
-  j["command"] = {{"present", in.command.has_value()}, {"seq", c.seq}, {"torque_nm", c.torque_nm},
-                  {"enable", (c.flags & shm::kMotorEnable) != 0}, {"brake", (c.flags & shm::kBrakeOn) != 0}};
-  const shm::MotorReport r = in.report.value_or(shm::MotorReport{});
-  j["motor"] = {{"present", in.report.has_value()},
+  ordered_json j;
+  j["present"] = st.last.has_value();
+  j["live"] = live;
+  j["writer"] = writer_view_name(st.writer);
+  j["pid"] = st.pid;
+  j["mode"] = mode;
+  j["reason"] = reason;
+  j["stopped"] = st.writer == WriterView::stopped;
+  j["age_ns"] = age_ns;
+  j["torque_nm"] = now(live, s.torque_nm);
+  j["motor_enabled"] = now(live, (s.flags & shm::kControllerMotorEnabled) != 0);
+  j["brake"] = now(live, (s.flags & shm::kControllerBrakeOn) != 0);
+  j["holding"] = now(live, (s.flags & shm::kControllerHolding) != 0);
+  j["sample_seq"] = s.sample_seq;
+  j["late_samples"] = s.late_samples;
+  j["held_cycles"] = s.held_cycles;
+  j["writer_lost"] = s.writer_lost;
+  j["rejected_ridden"] = s.rejected_ridden;
+  j["faults"] = s.faults;
+  j["longest_gap_ns"] = s.longest_gap_ns;
+  const shm::MotorCommand c = in.command.last.value_or(shm::MotorCommand{});
+  const bool command_live = in.command.live();
+  j["command"] = {{"present", in.command.last.has_value()},
+                  {"live", command_live},
+                  {"writer", writer_view_name(in.command.writer)},
+                  {"seq", c.seq},
+                  {"torque_nm", now(command_live, c.torque_nm)},
+                  {"enable", now(command_live, (c.flags & shm::kMotorEnable) != 0)},
+                  {"brake", now(command_live, (c.flags & shm::kBrakeOn) != 0)}};
+  const shm::MotorReport r = in.report.last.value_or(shm::MotorReport{});
+  const bool report_live = in.report.live();
+  j["motor"] = {{"present", in.report.last.has_value()},
+                {"live", report_live},
+                {"writer", writer_view_name(in.report.writer)},
                 {"seq", r.seq},
-                {"wheel_speed_rad_s", r.wheel_speed_rad_s},
-                {"applied_torque_nm", r.applied_torque_nm},
-                {"enabled", (r.flags & shm::kReportMotorEnabled) != 0},
-                {"brake", (r.flags & shm::kReportBrakeOn) != 0},
-                {"watchdog", in.report ? watchdog_text(r.watchdog) : "absent"}};
+                {"wheel_speed_rad_s", now(report_live, r.wheel_speed_rad_s)},
+                {"applied_torque_nm", now(report_live, r.applied_torque_nm)},
+                {"enabled", now(report_live, (r.flags & shm::kReportMotorEnabled) != 0)},
+                {"brake", now(report_live, (r.flags & shm::kReportBrakeOn) != 0)},
+                {"watchdog", report_live ? watchdog_text(r.watchdog)
+                             : in.report.writer == WriterView::none ? "absent"
+                                                                    : writer_view_name(in.report.writer)}};
   return j;
 }
 
-ordered_json status_payload(const shm::Stats& stats, const shm::LivenessReport& live, uint64_t writer_flags,
-                            const BridgeCounters& bridge) {
+ordered_json status_payload(const shm::Stats& stats, const shm::LivenessReport& live, WriterView writer,
+                            uint64_t writer_flags, const BridgeCounters& bridge) {
   ordered_json counters;
   for (const cubestat::CounterName& c : cubestat::kCounterNames) counters[c.name] = stats.counters.*c.field;
   ordered_json j;
   j["liveness"] = cubestat::liveness_name(live.liveness);
+  j["writer"] = writer_view_name(writer);
   j["age_s"] = live.age_ns < 0 ? 0.0 : static_cast<double>(live.age_ns) * 1e-9;
   j["rt_degraded"] = (writer_flags & shm::kRtDegraded) != 0;
   j["simulated"] = (writer_flags & shm::kSimulated) != 0;
@@ -244,6 +341,9 @@ ordered_json status_payload(const shm::Stats& stats, const shm::LivenessReport& 
                  {"samples_read", bridge.samples_read},
                  {"ring_lost", bridge.ring_lost},
                  {"messages_dropped", bridge.messages_dropped},
+                 {"requests_refused", bridge.requests_refused},
+                 {"clients_disconnected", bridge.clients_disconnected},
+                 {"clients_refused", bridge.clients_refused},
                  {"segment_reopens", bridge.segment_reopens}};
   return j;
 }

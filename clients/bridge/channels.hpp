@@ -33,13 +33,36 @@ enum ChannelId : uint32_t {
 [[nodiscard]] nlohmann::ordered_json state_payload(const shm::RingSample& s, uint32_t missed_edges);
 [[nodiscard]] nlohmann::ordered_json jitter_payload(const shm::Stats& stats);
 
+// How the bridge sees a channel's writer: the word in the payloads' "writer" fields. A monitor
+// shows a writer's values as current only while it is live; a dead controller's last status
+// ("motor on") is never repeated as if it were.
+enum class WriterView : uint8_t {
+  none,     // no channel (no such writer runs), or nothing written on it yet
+  live,     // its newest message is recent
+  late,     // nothing new for a while, its process alive (stopped by a signal, hung)
+  gone,     // its process exited or was killed (kill -9), or it died in the middle of a write
+  stopped,  // it shut down and marked its channel stopped
+};
+[[nodiscard]] const char* writer_view_name(WriterView v) noexcept;
+
+// A channel as read at one poll: its newest message (if any), how its writer is seen, its pid.
+template <class T>
+struct ChannelView {
+  std::optional<T> last;
+  WriterView writer = WriterView::none;
+  int64_t pid = 0;
+  [[nodiscard]] bool live() const noexcept { return writer == WriterView::live && last.has_value(); }
+};
+
 struct ControllerInputs {
-  std::optional<shm::ControllerStatus> status;  // absent: no controller publishes its status
-  bool status_stopped = false;                  // the controller shut down
-  std::optional<shm::MotorCommand> command;
-  std::optional<shm::MotorReport> report;
+  ChannelView<shm::ControllerStatus> status;  // none: no controller publishes its status
+  ChannelView<shm::MotorCommand> command;
+  ChannelView<shm::MotorReport> report;
   int64_t now_ns = 0;
 };
+// A channel that is not live shows its writer's state instead of its claims: the mode is
+// "none", "late", "gone" or "stopped", motor_enabled, brake, enable, the torques and the wheel
+// speed null (unknown), and the reason says what the last status was and how old it is.
 [[nodiscard]] nlohmann::ordered_json controller_payload(const ControllerInputs& in);
 
 // What the bridge itself counts, for /cube/status.
@@ -48,9 +71,14 @@ struct BridgeCounters {
   uint64_t samples_read = 0;     // ring samples read since start
   uint64_t ring_lost = 0;        // samples the ring overwrote before the bridge read them
   uint64_t messages_dropped = 0; // messages dropped from slow clients' queues, all clients
+  uint64_t requests_refused = 0; // client requests answered with an error, all clients
+  uint64_t clients_disconnected = 0;  // clients closed for exceeding a bound
+  uint64_t clients_refused = 0;  // connections turned away: too many clients
   uint64_t segment_reopens = 0;  // a restarted cubed's new segment mapped
 };
+// writer: cubed as the bridge sees it (live while its liveness is running or starting).
 [[nodiscard]] nlohmann::ordered_json status_payload(const shm::Stats& stats, const shm::LivenessReport& live,
-                                                    uint64_t writer_flags, const BridgeCounters& bridge);
+                                                    WriterView writer, uint64_t writer_flags,
+                                                    const BridgeCounters& bridge);
 
 }  // namespace cubed::bridge

@@ -60,9 +60,12 @@ constexpr const char* kDescription =
     "  /cube/jitter      the loop's last-second latency summaries (period, wakeup, bus,\n"
     "                    processing, total: p50/p99/p999/max ns), once a second\n"
     "  /cube/controller  the controller's mode, reason and torque, its motor command and the\n"
-    "                    driver's report, whenever the controller writes its status\n"
-    "  /cube/status      cubed's fault counters and liveness, and the bridge's own counters\n"
-    "                    (clients, ring_lost, messages_dropped), once a second\n"
+    "                    driver's report, whenever the controller writes its status; each\n"
+    "                    with \"writer\": live, late, gone, stopped or none (below)\n"
+    "  /cube/status      cubed's fault counters and liveness (\"writer\": live, late, gone,\n"
+    "                    stopped), and the bridge's own counters (clients, ring_lost,\n"
+    "                    messages_dropped, requests_refused, clients_disconnected,\n"
+    "                    clients_refused), once a second\n"
     "Timestamps are CLOCK_MONOTONIC: Foxglove shows them as a date in 1970 plus the uptime.\n\n"
     "Open it in Foxglove: Open connection -> Foxglove WebSocket -> ws://cube:8765 (the cube's\n"
     "host name; on the machine itself ws://127.0.0.1:8765). Then Layout -> Import from file:\n"
@@ -70,23 +73,67 @@ constexpr const char* kDescription =
     "phi_dot, phi_ddot, wheel speed and torque beside a table of the state.\n\n"
     "It listens on 127.0.0.1:8765 unless [server] listen or --listen says otherwise; give\n"
     "0.0.0.0:8765 explicitly to reach a cube on the lab network (the protocol has no\n"
-    "authentication: anyone who can connect sees the state, nobody can change anything).\n\n"
+    "authentication: anyone who can connect sees the state). Nobody can change anything: a\n"
+    "client can only subscribe and unsubscribe; every other request, and any binary message,\n"
+    "is refused with a status reply.\n\n"
     "It never disturbs the service: it runs at SCHED_OTHER, maps everything read-only (cubed\n"
-    "never waits for a reader), and polls every [server] poll_ms. Each client has its own queue\n"
-    "of [server] queue_messages messages: a slow or stalled client loses its oldest messages\n"
-    "(counted in /cube/status bridge.messages_dropped and logged when it disconnects) and never\n"
-    "holds up the reader or the other clients; at most [server] max_clients at once. Memory is\n"
-    "bounded by max_clients x queue_messages messages of ~700 bytes.\n\n"
+    "never waits for a reader), and polls every [server] poll_ms.\n\n"
+    "@BOUNDS@\n\n"
+    "A monitor never shows a dead writer as live. A channel's writer is live while its newest\n"
+    "message is recent (within 10 of its periods, at least 50 ms); otherwise late if its\n"
+    "process lives (hung, or stopped by a signal), gone if it exited or was killed (kill -9),\n"
+    "stopped if it shut down. While the controller is not live, /cube/controller says so in\n"
+    "\"mode\" (late, gone, stopped, none), its \"reason\" tells its last status and how old it\n"
+    "is, and motor_enabled, brake, torque (and the command's and driver's likewise) are null,\n"
+    "not the dead controller's last \"motor on\".\n\n"
     "If cubed is not running yet, it waits, looking for the segment once a second; when cubed\n"
-    "restarts, it maps the new segment and goes on (clients stay connected).\n\n"
+    "restarts, it maps the new segment and goes on (clients stay connected). A controller or\n"
+    "driver that is gone or stopped is looked for once a second: a restarted one is followed.\n\n"
     "Exit status: 0 after SIGTERM/SIGINT (--check-config: the file is valid); 1 the address\n"
     "cannot be bound, or another failure; 2 usage or configuration error.";
+
+// The per-client bounds (session.hpp, server.hpp), stated from the constants the code uses.
+std::string bounds_text() {
+  using cubed::bridge::Server;
+  using cubed::bridge::Session;
+  const auto n = [](auto v) { return std::to_string(v); };
+  const auto kib = [](std::size_t bytes) { return std::to_string(bytes / 1024) + " KiB"; };
+  return "At most [server] max_clients clients at once (one more is answered 503; beyond " + n(Server::kMaxRefusing) +
+         " more\n"
+         "at once, connections are closed unanswered). Whatever a client does, what it costs is\n"
+         "bounded, so it cannot make the bridge lose samples for the others or grow without bound\n"
+         "(each counted in /cube/status):\n"
+         "  - at most " + n(Session::kMaxSubscriptions) + " subscriptions per client and " +
+         n(cubed::bridge::kMaxIdsPerRequest) + " ids per request (a request with more is\n"
+         "    refused whole); a subscription id already in use, or repeated, is refused;\n"
+         "  - requests of at most " + kib(cubed::bridge::kMaxRequestBytes) + " (a larger one closes the client), read at most " +
+         n(Session::kRequestBurst) + " at once\n"
+         "    and " + n(Session::kRequestsPerSecond) + " per second: beyond that the client's next request waits in its socket;\n"
+         "  - one status reply per refused request (requests_refused), quoting at most " + n(cubed::bridge::kMaxEchoBytes) +
+         " bytes\n"
+         "    of it; a client with more than " + n(Session::kMaxControl) + " replies or " + kib(Session::kMaxControlBytes) +
+         " of them unread is disconnected\n"
+         "    (clients_disconnected);\n"
+         "  - a queue of [server] queue_messages messages and at most " + n(Session::kMaxQueueBytes / (1024 * 1024)) +
+         " MiB of them: a slow or\n"
+         "    stalled client loses its oldest (messages_dropped, and logged when it disconnects),\n"
+         "    and never holds up the reader or the other clients;\n"
+         "  - the HTTP upgrade within " + n(Session::kHandshakeTimeout.count()) + " s, with a body of at most " +
+         kib(Session::kMaxHttpBodyBytes) + ".\n"
+         "So memory is bounded by about max_clients x 1.2 MiB.";
+}
+
+std::string description() {
+  std::string d = kDescription;
+  const std::string tag = "@BOUNDS@";
+  return d.replace(d.find(tag), tag.size(), bounds_text());
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace cubed;
-  CLI::App app{kDescription, "cube-bridge"};
+  CLI::App app{description(), "cube-bridge"};
   std::string config_path = bridge::kDefaultConfigPath;
   std::string check_path;
   std::string listen;

@@ -30,7 +30,16 @@ std::string advertise_json(const std::vector<ChannelInfo>& channels) {
 }
 
 std::string status_json(int level, std::string_view message) {
-  return json{{"op", "status"}, {"level", level}, {"message", message}}.dump();
+  // replace: a message is never refused for its bytes (invalid UTF-8 becomes U+FFFD).
+  return json{{"op", "status"}, {"level", level}, {"message", message}}.dump(-1, ' ', false,
+                                                                               json::error_handler_t::replace);
+}
+
+std::string echo(std::string_view text) {
+  if (text.size() <= kMaxEchoBytes) return std::string(text);
+  std::size_t n = kMaxEchoBytes;
+  while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;  // not inside a character
+  return std::string(text.substr(0, n)) + "...";
 }
 
 MessageDataHeader message_data_header(uint32_t subscription_id, uint64_t timestamp_ns) noexcept {
@@ -48,6 +57,9 @@ bool is_u32(const json& v) { return v.is_number_unsigned() && v.get<uint64_t>() 
 ClientRequest parse_subscribe(const json& j) {
   const auto it = j.find("subscriptions");
   if (it == j.end() || !it->is_array()) return MalformedRequest{"subscribe: no array \"subscriptions\""};
+  if (it->size() > kMaxIdsPerRequest)
+    return MalformedRequest{"subscribe: " + std::to_string(it->size()) + " subscriptions in one request, at most " +
+                            std::to_string(kMaxIdsPerRequest)};
   SubscribeRequest r;
   for (const json& s : *it) {
     if (!s.is_object() || !s.contains("id") || !s.contains("channelId") || !is_u32(s["id"]) || !is_u32(s["channelId"]))
@@ -60,6 +72,9 @@ ClientRequest parse_subscribe(const json& j) {
 ClientRequest parse_unsubscribe(const json& j) {
   const auto it = j.find("subscriptionIds");
   if (it == j.end() || !it->is_array()) return MalformedRequest{"unsubscribe: no array \"subscriptionIds\""};
+  if (it->size() > kMaxIdsPerRequest)
+    return MalformedRequest{"unsubscribe: " + std::to_string(it->size()) + " ids in one request, at most " +
+                            std::to_string(kMaxIdsPerRequest)};
   UnsubscribeRequest r;
   for (const json& id : *it) {
     if (!is_u32(id)) return MalformedRequest{"unsubscribe: \"subscriptionIds\" must be integers"};

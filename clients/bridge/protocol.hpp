@@ -27,6 +27,17 @@ struct ChannelInfo {
 // level: 0 info, 1 warning, 2 error.
 [[nodiscard]] std::string status_json(int level, std::string_view message);
 
+// What a client sent, as a status reply may quote it: at most kMaxEchoBytes (cut at a UTF-8
+// character), "..." when cut. A reply never grows with the request.
+inline constexpr std::size_t kMaxEchoBytes = 40;
+[[nodiscard]] std::string echo(std::string_view text);
+
+// The largest request frame read; a larger one closes the client (a viewer's are < 2 KiB).
+inline constexpr std::size_t kMaxRequestBytes = 64 * 1024;
+// Subscriptions (or ids to unsubscribe) in one request; a request with more is refused whole,
+// before any is built. A viewer subscribes each channel (4) once.
+inline constexpr std::size_t kMaxIdsPerRequest = 32;
+
 // Message data: opcode 0x01, uint32 subscription id, uint64 receive timestamp (ns), both
 // little-endian, then the payload. The header is kept apart so one payload serves every client.
 inline constexpr uint8_t kMessageDataOpcode = 0x01;

@@ -61,19 +61,41 @@ void SegmentSource::read_ring(std::vector<Message>& out) {
 void SegmentSource::read_controller(int64_t now_ns, std::vector<Message>& out) {
   ControllerInputs in;
   in.now_ns = now_ns;
-  in.status = controller_.read(now_ns, &in.status_stopped);
+  in.status = controller_.read(now_ns);
   in.command = command_.read(now_ns);
   in.report = report_.read(now_ns);
-  // A new status every controller cycle; without a controller, once a second that there is none.
-  if (in.status) {
-    if (in.status->seq == last_controller_seq_) return;
-    last_controller_seq_ = in.status->seq;
+  // A live controller: each new status (it writes one every cycle). Not live (none, late,
+  // gone, stopped): at once when that changes, then once a second.
+  const bool changed = in.status.writer != last_controller_writer_ || in.status.pid != last_controller_pid_;
+  const bool live = in.status.live();
+  if (live) {
+    if (!changed && in.status.last->seq == last_controller_seq_) return;
+    last_controller_seq_ = in.status.last->seq;
   } else {
-    if (now_ns < next_idle_controller_ns_) return;
+    if (!changed && now_ns < next_idle_controller_ns_) return;
     next_idle_controller_ns_ = now_ns + shm::kNsPerSecond;
   }
-  const int64_t t = in.status ? in.status->time_ns : now_ns;
+  last_controller_writer_ = in.status.writer;
+  last_controller_pid_ = in.status.pid;
+  const int64_t t = live ? in.status.last->time_ns : now_ns;
   out.push_back({kControllerChannel, static_cast<uint64_t>(t), dump(controller_payload(in))});
+}
+
+WriterView SegmentSource::state_writer(const shm::LivenessReport& live) const noexcept {
+  switch (live.liveness) {
+    case shm::Liveness::starting:
+    case shm::Liveness::running: return WriterView::live;
+    case shm::Liveness::stopped: return WriterView::stopped;
+    case shm::Liveness::stale:
+    case shm::Liveness::busy: break;
+  }
+  // No sample for 2 periods, or stuck mid-write: its process decides (syscalls, once a second).
+  switch (reader_->check_writer()) {
+    case shm::WriterCheck::alive: return WriterView::late;
+    case shm::WriterCheck::stopped: return WriterView::stopped;
+    case shm::WriterCheck::gone: return WriterView::gone;
+  }
+  return WriterView::gone;
 }
 
 void SegmentSource::poll(int64_t now_ns, const BridgeCounters& server, std::vector<Message>& out) {
@@ -89,20 +111,26 @@ void SegmentSource::poll(int64_t now_ns, const BridgeCounters& server, std::vect
   read_ring(out);
 
   shm::Stats stats{};
-  if (reader_->read_stats(stats) != shm::ReadResult::ok) return;
-  if (stats.window_start_ns != last_window_ns_ && stats.last_second[shm::kPeriod].count > 0) {
-    last_window_ns_ = stats.window_start_ns;
-    // Stamped at the window's end: the second these figures describe has just closed.
-    out.push_back({kJitterChannel, stats.window_start_ns + static_cast<uint64_t>(shm::kNsPerSecond),
-                   dump(jitter_payload(stats))});
+  if (reader_->read_stats(stats) == shm::ReadResult::ok) {
+    last_stats_ = stats;
+    if (stats.window_start_ns != last_window_ns_ && stats.last_second[shm::kPeriod].count > 0) {
+      last_window_ns_ = stats.window_start_ns;
+      // Stamped at the window's end: the second these figures describe has just closed.
+      out.push_back({kJitterChannel, stats.window_start_ns + static_cast<uint64_t>(shm::kNsPerSecond),
+                     dump(jitter_payload(stats))});
+    }
   }
+  // The status comes every second whatever the stats do: a cubed that died in the middle of
+  // writing them must still be shown gone (with the counters last read whole).
   if (now_ns >= next_status_ns_) {
     next_status_ns_ = now_ns + shm::kNsPerSecond;
-    BridgeCounters c = counters_;
-    c.clients = server.clients;
-    c.messages_dropped = server.messages_dropped;
+    BridgeCounters c = server;
+    c.samples_read = counters_.samples_read;
+    c.ring_lost = counters_.ring_lost;
+    c.segment_reopens = counters_.segment_reopens;
+    const shm::LivenessReport live = reader_->liveness(now_ns);
     out.push_back({kStatusChannel, static_cast<uint64_t>(now_ns),
-                   dump(status_payload(stats, reader_->liveness(now_ns), reader_->header().flags, c))});
+                   dump(status_payload(last_stats_, live, state_writer(live), reader_->header().flags, c))});
   }
 }
 

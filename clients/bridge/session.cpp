@@ -1,5 +1,6 @@
 #include "session.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <utility>
@@ -10,6 +11,8 @@
 #include <boost/beast/http/read.hpp>
 #include <boost/beast/http/write.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
+
+#include <cubed/shm/clock.hpp>
 
 #include "channels.hpp"
 
@@ -44,12 +47,13 @@ bool known_channel(uint32_t id) {
 
 }  // namespace
 
-Session::Session(boost::asio::ip::tcp::socket socket, SessionOptions options, std::shared_ptr<uint64_t> dropped_total,
+Session::Session(boost::asio::ip::tcp::socket socket, SessionOptions options, std::shared_ptr<ClientCounters> counters,
                  std::function<void(const std::string&)> on_log)
     : ws_(std::move(socket)),
       options_(std::move(options)),
-      dropped_total_(std::move(dropped_total)),
-      on_log_(std::move(on_log)) {
+      counters_(std::move(counters)),
+      on_log_(std::move(on_log)),
+      read_timer_(ws_.get_executor()) {
   beast::error_code ec;
   beast::get_lowest_layer(ws_).socket().set_option(boost::asio::socket_base::send_buffer_size(kSendBufferBytes), ec);
   // Each message is a small frame that should leave at once: no Nagle (with the peer's delayed
@@ -60,8 +64,10 @@ Session::Session(boost::asio::ip::tcp::socket socket, SessionOptions options, st
 }
 
 void Session::start() {
-  beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(30));
-  http::async_read(beast::get_lowest_layer(ws_), in_, request_,
+  beast::get_lowest_layer(ws_).expires_after(kHandshakeTimeout);
+  parser_.emplace();
+  parser_->body_limit(kMaxHttpBodyBytes);  // the header's own limit is Beast's 8 KiB
+  http::async_read(beast::get_lowest_layer(ws_), in_, *parser_,
                    [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_request(ec); });
 }
 
@@ -81,6 +87,8 @@ void Session::reply_http(unsigned status, std::string body) {
 
 void Session::on_request(beast::error_code ec) {
   if (ec) return fail("HTTP request: " + ec.message());
+  request_ = parser_->release();
+  parser_.reset();
   if (!websocket::is_upgrade(request_)) {
     return reply_http(200, "cube-bridge: the balancing cube's state as a Foxglove WebSocket server.\n"
                            "In Foxglove: Open connection -> Foxglove WebSocket -> " + options_.url_hint + "\n");
@@ -101,7 +109,7 @@ void Session::on_request(beast::error_code ec) {
     res.set(http::field::server, name);
     res.set(http::field::sec_websocket_protocol, std::string(kSubprotocol));
   }));
-  ws_.read_message_max(64 * 1024);
+  ws_.read_message_max(kMaxRequestBytes);
   ws_.async_accept(request_, [self = shared_from_this()](beast::error_code e) { self->on_accept(e); });
 }
 
@@ -119,51 +127,94 @@ void Session::read() {
 }
 
 void Session::on_read(beast::error_code ec) {
+  if (ec == websocket::error::message_too_big)
+    return disconnect("a request over " + std::to_string(kMaxRequestBytes / 1024) + " KiB");
   if (ec) return fail(ec == websocket::error::closed ? "closed by the client" : ec.message());
   if (ws_.got_text()) handle(beast::buffers_to_string(in_.data()));
+  else refuse(2, "binary messages (client publishing) are not accepted: cube-bridge only publishes");
   in_.consume(in_.size());
-  if (!closed_) read();
+  if (!closed_) read_in_turn();
+}
+
+void Session::read_in_turn() {
+  // A token bucket (as GCRA): each request moves the theoretical arrival time on by one
+  // interval; more than kRequestBurst intervals ahead of now, the next read waits.
+  constexpr int64_t interval_ns = shm::kNsPerSecond / kRequestsPerSecond;
+  const int64_t now = shm::monotonic_ns();
+  request_tat_ns_ = std::max(request_tat_ns_, now) + interval_ns;
+  const int64_t wait_ns = request_tat_ns_ - now - kRequestBurst * interval_ns;
+  if (wait_ns <= 0) return read();
+  read_timer_.expires_after(std::chrono::nanoseconds(wait_ns));
+  read_timer_.async_wait([self = shared_from_this()](beast::error_code e) {
+    if (!e && !self->closed_) self->read();
+  });
+}
+
+void Session::refuse(int level, const std::string& why) {
+  ++counters_->requests_refused;
+  send_control(status_json(level, why));
 }
 
 void Session::handle(const std::string& text) {
   const ClientRequest r = parse_client_request(text);
   if (const auto* s = std::get_if<SubscribeRequest>(&r)) {
+    // Each refused subscription is counted in the one reply, which names the first.
+    std::size_t refused = 0;
+    std::string first;
     for (const Subscription& sub : s->subscriptions) {
-      if (!known_channel(sub.channel_id))
-        send_control(status_json(2, "subscribe: no channel " + std::to_string(sub.channel_id)));
-      else if (!subscriptions_.emplace(sub.id, sub.channel_id).second)
-        send_control(status_json(2, "subscribe: subscription id " + std::to_string(sub.id) + " is in use"));
+      std::string why;
+      if (!known_channel(sub.channel_id)) why = "no channel " + std::to_string(sub.channel_id);
+      else if (subscriptions_.contains(sub.id)) why = "subscription id " + std::to_string(sub.id) + " is in use";
+      else if (subscriptions_.size() >= kMaxSubscriptions)
+        why = "at most " + std::to_string(kMaxSubscriptions) + " subscriptions per client";
+      else subscriptions_.emplace(sub.id, sub.channel_id);
+      if (!why.empty() && refused++ == 0) first = std::move(why);
     }
+    if (refused > 0)
+      refuse(2, "subscribe: " + first +
+                    (refused > 1 ? " (" + std::to_string(refused) + " of " + std::to_string(s->subscriptions.size()) +
+                                       " refused)"
+                                 : std::string()));
   } else if (const auto* u = std::get_if<UnsubscribeRequest>(&r)) {
-    for (uint32_t id : u->subscription_ids) {
-      subscriptions_.erase(id);
-      // Queued messages of that subscription are not sent after its unsubscribe.
-      std::erase_if(data_, [id](const Data& d) { return d.subscription_id == id; });
-    }
+    const auto& ids = u->subscription_ids;  // at most kMaxIdsPerRequest
+    for (uint32_t id : ids) subscriptions_.erase(id);
+    // Queued messages of those subscriptions are not sent after the unsubscribe: one pass.
+    std::erase_if(data_, [&](const Data& d) {
+      if (std::find(ids.begin(), ids.end(), d.subscription_id) == ids.end()) return false;
+      data_bytes_ -= d.payload->size();
+      return true;
+    });
   } else if (const auto* o = std::get_if<OtherRequest>(&r)) {
-    send_control(status_json(1, "cube-bridge does not implement \"" + o->op + "\": it only publishes"));
+    refuse(1, "cube-bridge does not implement \"" + echo(o->op) + "\": it only publishes");
   } else {
-    send_control(status_json(2, "bad request: " + std::get<MalformedRequest>(r).error));
+    refuse(2, "bad request: " + std::get<MalformedRequest>(r).error);
   }
+}
+
+void Session::drop_oldest() {
+  data_bytes_ -= data_.front().payload->size();
+  data_.pop_front();  // drop-oldest: the newest state is what a viewer wants
+  ++dropped_;
+  ++counters_->messages_dropped;
 }
 
 void Session::offer(const Message& m) {
   if (!open_ || closed_) return;
-  for (const auto& [id, channel] : subscriptions_) {
+  for (const auto& [id, channel] : subscriptions_) {  // at most kMaxSubscriptions
     if (channel != m.channel) continue;
-    if (data_.size() >= options_.queue_messages) {
-      data_.pop_front();  // drop-oldest: the newest state is what a viewer wants
-      ++dropped_;
-      ++*dropped_total_;
-    }
     data_.push_back({id, m.timestamp_ns, m.payload});
+    data_bytes_ += m.payload->size();
+    while (data_.size() > 1 && (data_.size() > options_.queue_messages || data_bytes_ > kMaxQueueBytes)) drop_oldest();
   }
   write_next();
 }
 
 void Session::send_control(std::string text) {
   if (closed_) return;
-  if (control_.size() >= kMaxControl) return fail("more than 256 replies unread: closing");
+  if (control_.size() >= kMaxControl || control_bytes_ + text.size() > kMaxControlBytes)
+    return disconnect("more than " + std::to_string(kMaxControl) + " replies or " +
+                      std::to_string(kMaxControlBytes / 1024) + " KiB of them unread");
+  control_bytes_ += text.size();
   control_.push_back(std::move(text));
   write_next();
 }
@@ -174,12 +225,14 @@ void Session::write_next() {
   if (!control_.empty()) {
     control_in_flight_ = std::move(control_.front());
     control_.pop_front();
+    control_bytes_ -= control_in_flight_.size();
     writing_ = true;
     ws_.text(true);
     ws_.async_write(boost::asio::buffer(control_in_flight_), std::move(done));
   } else if (!data_.empty()) {
     data_in_flight_ = std::move(data_.front());
     data_.pop_front();
+    data_bytes_ -= data_in_flight_.payload->size();
     header_in_flight_ = message_data_header(data_in_flight_.subscription_id, data_in_flight_.timestamp_ns);
     writing_ = true;
     ws_.binary(true);
@@ -197,11 +250,20 @@ void Session::on_write(beast::error_code ec) {
   write_next();
 }
 
+void Session::disconnect(const std::string& why) {
+  if (closed_) return;
+  ++counters_->clients_disconnected;
+  fail(why + ": disconnected");
+}
+
 void Session::fail(const std::string& why) {
   if (closed_) return;
   closed_ = true;
+  read_timer_.cancel();
   data_.clear();
+  data_bytes_ = 0;
   control_.clear();
+  control_bytes_ = 0;
   if (open_) {
     on_log_("client " + peer_ + " disconnected (" + why + "); " + std::to_string(sent_) + " messages sent, " +
             std::to_string(dropped_) + " dropped");

@@ -7,19 +7,25 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <atomic>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <sys/socket.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "raw_ws_client.hpp"
 #include "subprocess.hpp"
 
 namespace cubed::bridge::test {
@@ -49,13 +55,15 @@ std::string why_no_node() {
   return {};
 }
 
-long rss_kib(pid_t pid) {
+// A line of /proc/<pid>/status in KiB: "VmRSS" (resident now) or "VmHWM" (the most resident).
+long status_kib(pid_t pid, const std::string& key) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/status");
   std::string line;
   while (std::getline(in, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+    if (line.rfind(key + ":", 0) == 0) return std::stol(line.substr(key.size() + 1));
   return -1;
 }
+long rss_kib(pid_t pid) { return status_kib(pid, "VmRSS"); }
 
 class BridgeEndToEnd : public ::testing::Test {
  protected:
@@ -198,6 +206,157 @@ TEST_F(BridgeStalledClient, EightClientsOneStalledTheOthersKeepFullRateMemoryBou
   std::printf("cube-bridge RSS: %ld KiB at the start, %ld KiB at most\n", rss_first, rss_max);
   EXPECT_LT(rss_max - rss_first, 16 * 1024) << "RSS grew by more than 16 MiB";
   EXPECT_LT(rss_max, 64 * 1024) << "RSS above 64 MiB";
+}
+
+// A hostile client on its own thread, from `start` on (its requests each under 64 KiB, a frame
+// the bridge reads; a closed connection is opened again after 20 ms, as an attacker would):
+//   0 - 1.5 s  reading: one valid subscription per channel, then requests of 2000 repeated
+//              subscription ids and requests whose "op" is 60,000 characters long
+//   1.5 - 4 s  reading: requests of 2000 fresh subscription ids to /cube/state each (at most
+//              300,000 ids in all)
+//   4 s -      stops reading, stays connected, and goes on with fresh ids and long ops
+// Its receive buffer is 4 KiB, so the kernel holds little for it once it stops reading.
+class HostileClient {
+ public:
+  static constexpr int kIdsPerRequest = 2000;
+  static constexpr uint32_t kMaxFreshIds = 300'000;
+
+  HostileClient(std::string url, std::chrono::steady_clock::time_point start)
+      : url_(std::move(url)), start_(start), thread_([this] { run(); }) {}
+  ~HostileClient() { stop(); }
+
+  void stop() {
+    {
+      std::lock_guard lock(m_);
+      stop_ = true;
+      if (current_ != nullptr) current_->shutdown();
+    }
+    if (thread_.joinable()) thread_.join();
+  }
+  [[nodiscard]] int connects() const { return connects_.load(); }
+  [[nodiscard]] int requests() const { return requests_.load(); }
+
+ private:
+  static std::string subscribe(uint32_t first_id, uint32_t step) {
+    std::string s = R"({"op":"subscribe","subscriptions":[)";
+    for (int i = 0; i < kIdsPerRequest; ++i)
+      s += (i ? "," : "") + std::string(R"({"id":)") + std::to_string(first_id + step * i) + R"(,"channelId":1})";
+    return s + "]}";
+  }
+
+  void run() {
+    const std::string repeated = subscribe(1, 0);
+    const std::string long_op = R"({"op":")" + std::string(60'000, 'x') + R"("})";
+    uint32_t next_id = 100;
+    while (!stop_) {
+      try {
+        RawWsClient c(url_, 4096);
+        {
+          std::lock_guard lock(m_);
+          if (stop_) break;
+          current_ = &c;
+        }
+        ++connects_;
+        std::atomic<bool> reading{seconds() < 4.0};
+        std::thread reader([&] {
+          char buf[65536];
+          while (reading && ::recv(c.fd(), buf, sizeof buf, 0) > 0) {
+          }
+        });
+        bool ok = c.send_text(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":1},{"id":2,"channelId":2},)"
+                              R"({"id":3,"channelId":3},{"id":4,"channelId":4}]})");
+        for (int n = 0; ok && !stop_; ++n) {
+          const double t = seconds();
+          const bool fresh = t >= 1.5 && next_id < kMaxFreshIds && n % 2 == 0;
+          if (t >= 4.0) reading = false;
+          if (fresh) {
+            ok = c.send_text(subscribe(next_id, 1));
+            next_id += kIdsPerRequest;
+          } else {
+            ok = c.send_text(t < 1.5 && n % 2 == 0 ? repeated : long_op);
+          }
+          if (ok) ++requests_;
+        }
+        reading = false;
+        {
+          std::lock_guard lock(m_);
+          c.shutdown();
+          current_ = nullptr;
+        }
+        reader.join();
+      } catch (const std::exception&) {
+        // Refused or failed: try again, as an attacker would.
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+
+  [[nodiscard]] double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  std::string url_;
+  std::chrono::steady_clock::time_point start_;
+  std::mutex m_;
+  RawWsClient* current_ = nullptr;  // under m_
+  std::atomic<bool> stop_{false};
+  std::atomic<int> connects_{0};
+  std::atomic<int> requests_{0};
+  std::thread thread_;  // last: started once every member it uses exists
+};
+
+// Two hostile clients (above) beside one Foxglove client: the bridge's memory stays within a
+// bound of its idle size, and the Foxglove client still gets the state stream, nearly whole.
+TEST_F(BridgeEndToEnd, HostileClientsFloodingAndNotReadingLeaveMemoryAndTheStateStreamBounded) {
+  std::this_thread::sleep_for(1s);  // idle: polling, no client
+  const pid_t pid = bridge_->pid();
+  const long idle_rss = rss_kib(pid);
+  const long idle_hwm = status_kib(pid, "VmHWM");
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::unique_ptr<HostileClient>> hostile;
+  for (int i = 0; i < 2; ++i) hostile.push_back(std::make_unique<HostileClient>(url_, start));
+  long rss_max = idle_rss;
+  bool runaway = false;
+  const json reports = run_clients(8, 1, -1, [&] {
+    (void)bridge_->wait_for_stderr("\x01", 1);  // keeps the bridge's log pipe from filling
+    const long rss = rss_kib(pid);
+    rss_max = std::max(rss_max, rss);
+    if (rss > idle_rss + 512 * 1024 && !runaway) {  // spare the machine: the test has failed anyway
+      runaway = true;
+      for (auto& h : hostile) h->stop();
+    }
+  });
+  const long hwm = status_kib(pid, "VmHWM");
+  int connects = 0, requests = 0;
+  for (auto& h : hostile) {
+    h->stop();
+    connects += h->connects();
+    requests += h->requests();
+  }
+  ASSERT_TRUE(reports.is_array() && reports.size() == 1) << reports.dump();
+  const json& r = reports[0];
+  // Lost: skipped in the stream, or published but still not delivered when the client ended.
+  const Output o = run({"--shm", name_, "--once", "--json"});
+  const double period_ns = json::parse(o.out, nullptr, false)["writer"]["period_ns"].get<double>();
+  const double received = r["received"].get<double>();
+  const double missed = r["missed"].get<double>();
+  const double behind = r["lagAtEndNs"].is_number() ? std::floor(r["lagAtEndNs"].get<double>() / period_ns) : 0.0;
+  const double loss = received > 0 ? (missed + behind) / (received + missed + behind) : 1.0;
+  const json bridge = r["lastStatus"].is_object() ? r["lastStatus"]["bridge"] : json::object();
+  std::printf("hostile clients: %d connections, %d requests; cube-bridge memory: idle RSS %ld KiB, HWM %ld KiB; "
+              "under attack RSS at most %ld KiB, HWM %ld KiB (+%ld KiB)\n",
+              connects, requests, idle_rss, idle_hwm, rss_max, hwm, hwm - idle_hwm);
+  std::printf("Foxglove client: %.0f state messages, %.0f skipped, %.0f not delivered at its end (%.3f %% lost), "
+              "%.1f messages/s; bridge counters %s\n",
+              received, missed, behind, 100.0 * loss, r["rateHz"].get<double>(), bridge.dump().c_str());
+  EXPECT_FALSE(runaway) << "the bridge's RSS grew by more than 512 MiB";
+  // The bounds per client (--help) come to ~1.2 MiB for each of these three clients.
+  EXPECT_LT(hwm - idle_hwm, 8 * 1024) << "VmHWM grew by more than 8 MiB";
+  EXPECT_LT(loss, 0.01) << "the Foxglove client missed more than 1 % of the samples";
+  EXPECT_GE(r["rateHz"].get<double>(), 180.0) << "the Foxglove client was starved of the 200 Hz state";
+  EXPECT_GT(bridge.value("requests_refused", 0), 0) << "no refused request counted";
+  // Not reading and still sending: its unread replies reach their bound, and it is closed.
+  EXPECT_GT(bridge.value("clients_disconnected", 0), 0) << "no hostile client disconnected";
 }
 
 }  // namespace

@@ -27,8 +27,8 @@ function percentile(sorted, p) {
 function connect(index) {
   const r = {
     index, stalled: index === stalled, serverInfo: null, channels: [], subprotocol: null, errors: [],
-    received: 0, inWindow: 0, firstSeq: null, lastSeq: null, gaps: 0, timestampMismatches: 0,
-    delays: [], phi: {}, topics: {}, lastStatus: null, closed: false,
+    received: 0, inWindow: 0, firstSeq: null, lastSeq: null, gaps: 0, missed: 0, timestampMismatches: 0,
+    delays: [], phi: {}, topics: {}, lastStatus: null, closed: false, lastPublishNs: null,
   };
   const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
   const client = new FoxgloveClient({ ws });
@@ -51,9 +51,13 @@ function connect(index) {
     if (topic === "/cube/status") r.lastStatus = m;
     if (topic !== "/cube/state") return;
     ++r.received;
-    if (r.lastSeq !== null && m.sample_seq !== r.lastSeq + 1) ++r.gaps;
+    if (r.lastSeq !== null && m.sample_seq !== r.lastSeq + 1) {
+      ++r.gaps;
+      if (m.sample_seq > r.lastSeq) r.missed += m.sample_seq - r.lastSeq - 1;  // samples never received
+    }
     if (r.firstSeq === null) r.firstSeq = m.sample_seq;
     r.lastSeq = m.sample_seq;
+    r.lastPublishNs = BigInt(m.publish_time_ns);
     if (timestamp !== BigInt(m.edge_time_ns)) ++r.timestampMismatches;
     if (index === 0) r.phi[m.sample_seq] = m.phi_rad;
     if (now >= windowStart && now < windowEnd) {
@@ -69,15 +73,18 @@ const all = [];
 for (let i = 0; i < clients; ++i) all.push(connect(i));
 const totalMs = Number(warmupNs / 1_000_000n) + seconds * 1000;
 setTimeout(() => {
+  const end = process.hrtime.bigint();
   const reports = all.map(({ r, ws }) => {
     ws.terminate();
+    // How far behind cubed the client is at its end: samples published but not delivered yet.
+    const lagAtEndNs = r.lastPublishNs === null ? null : Number(end - r.lastPublishNs);
     const sorted = r.delays.slice().sort((a, b) => a - b);
     return {
       index: r.index, stalled: r.stalled, subprotocol: r.subprotocol, serverInfo: r.serverInfo,
       channels: r.channels, errors: r.errors, received: r.received, firstSeq: r.firstSeq, lastSeq: r.lastSeq,
-      gaps: r.gaps, timestampMismatches: r.timestampMismatches, rateHz: r.inWindow / seconds,
+      gaps: r.gaps, missed: r.missed, timestampMismatches: r.timestampMismatches, rateHz: r.inWindow / seconds,
       delayP50Ns: percentile(sorted, 50), delayP99Ns: percentile(sorted, 99), topics: r.topics,
-      lastStatus: r.lastStatus, phi: r.phi, closedEarly: r.closed,
+      lastStatus: r.lastStatus, phi: r.phi, closedEarly: r.closed, lagAtEndNs,
     };
   });
   fs.writeFileSync(outPath, JSON.stringify(reports));

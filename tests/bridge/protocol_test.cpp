@@ -1,6 +1,7 @@
 // cube-bridge's pieces without a network: the message-data frame's bytes, the client requests
 // it understands, the channels' payloads against their own schemas, and the configuration.
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -14,6 +15,7 @@
 #include "channels.hpp"
 #include "config/config_error.hpp"
 #include "protocol.hpp"
+#include "session.hpp"
 
 namespace cubed::bridge {
 namespace {
@@ -62,16 +64,22 @@ void expect_matches(const json& payload, const json& schema, const std::string& 
   for (const auto& [key, value] : payload.items()) {
     ASSERT_TRUE(schema["properties"].contains(key)) << path << "." << key << " is not in the schema";
     const json& s = schema["properties"][key];
-    const std::string type = s["type"];
-    if (type == "object") {
+    if (s["type"] == "object") {
       expect_matches(value, s, path + "." + key);
-    } else {
-      const bool ok = type == "number"    ? value.is_number()
-                      : type == "integer" ? value.is_number_integer()
-                      : type == "boolean" ? value.is_boolean()
-                                          : value.is_string();
-      EXPECT_TRUE(ok) << path << "." << key << " is not a " << type;
+      continue;
     }
+    // "type": "number", or a list such as ["boolean", "null"].
+    const json types = s["type"].is_array() ? s["type"] : json::array({s["type"]});
+    bool ok = false;
+    for (const json& t : types) {
+      const std::string type = t;
+      ok = ok || (type == "number"    ? value.is_number()
+                  : type == "integer" ? value.is_number_integer()
+                  : type == "boolean" ? value.is_boolean()
+                  : type == "null"    ? value.is_null()
+                                      : value.is_string());
+    }
+    EXPECT_TRUE(ok) << path << "." << key << " is not a " << types.dump();
   }
   for (const json& key : schema["required"]) EXPECT_TRUE(payload.contains(key)) << path << " lacks " << key;
 }
@@ -100,21 +108,112 @@ TEST(Channels, PayloadsMatchTheirSchemas) {
   ControllerInputs none;
   expect_matches(json::parse(controller_payload(none).dump()), channel_schema(kControllerChannel), "controller");
   ControllerInputs some;
-  some.status = shm::ControllerStatus{};
-  shm::set_text(some.status->mode_text, "balance");
-  some.command = shm::MotorCommand{};
-  some.report = shm::MotorReport{};
+  some.status.last = shm::ControllerStatus{};
+  some.status.writer = WriterView::live;
+  shm::set_text(some.status.last->mode_text, "balance");
+  some.command.last = shm::MotorCommand{};
+  some.report.last = shm::MotorReport{};
   const json c = json::parse(controller_payload(some).dump());
   expect_matches(c, channel_schema(kControllerChannel), "controller");
   EXPECT_EQ(c["mode"], "balance");
+  EXPECT_EQ(c["live"], true);
 
   const shm::LivenessReport live{shm::Liveness::running, 1000, 42};
   BridgeCounters b;
   b.messages_dropped = 5;
-  const json st = json::parse(status_payload(stats, live, shm::kSimulated, b).dump());
+  const json st = json::parse(status_payload(stats, live, WriterView::live, shm::kSimulated, b).dump());
   expect_matches(st, channel_schema(kStatusChannel), "status");
   EXPECT_EQ(st["simulated"], true);
+  EXPECT_EQ(st["writer"], "live");
   EXPECT_EQ(st["bridge"]["messages_dropped"], 5);
+}
+
+// A controller, its command and the driver's report with the motor on, seen through each
+// writer state: only a live one's claims are shown; otherwise its state, and what it last said.
+TEST(Channels, OnlyALiveWritersMotorOnIsShown) {
+  ControllerInputs in;
+  in.now_ns = 5'000'000'000;
+  shm::ControllerStatus s{};
+  s.seq = 9;
+  s.time_ns = in.now_ns - 2'000'000'000;
+  s.torque_nm = 0.06;
+  s.flags = shm::kControllerMotorEnabled | shm::kControllerBrakeOn;
+  shm::set_text(s.mode_text, "spin-up");
+  shm::set_text(s.reason_text, "none");
+  in.status = {s, WriterView::live, 4242};
+  in.command = {shm::MotorCommand{3, s.time_ns, 0.06, shm::kMotorEnable | shm::kBrakeOn, 0, 0, 0}, WriterView::live, 4242};
+  in.report = {shm::MotorReport{4, s.time_ns, 12.5, 0.06, 3, shm::kReportMotorEnabled | shm::kReportBrakeOn, 0},
+               WriterView::live, 4242};
+  const json live = json::parse(controller_payload(in).dump());
+  EXPECT_EQ(live["mode"], "spin-up");
+  EXPECT_EQ(live["motor_enabled"], true);
+  EXPECT_EQ(live["command"]["enable"], true);
+  EXPECT_EQ(live["motor"]["enabled"], true);
+  for (const WriterView v : {WriterView::late, WriterView::gone, WriterView::stopped}) {
+    in.status.writer = in.command.writer = in.report.writer = v;
+    const json j = json::parse(controller_payload(in).dump());
+    expect_matches(j, channel_schema(kControllerChannel), "controller");
+    const std::string name = writer_view_name(v);
+    EXPECT_EQ(j["live"], false) << name;
+    EXPECT_EQ(j["writer"], name);
+    EXPECT_EQ(j["mode"], name);
+    EXPECT_EQ(j["pid"], 4242);
+    for (const char* claim : {"motor_enabled", "brake", "holding", "torque_nm"})
+      EXPECT_TRUE(j[claim].is_null()) << name << ": " << claim << " " << j[claim];
+    for (const char* claim : {"enable", "brake", "torque_nm"})
+      EXPECT_TRUE(j["command"][claim].is_null()) << name << ": command." << claim;
+    for (const char* claim : {"enabled", "brake", "applied_torque_nm", "wheel_speed_rad_s"})
+      EXPECT_TRUE(j["motor"][claim].is_null()) << name << ": motor." << claim;
+    EXPECT_EQ(j["motor"]["watchdog"], name);
+    const std::string reason = j["reason"];
+    EXPECT_NE(reason.find("pid 4242"), std::string::npos) << reason;
+    EXPECT_NE(reason.find("spin-up, motor on, torque 0.060 N m"), std::string::npos) << reason;
+    EXPECT_NE(reason.find("2.0 s old"), std::string::npos) << reason;
+  }
+  in = ControllerInputs{};
+  const json none = json::parse(controller_payload(in).dump());
+  expect_matches(none, channel_schema(kControllerChannel), "controller");
+  EXPECT_EQ(none["present"], false);
+  EXPECT_EQ(none["mode"], "none");
+  EXPECT_EQ(none["reason"], "no controller");
+  EXPECT_EQ(none["motor"]["watchdog"], "absent");
+}
+
+TEST(Protocol, ARequestWithTooManyIdsIsRefusedWhole) {
+  std::string subscribe = R"({"op":"subscribe","subscriptions":[)";
+  std::string unsubscribe = R"({"op":"unsubscribe","subscriptionIds":[)";
+  for (std::size_t i = 0; i <= kMaxIdsPerRequest; ++i) {
+    subscribe += (i ? "," : "") + std::string(R"({"id":)") + std::to_string(i) + R"(,"channelId":1})";
+    unsubscribe += (i ? "," : "") + std::to_string(i);
+  }
+  const ClientRequest s = parse_client_request(subscribe + "]}");
+  ASSERT_TRUE(std::holds_alternative<MalformedRequest>(s));
+  EXPECT_NE(std::get<MalformedRequest>(s).error.find("33 subscriptions in one request, at most 32"), std::string::npos);
+  EXPECT_TRUE(std::holds_alternative<MalformedRequest>(parse_client_request(unsubscribe + "]}")));
+}
+
+TEST(Protocol, ARepliesQuoteIsBoundedAndAlwaysValidJson) {
+  EXPECT_EQ(echo("getParameters"), "getParameters");
+  const std::string long_op(60'000, 'x');
+  EXPECT_EQ(echo(long_op), std::string(kMaxEchoBytes, 'x') + "...");
+  // A cut never splits a character: 39 ASCII bytes, then a 2-byte one across the bound.
+  const std::string utf8 = std::string(kMaxEchoBytes - 1, 'a') + "\xc3\xa9" + "tail";
+  EXPECT_EQ(echo(utf8), std::string(kMaxEchoBytes - 1, 'a') + "...");
+  const std::string reply = status_json(1, "op \"" + echo(long_op) + "\"");
+  EXPECT_LT(reply.size(), 150U);
+  const json replaced = json::parse(status_json(2, "bad \xff\xfe bytes"), nullptr, false);  // no throw either
+  EXPECT_FALSE(replaced.is_discarded());
+  // A deeply nested request is refused, not a crash (the parser and the destructor iterate).
+  EXPECT_TRUE(std::holds_alternative<MalformedRequest>(parse_client_request(std::string(60'000, '['))));
+  const std::string nested = R"({"op":)" + std::string(30'000, '[') + std::string(30'000, ']') + "}";
+  EXPECT_TRUE(std::holds_alternative<MalformedRequest>(parse_client_request(nested)));
+}
+
+// The connection's replies fit well within the unread-replies bound (session.hpp).
+TEST(Protocol, TheGreetingFitsTheRepliesBound) {
+  const std::size_t greeting = server_info_json("cube-bridge", "1-1").size() + advertise_json(channel_infos()).size();
+  std::printf("serverInfo + advertise: %zu bytes\n", greeting);
+  EXPECT_LT(greeting, Session::kMaxControlBytes / 2);
 }
 
 TEST(Config, ListenAddresses) {
