@@ -65,8 +65,6 @@ void install_signal_handlers() {
   for (int sig : kHandledSignals) sigaddset(&sa.sa_mask, sig);  // one handler at a time
   sa.sa_flags = SA_RESTART;
   for (int sig : kHandledSignals) sigaction(sig, &sa, nullptr);
-  // A closed stderr pipe (`cube-balancer | less`, quit) is a failed write, not a death.
-  signal(SIGPIPE, SIG_IGN);
 }
 
 void block_signals(bool block) {
@@ -114,6 +112,9 @@ std::optional<cubed::shm::SegmentReader> open_state(const std::string& name, dou
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A closed stdout or stderr (`cube-balancer | less`, quit; a journal gone) is a failed write,
+  // not a death: before anything is said, so that the --safe-off still drives the hardware.
+  signal(SIGPIPE, SIG_IGN);
   using namespace cubed;
   CLI::App app{
       "cube-balancer: jumps the cube up from a face and balances it on its edge.\n\n"

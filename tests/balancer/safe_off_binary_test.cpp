@@ -53,18 +53,30 @@ class SafeOffBinary : public ::testing::Test {
            (root_ / "speed").string() + "\"\n";
   }
 
-  // Runs the binary with the config; returns its exit status, stderr in err_.
-  int safe_off(const std::string& config_text) {
+  // Runs the binary with the config; returns its exit status (128 + N: killed by signal N),
+  // stderr in err_. closed_stderr: stdout and stderr are a pipe nobody reads any more (a
+  // journal gone, `| head` that quit), so every write to them fails with EPIPE.
+  int safe_off(const std::string& config_text, bool closed_stderr = false) {
     const fs::path cfg = root_ / "balancer.toml";
     std::ofstream(cfg) << config_text;
     const fs::path log = root_ / "safe_off.log";
+    int dead_pipe[2] = {-1, -1};
+    if (closed_stderr) {
+      EXPECT_EQ(::pipe(dead_pipe), 0);
+      ::close(dead_pipe[0]);
+    }
     const pid_t pid = ::fork();
     if (pid == 0) {
       std::freopen(log.c_str(), "w", stdout);
       std::freopen(log.c_str(), "a", stderr);
+      if (closed_stderr) {
+        ::dup2(dead_pipe[1], STDOUT_FILENO);
+        ::dup2(dead_pipe[1], STDERR_FILENO);
+      }
       ::execl(CUBE_BALANCER_EXE, CUBE_BALANCER_EXE, "--safe-off", "--config", cfg.c_str(), nullptr);
       _exit(127);
     }
+    if (closed_stderr) ::close(dead_pipe[1]);
     int status = 0;
     ::waitpid(pid, &status, 0);
     err_ = slurp(log);
@@ -100,6 +112,15 @@ TEST_F(SafeOffBinary, ASyntaxErrorDoesNotStopItAndItsLineIsNamed) {
   expect_pwm_at_zero_torque_and_lines_named();
   EXPECT_NE(err_.find("balancer.toml:2:"), std::string::npos) << err_;
   EXPECT_NE(err_.find("line 2 ignored"), std::string::npos) << err_;
+}
+
+// Its first words (the line it ignored) go to a pipe nobody reads: a SIGPIPE must not end it
+// before it has driven the hardware.
+TEST_F(SafeOffBinary, AStderrNobodyReadsDoesNotStopIt) {
+  EXPECT_EQ(safe_off("[gains]\nk_phi = -12.0.4\n" + actuator_tables(), true), 1)
+      << "1: the lines failed (absent chips); 141 would be SIGPIPE";
+  EXPECT_EQ(first_line(pwm_ / "duty_cycle"), "25000") << "the 0 N m set value";
+  EXPECT_EQ(first_line(pwm_ / "enable"), "1");
 }
 
 TEST_F(SafeOffBinary, AKeyItCannotReadGetsItsDefaultAndIsNamed) {
