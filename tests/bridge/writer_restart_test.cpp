@@ -11,10 +11,12 @@
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -141,6 +143,20 @@ class BridgeWriterRestart : public ::testing::Test {
   std::unique_ptr<Child> balancer_;
 };
 
+// The bridge's mappings of the segment and its channels (/proc/<pid>/maps): "perms path" each.
+std::vector<std::string> shm_mappings(pid_t pid, const std::string& name) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/maps");
+  std::vector<std::string> found;
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("/dev/shm" + name) == std::string::npos) continue;
+    std::istringstream f(line);
+    std::string range, perms;
+    f >> range >> perms;
+    found.push_back(perms + " " + line.substr(line.find("/dev/shm")));
+  }
+  return found;
+}
+
 bool is_live_idle(const json& c) { return c["mode"] == "idle" && c["motor_enabled"] == false && c.value("live", true); }
 
 TEST_F(BridgeWriterRestart, AKilledControllerIsShownGoneThenItsRestartedOneIsFollowed) {
@@ -151,6 +167,10 @@ TEST_F(BridgeWriterRestart, AKilledControllerIsShownGoneThenItsRestartedOneIsFol
   ASSERT_TRUE(first) << "no idle controller on /cube/controller: " << w.last(kController).dump();
   EXPECT_EQ(first->value("pid", 0), balancer_->pid());
   EXPECT_EQ(first->value("writer", ""), "live");
+  // Nothing a client sends can reach the cube: the bridge maps everything read-only.
+  const auto maps = shm_mappings(bridge_->pid(), name_);
+  EXPECT_GE(maps.size(), 4U) << "state, command, motor and controller not all mapped";
+  for (const std::string& m : maps) EXPECT_EQ(m[1], '-') << "writable: " << m;
 
   // Started: the wheel spins up (the cube lies on a face), so the controller has the motor on.
   balancer_->signal(SIGUSR1);
