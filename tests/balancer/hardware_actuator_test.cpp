@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -80,6 +81,22 @@ TEST_F(FakeSysfs, TorqueMapsToDutyAndIsClampedAtTheLimit) {
   EXPECT_EQ(pwm("duty_cycle"), "5000");  // clamped to -0.4 N m -> 10 %
   ASSERT_TRUE(a.apply({false, 0.3, false}, balancer::Mode::fault, balancer::FaultReason::tilt_limit, now));
   EXPECT_EQ(pwm("duty_cycle"), "25000") << "a disabled motor must get the neutral set value";
+}
+
+// A non-finite torque (a control law gone NaN or inf) is never written: the motor goes off at
+// the neutral set value, reported off, and apply() fails so that the loop faults.
+TEST_F(FakeSysfs, ANonFiniteTorqueTurnsTheMotorOffAndFails) {
+  balancer::HardwareActuator a = make();
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity()}) {
+    ASSERT_TRUE(a.apply({true, 0.2, false}, balancer::Mode::balance, balancer::FaultReason::none, 1));
+    ASSERT_EQ(pwm("duty_cycle"), "35000");
+    EXPECT_FALSE(a.apply({true, bad, false}, balancer::Mode::balance, balancer::FaultReason::none, 2)) << bad;
+    EXPECT_EQ(pwm("duty_cycle"), "25000") << bad << ": the 0 N m set value, not the last torque";
+    const shm::MotorReport r = report();
+    EXPECT_EQ(r.flags & shm::kReportMotorEnabled, 0U) << bad;
+    EXPECT_EQ(r.applied_torque_nm, 0.0) << bad;
+  }
 }
 
 TEST_F(FakeSysfs, ReadsTheWheelSpeedAttributeEachTime) {
