@@ -102,9 +102,10 @@ void Loop::cycle() noexcept {
   const int64_t bus_end_ns = shm::monotonic_ns();
   // A read a period or more after its edge got a newer conversion: sensor 1's accelerometer
   // overwrote the edge's (ZYXOR), one conversion a period, and raised no edge for them (its
-  // level was still high). The sample is the newest of them, the last grid point before the read.
-  if (!edge_missed && burst.sensor[0].accel_overrun && bus_start_ns - conversion_ns_ >= params_.period_ns)
-    conversion_ns_ += (bus_start_ns - conversion_ns_) / params_.period_ns * params_.period_ns;
+  // level was still high). The sample is the newest of them: the last grid point before the
+  // wake-up, which the read follows at once (so every latency from the sample's time is >= 0).
+  if (!edge_missed && burst.sensor[0].accel_overrun && wake_ns - conversion_ns_ >= params_.period_ns)
+    conversion_ns_ += (wake_ns - conversion_ns_) / params_.period_ns * params_.period_ns;
   const int64_t edge_time_ns = conversion_ns_;
   // The burst's read lowers the LSM9DS0's data-ready level; the next edge is raised by the
   // first conversion after it (a period on, or more when this cycle came late), and is
@@ -144,10 +145,11 @@ void Loop::cycle() noexcept {
   segment_.publish(state, raw);
   published_.store(sample_seq_, std::memory_order_relaxed);
 
-  // 6. Account the timing from the edge itself (edges only: a polled cycle has none).
+  // 6. Account the timing from the sample's time, as a reader of the ring sees it (edges only:
+  // a polled cycle has no edge to measure from).
   rt::CycleVerdict verdict{};
   if (!edge_missed) {
-    verdict = jitter_.record({edge.edge_time_ns, wake_ns, bus_start_ns, bus_end_ns, publish_ns});
+    verdict = jitter_.record({edge_time_ns, wake_ns, bus_start_ns, bus_end_ns, publish_ns});
     for (uint32_t m = 0; m < shm::kMetricCount; ++m) {
       if ((m == shm::kPeriod || m == shm::kPeriodError) && !verdict.has_period) continue;
       segment_.add_latency(static_cast<shm::Metric>(m), verdict.value_ns[static_cast<std::size_t>(m)]);
