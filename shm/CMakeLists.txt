@@ -12,7 +12,8 @@ add_library(cubed_shm
   src/reader.cpp
   src/ring_cursor.cpp
   src/channel.cpp
-  src/writer_process.cpp)
+  src/writer_process.cpp
+  src/writer_view.cpp)
 add_library(cubed::shm ALIAS cubed_shm)
 set_target_properties(cubed_shm PROPERTIES EXPORT_NAME shm POSITION_INDEPENDENT_CODE ON)
 target_compile_features(cubed_shm PUBLIC cxx_std_20)

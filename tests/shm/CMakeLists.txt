@@ -39,3 +39,7 @@ cubed_add_gtest(NAME shm_stuck_counter_test SOURCES stuck_counter_test.cpp LIBS 
 
 # Hand-corrupted ring slots: skipped and counted, the cursor never stalls or jumps on them.
 cubed_add_gtest(NAME shm_ring_corrupt_test SOURCES ring_corrupt_test.cpp LIBS cubed::shm TIMEOUT 60)
+
+# The monitors' one rule for a writer (live, late, gone, stopped, none) and the channel watch
+# that follows a restarted writer (writer_view.hpp, channel_watch.hpp).
+cubed_add_gtest(NAME shm_writer_view_test SOURCES writer_view_test.cpp LIBS cubed::shm TIMEOUT 60)
