@@ -142,8 +142,8 @@ json status_schema() {
   for (const cubestat::CounterName& c : cubestat::kCounterNames) counters[c.name] = integer("count since cubed started");
   return object("cubed's fault counters since start, its liveness, and the bridge's own counters, 1 Hz",
                 {{"liveness", text("starting, running, stale, busy or stopped")},
-                 {"writer", text("cubed as the bridge sees it: live, late (its process alive), gone (exited or "
-                                 "killed) or stopped")},
+                 {"writer", text("cubed as the bridge sees it, by the channels' rule: live, late (its process "
+                                 "alive), gone (exited or killed), stopped or none (no sample yet)")},
                  {"age_s", number("age of the newest sample, s")},
                  {"rt_degraded", boolean("cubed runs without real-time priority or locked memory")},
                  {"simulated", boolean("the sensors are the simulated cube's")},
@@ -194,17 +194,6 @@ std::string seconds_text(int64_t ns) {
 }
 
 }  // namespace
-
-const char* writer_view_name(WriterView v) noexcept {
-  switch (v) {
-    case WriterView::none: return "none";
-    case WriterView::live: return "live";
-    case WriterView::late: return "late";
-    case WriterView::gone: return "gone";
-    case WriterView::stopped: return "stopped";
-  }
-  return "unknown";
-}
 
 json channel_schema(ChannelId id) {
   switch (id) {
@@ -278,13 +267,13 @@ ordered_json controller_payload(const ControllerInputs& in) {
       case WriterView::none:
       case WriterView::live: break;
     }
-    mode = st.writer == WriterView::live ? "none" : writer_view_name(st.writer);
+    mode = st.writer == WriterView::live ? "none" : shm::to_string(st.writer);
     reason += last;
   }
   ordered_json j;
   j["present"] = st.last.has_value();
   j["live"] = live;
-  j["writer"] = writer_view_name(st.writer);
+  j["writer"] = shm::to_string(st.writer);
   j["pid"] = st.pid;
   j["mode"] = mode;
   j["reason"] = reason;
@@ -305,7 +294,7 @@ ordered_json controller_payload(const ControllerInputs& in) {
   const bool command_live = in.command.live();
   j["command"] = {{"present", in.command.last.has_value()},
                   {"live", command_live},
-                  {"writer", writer_view_name(in.command.writer)},
+                  {"writer", shm::to_string(in.command.writer)},
                   {"seq", c.seq},
                   {"torque_nm", now(command_live, c.torque_nm)},
                   {"enable", now(command_live, (c.flags & shm::kMotorEnable) != 0)},
@@ -314,7 +303,7 @@ ordered_json controller_payload(const ControllerInputs& in) {
   const bool report_live = in.report.live();
   j["motor"] = {{"present", in.report.last.has_value()},
                 {"live", report_live},
-                {"writer", writer_view_name(in.report.writer)},
+                {"writer", shm::to_string(in.report.writer)},
                 {"seq", r.seq},
                 {"wheel_speed_rad_s", now(report_live, r.wheel_speed_rad_s)},
                 {"applied_torque_nm", now(report_live, r.applied_torque_nm)},
@@ -322,7 +311,7 @@ ordered_json controller_payload(const ControllerInputs& in) {
                 {"brake", now(report_live, (r.flags & shm::kReportBrakeOn) != 0)},
                 {"watchdog", report_live ? watchdog_text(r.watchdog)
                              : in.report.writer == WriterView::none ? "absent"
-                                                                    : writer_view_name(in.report.writer)}};
+                                                                    : shm::to_string(in.report.writer)}};
   return j;
 }
 
@@ -332,7 +321,7 @@ ordered_json status_payload(const shm::Stats& stats, const shm::LivenessReport& 
   for (const cubestat::CounterName& c : cubestat::kCounterNames) counters[c.name] = stats.counters.*c.field;
   ordered_json j;
   j["liveness"] = cubestat::liveness_name(live.liveness);
-  j["writer"] = writer_view_name(writer);
+  j["writer"] = shm::to_string(writer);
   j["age_s"] = live.age_ns < 0 ? 0.0 : static_cast<double>(live.age_ns) * 1e-9;
   j["rt_degraded"] = (writer_flags & shm::kRtDegraded) != 0;
   j["simulated"] = (writer_flags & shm::kSimulated) != 0;

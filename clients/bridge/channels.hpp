@@ -9,10 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cubed/shm/channel_watch.hpp>
 #include <cubed/shm/controller_status.hpp>
 #include <cubed/shm/layout.hpp>
 #include <cubed/shm/motor_messages.hpp>
 #include <cubed/shm/reader.hpp>
+#include <cubed/shm/writer_view.hpp>
 
 #include "protocol.hpp"
 
@@ -33,26 +35,11 @@ enum ChannelId : uint32_t {
 [[nodiscard]] nlohmann::ordered_json state_payload(const shm::RingSample& s, uint32_t missed_edges);
 [[nodiscard]] nlohmann::ordered_json jitter_payload(const shm::Stats& stats);
 
-// How the bridge sees a channel's writer: the word in the payloads' "writer" fields. A monitor
-// shows a writer's values as current only while it is live; a dead controller's last status
-// ("motor on") is never repeated as if it were.
-enum class WriterView : uint8_t {
-  none,     // no channel (no such writer runs), or nothing written on it yet
-  live,     // its newest message is recent
-  late,     // nothing new for a while, its process alive (stopped by a signal, hung)
-  gone,     // its process exited or was killed (kill -9), or it died in the middle of a write
-  stopped,  // it shut down and marked its channel stopped
-};
-[[nodiscard]] const char* writer_view_name(WriterView v) noexcept;
-
-// A channel as read at one poll: its newest message (if any), how its writer is seen, its pid.
-template <class T>
-struct ChannelView {
-  std::optional<T> last;
-  WriterView writer = WriterView::none;
-  int64_t pid = 0;
-  [[nodiscard]] bool live() const noexcept { return writer == WriterView::live && last.has_value(); }
-};
+// How the bridge sees a writer: the monitors' one rule (shm/writer_view.hpp), its word
+// (shm::to_string) in the payloads' "writer" fields. Only a live writer's values are shown as
+// current; a dead controller's last status ("motor on") is never repeated as if it were.
+using shm::ChannelView;
+using shm::WriterView;
 
 struct ControllerInputs {
   ChannelView<shm::ControllerStatus> status;  // none: no controller publishes its status
@@ -76,7 +63,7 @@ struct BridgeCounters {
   uint64_t clients_refused = 0;  // connections turned away: too many clients
   uint64_t segment_reopens = 0;  // a restarted cubed's new segment mapped
 };
-// writer: cubed as the bridge sees it (live while its liveness is running or starting).
+// writer: cubed as the bridge sees it, by the same rule as the channels' writers.
 [[nodiscard]] nlohmann::ordered_json status_payload(const shm::Stats& stats, const shm::LivenessReport& live,
                                                     WriterView writer, uint64_t writer_flags,
                                                     const BridgeCounters& bridge);

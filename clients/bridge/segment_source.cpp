@@ -33,6 +33,7 @@ void SegmentSource::open_or_reopen(int64_t now_ns) {
     } else if (reader_->generation_changed()) {
       // A restarted cubed: the cursor notices the new generation and starts at its sample 1.
       reader_->reopen();
+      newest_publish_ns_.reset();
       ++counters_.segment_reopens;
       on_event_("state segment " + names_.state + " replaced by a restarted cubed: mapped the new one");
     }
@@ -44,7 +45,10 @@ void SegmentSource::open_or_reopen(int64_t now_ns) {
 
 void SegmentSource::read_ring(std::vector<Message>& out) {
   shm::State state{};
-  if (reader_->read_state(state) == shm::ReadResult::ok) missed_edges_ = state.missed_edges;
+  if (reader_->read_state(state) == shm::ReadResult::ok) {
+    missed_edges_ = state.missed_edges;
+    if (state.sample_seq != 0) newest_publish_ns_ = state.publish_time_ns;
+  }
   shm::RingSample s{};
   for (;;) {
     const shm::RingNext n = cursor_->next(s);
@@ -81,21 +85,8 @@ void SegmentSource::read_controller(int64_t now_ns, std::vector<Message>& out) {
   out.push_back({kControllerChannel, static_cast<uint64_t>(t), dump(controller_payload(in))});
 }
 
-WriterView SegmentSource::state_writer(const shm::LivenessReport& live) const noexcept {
-  switch (live.liveness) {
-    case shm::Liveness::starting:
-    case shm::Liveness::running: return WriterView::live;
-    case shm::Liveness::stopped: return WriterView::stopped;
-    case shm::Liveness::stale:
-    case shm::Liveness::busy: break;
-  }
-  // No sample for 2 periods, or stuck mid-write: its process decides (syscalls, once a second).
-  switch (reader_->check_writer()) {
-    case shm::WriterCheck::alive: return WriterView::late;
-    case shm::WriterCheck::stopped: return WriterView::stopped;
-    case shm::WriterCheck::gone: return WriterView::gone;
-  }
-  return WriterView::gone;
+WriterView SegmentSource::state_writer(int64_t now_ns) noexcept {
+  return state_watch_.view(shm::writer_stamp(reader_->header()), newest_publish_ns_, now_ns);
 }
 
 void SegmentSource::poll(int64_t now_ns, const BridgeCounters& server, std::vector<Message>& out) {
@@ -130,7 +121,7 @@ void SegmentSource::poll(int64_t now_ns, const BridgeCounters& server, std::vect
     c.segment_reopens = counters_.segment_reopens;
     const shm::LivenessReport live = reader_->liveness(now_ns);
     out.push_back({kStatusChannel, static_cast<uint64_t>(now_ns),
-                   dump(status_payload(last_stats_, live, state_writer(live), reader_->header().flags, c))});
+                   dump(status_payload(last_stats_, live, state_writer(now_ns), reader_->header().flags, c))});
   }
 }
 

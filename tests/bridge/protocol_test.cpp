@@ -153,7 +153,7 @@ TEST(Channels, OnlyALiveWritersMotorOnIsShown) {
     in.status.writer = in.command.writer = in.report.writer = v;
     const json j = json::parse(controller_payload(in).dump());
     expect_matches(j, channel_schema(kControllerChannel), "controller");
-    const std::string name = writer_view_name(v);
+    const std::string name = shm::to_string(v);
     EXPECT_EQ(j["live"], false) << name;
     EXPECT_EQ(j["writer"], name);
     EXPECT_EQ(j["mode"], name);

@@ -1,7 +1,8 @@
 // The bridge's reading side on its own, with segments and channels this test writes, on a
-// clock it chooses: a channel whose writer was killed is gone and a restarted writer's is
-// followed (WatchedChannel), and /cube/status keeps coming when cubed's stats are stuck
-// mid-write (SegmentSource).
+// clock it chooses: the monitors' rule (shm/writer_view.hpp, tested in tests/shm) as the
+// bridge's payloads show it — a controller killed before the first look is gone, a status from
+// the future is not live, cubed's writer is late by the channels' bound — and /cube/status keeps
+// coming when cubed's stats are stuck mid-write.
 #include <signal.h>
 #include <sys/mman.h>
 #include <sys/wait.h>
@@ -38,47 +39,6 @@ shm::ControllerStatus status_at(uint64_t seq, int64_t time_ns) {
   return s;
 }
 
-TEST(WatchedChannel, AKilledWritersChannelIsGoneThenItsRestartedOneIsFollowed) {
-  const std::string name = "/cubed.test." + std::to_string(::getpid()) + ".watched";
-  ::shm_unlink(name.c_str());
-  const int64_t t0 = shm::monotonic_ns();
-  const pid_t child = ::fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {  // a controller that publishes "motor on" once and is killed: no destructor runs
-    auto w = shm::ChannelWriter<shm::ControllerStatus>::create(name, 5 * kMs);
-    w.publish(status_at(1, t0));
-    ::raise(SIGKILL);
-  }
-  int status = 0;
-  ASSERT_EQ(::waitpid(child, &status, 0), child);
-  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
-
-  WatchedChannel<shm::ControllerStatus> ch(name);
-  ChannelView<shm::ControllerStatus> v = ch.read(t0 + 10 * kMs);
-  ASSERT_TRUE(v.last.has_value());
-  EXPECT_EQ(v.writer, WriterView::live) << "a status 10 ms old counts as live";
-  EXPECT_EQ(v.pid, child);
-  EXPECT_EQ(ch.late_after(), 50 * kMs);  // 10 periods of 5 ms
-  v = ch.read(t0 + 60 * kMs);
-  EXPECT_EQ(v.writer, WriterView::gone) << "older than 50 ms and its process is gone";
-  EXPECT_FALSE(v.live());
-  EXPECT_TRUE(ch.read(t0 + 10 * kMs).writer == WriterView::gone) << "gone is for good, whatever the clock";
-
-  // Restarted: a new generation under the name replaces the dead one's leftover.
-  auto restarted = shm::ChannelWriter<shm::ControllerStatus>::create(name, 5 * kMs);
-  restarted.publish(status_at(1, t0 + 2000 * kMs));
-  v = ch.read(t0 + 100 * kMs);
-  EXPECT_EQ(v.writer, WriterView::gone) << "looked for at most once a second";
-  v = ch.read(t0 + 2001 * kMs);
-  EXPECT_EQ(v.writer, WriterView::live);
-  EXPECT_EQ(v.pid, ::getpid());
-  // This writer lives: nothing new for longer than 50 ms is late, not gone.
-  v = ch.read(t0 + 2100 * kMs);
-  EXPECT_EQ(v.writer, WriterView::late);
-  restarted.mark_stopped();
-  EXPECT_EQ(ch.read(t0 + 2200 * kMs).writer, WriterView::stopped);
-}
-
 TEST(SegmentSource, TheStatusKeepsComingWhileTheStatsAreStuckMidWrite) {
   cubestat::test::FixedSegment seg("bridge.stuck");
   SegmentSource source({seg.name, seg.name + ".command", seg.name + ".motor", seg.name + ".controller"},
@@ -109,6 +69,99 @@ TEST(SegmentSource, TheStatusKeepsComingWhileTheStatsAreStuckMidWrite) {
     EXPECT_EQ(json::parse(*m.payload)["counters"]["cycles"], 11);  // the last read whole
   }
   counter->fetch_sub(1);
+}
+
+// The messages of one channel among a poll's output, parsed.
+std::vector<json> payloads(const std::vector<Message>& out, ChannelId channel) {
+  std::vector<json> v;
+  for (const Message& m : out)
+    if (m.channel == channel) v.push_back(json::parse(*m.payload));
+  return v;
+}
+
+// A controller that publishes `s` once, tells the parent, and waits to be killed.
+pid_t controller_publishing(const std::string& name, const shm::ControllerStatus& s) {
+  int ready[2];
+  if (::pipe(ready) != 0) return -1;
+  const pid_t child = ::fork();
+  if (child == 0) {
+    auto w = shm::ChannelWriter<shm::ControllerStatus>::create(name, 5 * kMs);
+    w.publish(s);
+    (void)!::write(ready[1], "x", 1);
+    for (;;) ::pause();
+  }
+  char c = 0;
+  const bool ok = child > 0 && ::read(ready[0], &c, 1) == 1;
+  ::close(ready[0]);
+  ::close(ready[1]);
+  return ok ? child : -1;
+}
+
+// A controller killed just before the bridge first looks: its status is 1 ms old, and still it
+// is never shown live, not even for the first 10 periods (its process is checked on first sight).
+TEST(SegmentSource, AControllerKilledBeforeTheFirstLookIsGoneAtOnce) {
+  cubestat::test::FixedSegment seg("bridge.killed");
+  const std::string name = seg.name + ".controller";
+  const int64_t t = shm::monotonic_ns();
+  const pid_t child = controller_publishing(name, status_at(1, t));
+  ASSERT_GT(child, 0);
+  ::kill(child, SIGKILL);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);
+  SegmentSource source({seg.name, seg.name + ".command", seg.name + ".motor", name}, [](const std::string&) {});
+  std::vector<Message> out;
+  source.poll(t + kMs, {}, out);
+  const std::vector<json> c = payloads(out, kControllerChannel);
+  ASSERT_EQ(c.size(), 1U);
+  EXPECT_EQ(c[0]["writer"], "gone") << c[0].dump();
+  EXPECT_EQ(c[0]["live"], false);
+  EXPECT_TRUE(c[0]["motor_enabled"].is_null()) << c[0].dump();
+  ::shm_unlink(name.c_str());
+}
+
+// A status stamped ahead of this clock (a writer's bug, a foreign write) never ages: it is not
+// live, so its writer's process is what decides (alive here: late).
+TEST(SegmentSource, AStatusFromTheFutureIsNotLive) {
+  cubestat::test::FixedSegment seg("bridge.future");
+  const std::string name = seg.name + ".controller";
+  const int64_t t = shm::monotonic_ns();
+  const pid_t child = controller_publishing(name, status_at(1, t + 10 * shm::kNsPerSecond));
+  ASSERT_GT(child, 0);
+  SegmentSource source({seg.name, seg.name + ".command", seg.name + ".motor", name}, [](const std::string&) {});
+  std::vector<Message> out;
+  source.poll(t, {}, out);
+  std::vector<json> c = payloads(out, kControllerChannel);
+  ASSERT_EQ(c.size(), 1U);
+  EXPECT_EQ(c[0]["writer"], "late") << c[0].dump();
+  EXPECT_TRUE(c[0]["motor_enabled"].is_null()) << c[0].dump();
+  ::kill(child, SIGKILL);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);
+  out.clear();
+  source.poll(t + 200 * kMs, {}, out);
+  c = payloads(out, kControllerChannel);
+  ASSERT_EQ(c.size(), 1U);
+  EXPECT_EQ(c[0]["writer"], "gone") << c[0].dump();
+  ::shm_unlink(name.c_str());
+}
+
+// cubed's own writer on /cube/status follows the channels' rule: live until its newest sample
+// is 10 periods old (a controller's 2-period staleness, "liveness", is not a monitor's "late").
+TEST(SegmentSource, CubedsWriterIsLateByTheSameRuleAsTheChannels) {
+  cubestat::test::FixedSegment seg("bridge.state_late", /*period_ns=*/5 * kMs);
+  shm::State newest{};
+  ASSERT_EQ(shm::SegmentReader::open(seg.name).read_state(newest), shm::ReadResult::ok);
+  const auto status_at_age = [&](int64_t age_ns) {
+    SegmentSource source({seg.name, seg.name + ".command", seg.name + ".motor", seg.name + ".controller"},
+                         [](const std::string&) {});
+    std::vector<Message> out;
+    source.poll(newest.publish_time_ns + age_ns, {}, out);
+    const std::vector<json> s = payloads(out, kStatusChannel);
+    return s.size() == 1 ? s[0] : json();
+  };
+  const json young = status_at_age(20 * kMs);
+  EXPECT_EQ(young["liveness"], "stale") << young.dump();
+  EXPECT_EQ(young["writer"], "live") << "4 periods old: stale for a controller, not late for a monitor";
+  const json old = status_at_age(60 * kMs);
+  EXPECT_EQ(old["writer"], "late") << old.dump();
 }
 
 }  // namespace

@@ -236,9 +236,11 @@ TEST_F(BridgeWriterRestart, AKilledCubedIsShownGoneThenItsRestartedSegmentIsServ
 
   cubed_->signal(SIGKILL);
   EXPECT_EQ(cubed_->finish(5000).exit_status, 128 + SIGKILL);
-  const auto gone = w.wait_for(kStatus, [](const json& s) { return s["liveness"] != "running"; }, 3000, keep);
-  ASSERT_TRUE(gone) << "3 s after kill -9 of cubed, /cube/status still says running: " << w.last(kStatus).dump();
+  // Its writer is live until its newest sample is 10 periods old (the monitors' rule), then gone.
+  const auto gone = w.wait_for(kStatus, [](const json& s) { return s["writer"] != "live"; }, 3000, keep);
+  ASSERT_TRUE(gone) << "3 s after kill -9 of cubed, /cube/status still says live: " << w.last(kStatus).dump();
   EXPECT_EQ(gone->value("writer", ""), "gone") << gone->dump();
+  EXPECT_NE(gone->value("liveness", ""), "running") << gone->dump();
 
   start_cubed();
   const auto fresh = w.wait_for(kState, [&](const json& s) { return s["sample_seq"].get<uint64_t>() < old_seq; }, 10'000, keep);
