@@ -9,17 +9,15 @@
 
 #include <fmt/format.h>
 
-#include <cubed/shm/channel.hpp>
+#include <cubed/shm/channel_watch.hpp>
 #include <cubed/shm/controller_status.hpp>
 #include <cubed/shm/motor_messages.hpp>
-#include <cubed/shm/segment_error.hpp>
-#include <cubed/shm/writer_process.hpp>
+#include <cubed/shm/writer_view.hpp>
 
+#include "controller_view.hpp"  // writer_word
 
 namespace cubed::cubestat {
 namespace {
-
-constexpr int64_t kSlowEveryNs = 1'000'000'000;  // syscalls (open, stat, /proc) at most 1/s
 
 // The owner of a shared-memory object, by name ("/cubed" -> /dev/shm/cubed, shm_overview(7)).
 std::string owner_of(const std::string& shm_name) {
@@ -54,29 +52,6 @@ struct RateMeter {
   }
 };
 
-// Whether the writer's pid lives, asked at most once per second, and at once for a new writer
-// (another pid or creation time: a restart), so no verdict on one writer is shown for the next.
-struct LivenessCache {
-  int64_t next_ns = 0;
-  int64_t pid = 0, created_ns = 0;
-  bool alive = true;
-  bool update(int64_t writer_pid, int64_t writer_created_ns, int64_t now_ns) {
-    if (now_ns >= next_ns || writer_pid != pid || writer_created_ns != created_ns) {
-      next_ns = now_ns + kSlowEveryNs;
-      pid = writer_pid;
-      created_ns = writer_created_ns;
-      alive = shm::alive_since(static_cast<pid_t>(pid), created_ns);
-    }
-    return alive;
-  }
-};
-
-std::string writer_word(shm::WriterState state, bool alive) {
-  if (state == shm::WriterState::stopped) return "stopped";
-  if (!alive) return "gone";
-  return state == shm::WriterState::starting ? "starting" : "running";
-}
-
 ChannelRow empty_row(std::string name, std::string kind, std::string role) {
   ChannelRow r;
   r.name = std::move(name);
@@ -85,51 +60,35 @@ ChannelRow empty_row(std::string name, std::string kind, std::string role) {
   return r;
 }
 
+// One channel through the monitors' watch (shm/channel_watch.hpp): its writer by the one rule,
+// a gone or stopped one's restarted successor (a new generation) followed.
 template <class T>
 struct Probe {
-  Probe(std::string name_, std::string role_, std::vector<std::string> users_)
-      : name(std::move(name_)), role(std::move(role_)), users(std::move(users_)) {}
-  std::string name, role;
-  std::vector<std::string> users;  // the writer users trusted, tried in order
-  std::optional<shm::ChannelReader<T>> reader;
+  Probe(std::string name_, std::string role_, std::vector<std::string> users)
+      : role(std::move(role_)), watch(std::move(name_), std::move(users)) {}
+  std::string role;
+  shm::ChannelWatch<T> watch;
+  uint64_t owner_generation = 0;  // the channel `owner` was read for
   std::string owner;
-  int64_t next_open_ns = 0;
   RateMeter rate;
-  LivenessCache liveness;
 
   ChannelRow look(int64_t now_ns) {
-    // Absent, stopped or gone (kill -9 leaves a channel "running" for ever): a restarted writer
-    // made a new channel under the name, with a new generation.
-    const bool looking = !reader || reader->writer_state() == shm::WriterState::stopped ||
-                         !liveness.update(reader->header().writer_pid, reader->header().created_time_ns, now_ns);
-    if (looking && now_ns >= next_open_ns) {
-      next_open_ns = now_ns + kSlowEveryNs;
-      for (const std::string& user : users) {
-        try {
-          shm::ChannelReader<T> found = shm::ChannelReader<T>::open(name, user);
-          if (!reader || found.header().generation != reader->header().generation) {
-            reader = std::move(found);
-            owner = owner_of(name);
-          }
-          break;
-        } catch (const shm::SegmentError&) {
-          // Absent, or not written by this user: try the next; the old channel (if any) stays
-          // shown as what it is (stopped, gone), else absent.
-        }
-      }
-    }
-    ChannelRow row = empty_row(name, kind_text(T::kChannelKind), role);
-    if (!reader) return row;
+    const shm::ChannelView<T> seen = watch.read(now_ns);
+    ChannelRow row = empty_row(watch.name(), kind_text(T::kChannelKind), role);
+    const shm::ChannelReader<T>* reader = watch.reader();
+    if (reader == nullptr) return row;
     const shm::ChannelHeader& h = reader->header();
+    if (h.generation != owner_generation) {
+      owner_generation = h.generation;
+      owner = owner_of(watch.name());
+    }
     row.present = true;
     row.writer_user = owner;
-    row.writer_pid = h.writer_pid;
-    const auto state = static_cast<shm::WriterState>(h.writer_state.load(std::memory_order_acquire));
-    row.writer = writer_word(state, liveness.update(h.writer_pid, h.created_time_ns, now_ns));
+    row.writer_pid = seen.pid;
+    row.writer = writer_word(seen.writer);
     row.messages = reader->sequence() / 2;  // the seqlock's counter advances by 2 per publish
     row.rate_hz = rate.update(row.messages, h.generation, now_ns);
-    T message{};
-    if (reader->read(message) == shm::ReadResult::ok && message.seq != 0) row.age_ns = now_ns - message.time_ns;
+    if (seen.last) row.age_ns = now_ns - seen.last->time_ns;
     return row;
   }
 };
@@ -146,7 +105,9 @@ struct ChannelTable::Probes {
   Probe<shm::ControllerStatus> controller;
   std::string state_owner;
   RateMeter state_rate;
-  LivenessCache state_liveness;
+  shm::WriterWatch state_watch;
+  std::optional<int64_t> state_newest_ns;  // of the newest sample read whole
+  uint64_t state_generation = 0;          // the segment state_newest_ns is of
 };
 
 ChannelTable::ChannelTable(const shm::SegmentReader& state, std::string segment_writer_user)
@@ -162,12 +123,17 @@ std::vector<ChannelRow> ChannelTable::look(int64_t now_ns) {
   state.present = true;
   state.writer_user = probes_->state_owner;
   state.writer_pid = h.writer_pid;
-  state.writer = writer_word(state_.writer_state(), probes_->state_liveness.update(h.writer_pid, h.created_time_ns, now_ns));
+  if (h.generation != probes_->state_generation) {  // a restarted cubed: its samples, not the old one's
+    probes_->state_generation = h.generation;
+    probes_->state_newest_ns.reset();
+  }
   shm::State s{};
   if (state_.read_state(s) == shm::ReadResult::ok) {
     state.messages = s.sample_seq;
-    if (s.sample_seq != 0) state.age_ns = now_ns - s.publish_time_ns;
+    if (s.sample_seq != 0) probes_->state_newest_ns = s.publish_time_ns;
   }
+  if (probes_->state_newest_ns) state.age_ns = now_ns - *probes_->state_newest_ns;
+  state.writer = writer_word(probes_->state_watch.view(shm::writer_stamp(h), probes_->state_newest_ns, now_ns));
   state.rate_hz = probes_->state_rate.update(state.messages, h.generation, now_ns);
   return {state, probes_->command.look(now_ns), probes_->motor.look(now_ns), probes_->controller.look(now_ns)};
 }

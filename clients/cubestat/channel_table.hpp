@@ -2,9 +2,10 @@
 // Every channel beside the state, like PX4's `uorb top`: per shared-memory object its kind, its
 // writer (user and pid), whether that writer runs, its publish rate and the age of its newest
 // message. The channels' names follow the state's ("<state>.command", ".motor", ".controller",
-// as cube-balancer derives them by default). Reading is the channels' seqlocks (no syscall);
-// finding a channel, the writer's user and whether its pid lives are syscalls, done at most
-// once per second per channel, and only while a channel is absent or its writer stopped.
+// as cube-balancer derives them by default). Each writer is judged by the monitors' one rule
+// (shm/writer_view.hpp, cube-bridge's too). Reading is the channels' seqlocks (no syscall);
+// finding a channel (once a second while it is absent, gone or stopped), its owner (once per
+// generation) and whether the writer's process lives (shm::WriterWatch) are syscalls.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -24,7 +25,7 @@ struct ChannelRow {
   bool present = false;            // mapped and valid
   std::string writer_user;         // the object's owner ("" if absent)
   int64_t writer_pid = 0;
-  std::string writer;              // "running", "starting", "stopped", "gone" (pid dead)
+  std::string writer;              // writer_word(): running, starting, late, gone, stopped
   std::optional<double> rate_hz;   // publishes per second since the last look
   std::optional<int64_t> age_ns;   // now - newest message's own time
   uint64_t messages = 0;           // publishes since the writer created it

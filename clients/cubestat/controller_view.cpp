@@ -1,15 +1,9 @@
 #include "controller_view.hpp"
 
-#include <utility>
-
 #include <fmt/format.h>
-
-#include <cubed/shm/segment_error.hpp>
 
 namespace cubed::cubestat {
 namespace {
-constexpr int64_t kLookEveryNs = 1'000'000'000;
-
 // A text field up to its NUL or its end: another process wrote it, a NUL is not promised.
 template <std::size_t N>
 std::string text_of(const char (&field)[N]) {
@@ -19,45 +13,27 @@ std::string text_of(const char (&field)[N]) {
 }
 }  // namespace
 
-const char* controller_writer_name(ControllerWriter w) noexcept {
-  switch (w) {
-    case ControllerWriter::running: return "running";
-    case ControllerWriter::stale: return "stale";
-    case ControllerWriter::stopped: return "stopped";
-    case ControllerWriter::gone: return "gone";
+const char* writer_word(shm::WriterView v) noexcept {
+  switch (v) {
+    case shm::WriterView::live: return "running";
+    case shm::WriterView::none: return "starting";
+    case shm::WriterView::late:
+    case shm::WriterView::gone:
+    case shm::WriterView::stopped: break;
   }
-  return "?";
+  return shm::to_string(v);
 }
 
-ControllerChannel::ControllerChannel(std::string state_name) : name_(std::move(state_name) + ".controller") {}
-
-void ControllerChannel::look_again(int64_t now_ns) {
-  if (now_ns < next_look_ns_) return;
-  next_look_ns_ = now_ns + kLookEveryNs;
-  if (reader_) writer_ = reader_->check_writer();
-  if (reader_ && writer_ == shm::WriterCheck::alive) return;
-  try {
-    // Absent, stopped or gone: a restarted controller unlinked the old channel and made a new one.
-    auto found = shm::ChannelReader<shm::ControllerStatus>::open(name_);
-    if (!reader_ || found.header().generation != reader_->header().generation) {
-      reader_ = std::move(found);
-      writer_ = reader_->check_writer();
-    }
-  } catch (const shm::SegmentError&) {
-    // No controller (yet), or not ours to read: the old one (if any) stays shown as what it is.
-  }
-}
+ControllerChannel::ControllerChannel(const std::string& state_name) : watch_(state_name + ".controller") {}
 
 std::optional<ControllerView> ControllerChannel::read(int64_t now_ns) {
-  look_again(now_ns);
-  if (!reader_) return std::nullopt;
+  const shm::ChannelView<shm::ControllerStatus> seen = watch_.read(now_ns);
+  if (!seen.last) return std::nullopt;
   ControllerView v;
-  if (reader_->read(v.status) != shm::ReadResult::ok || v.status.seq == 0) return std::nullopt;
+  v.status = *seen.last;
   v.age_ns = now_ns - v.status.time_ns;
-  v.writer_pid = reader_->header().writer_pid;
-  if (reader_->writer_state() == shm::WriterState::stopped) v.writer = ControllerWriter::stopped;
-  else if (writer_ == shm::WriterCheck::gone) v.writer = ControllerWriter::gone;
-  else if (v.age_ns > kStaleAfterPeriods * reader_->header().period_ns) v.writer = ControllerWriter::stale;
+  v.writer_pid = seen.pid;
+  v.writer = seen.writer;
   return v;
 }
 
@@ -67,7 +43,7 @@ std::string controller_line(const ControllerView& v) {
   if (v.current()) {
     now = fmt::format(", torque {:.4f} N m{}", s.torque_nm, (s.flags & shm::kControllerHolding) ? ", HOLDING" : "");
   } else {
-    std::string word = controller_writer_name(v.writer);
+    std::string word = writer_word(v.writer);
     for (char& c : word) c = static_cast<char>(c - 'a' + 'A');
     now = fmt::format(", {} (pid {}, last status {:.1f} ms ago)", word, v.writer_pid, static_cast<double>(v.age_ns) * 1e-6);
   }
@@ -83,7 +59,7 @@ nlohmann::ordered_json controller_json(const ControllerView& v) {
   nlohmann::ordered_json j;
   j["mode"] = text_of(s.mode_text);
   j["reason"] = text_of(s.reason_text);
-  j["writer"] = controller_writer_name(v.writer);
+  j["writer"] = writer_word(v.writer);
   j["writer_pid"] = v.writer_pid;
   j["current"] = v.current();
   j["stopped"] = v.stopped();

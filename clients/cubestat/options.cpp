@@ -76,7 +76,7 @@ JSON (--json, one object per line; --once --json prints exactly one)
   the I2C controller), transfer_plan (combined: one transfer a cycle; per_transaction: one
   per die, as on every Raspberry Pi), transfers_per_cycle, plan_trial (what the adapter
   said to the combined form at start-up)}, controller (null when no controller publishes
-  on <segment>.controller) {mode, reason, writer (running | stale | stopped | gone, below),
+  on <segment>.controller) {mode, reason, writer (running | late | stopped | gone, below),
   writer_pid, current (writer running), stopped, age_ns, torque_nm, motor_enabled, brake,
   holding (no new sample: the last command held; these four null unless current),
   sample_seq, late_samples (came after the
@@ -119,14 +119,15 @@ CHANNELS (--channels; also in --watch, and as "channels" in --json)
     channel  kind  writer (pid)  state  rate Hz  age ms
   kind: "state" or the channel's payload kind (MOTORCMD, MOTORREP, CTRLSTAT); writer:
   the object's owner and the writer's pid; state: running | starting (nothing
-  published yet) | stopped (shut down cleanly) | gone (its process died: kill -9, a
+  published yet) | late (nothing new for 10 of its periods, at least 50 ms, its process
+  alive: it hangs) | stopped (shut down cleanly) | gone (its process died: kill -9, a
   crash) | absent (no such channel, or not written by a trusted user: cube-balancer for
   the channels, and for the motor report also the --writer user, cubed on the
   simulated cube); rate: publishes per second since the previous table (--once: over
   --poll seconds, default 0.2); age: now minus the newest message's own time stamp.
-  A stale channel shows its age growing while its writer is "running": it hangs. A gone
-  or stopped writer's channel is looked for again once a second: a restarted writer's (a
-  new generation) replaces its row.
+  This is the monitors' one rule (cube-bridge's too); --channels exits 1 while a channel
+  there is not running. A gone or stopped writer's channel is looked for again once a
+  second: a restarted writer's (a new generation) replaces its row.
   JSON: channels [{name, kind, carries, present, writer_user, writer_pid, writer,
   rate_hz, age_ns, messages}] (rate_hz is null on the first object).
 
@@ -135,11 +136,13 @@ CONTROLLER
   --once prints it under the row, --watch and --json show it:
     controller MODE (REASON), torque T N m[, HOLDING]; late N (held C),
     writer lost W, ridden R, faults F, longest gap G ms
-  A status is current only while its writer runs and it is at most 3 of the channel's
-  periods old. A controller that shut down (STOPPED), whose process died (GONE: kill -9, a
-  crash; checked once a second) or whose status is older (STALE: it hangs) shows its last
-  mode and reason, then WORD (pid P, last status A ms ago) instead of the torque: its last
-  torque, motor enable, brake and holding are never shown as current (null in --json).
+  A status is current only while its writer runs and it is at most 10 of the channel's
+  periods old (at least 50 ms; the channel table's and cube-bridge's rule). A controller
+  that shut down (STOPPED), whose process died (GONE: kill -9, a crash; looked at when it
+  is first seen and as soon as it is not current) or whose status is older (LATE: it
+  hangs, or is stopped by a signal) shows its last mode and reason, then WORD (pid P,
+  last status A ms ago) instead of the torque: its last torque, motor enable, brake and
+  holding are never shown as current (null in --json).
   A controller started again (a new channel under the name) is shown within a second.
   late: samples that came after the 2-period deadline while cubed lived (the controller
   held its last command meanwhile, C cycles in all); writer lost: times cubed was found

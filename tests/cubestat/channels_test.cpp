@@ -68,7 +68,7 @@ TEST(CubestatChannels, ShowsEachChannelsWriterRateAndAge) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
 
   const Output o = run({"--shm", seg.name, "--channels", "--once", "--json", "--poll", "0.5"});
-  ASSERT_EQ(o.exit_status, 0) << o.err;
+  EXPECT_EQ(o.exit_status, 1) << "the controller's writer is late: " << o.out << o.err;
   const nlohmann::json j = nlohmann::json::parse(o.out);
   const nlohmann::json& ch = j.at("channels");
   ASSERT_EQ(ch.size(), 4U) << o.out;
@@ -90,6 +90,7 @@ TEST(CubestatChannels, ShowsEachChannelsWriterRateAndAge) {
 
   const nlohmann::json& ctrl = row(ch, seg.name + ".controller");
   EXPECT_EQ(ctrl.at("kind"), "CTRLSTAT");
+  EXPECT_EQ(ctrl.at("writer"), "late") << "alive, nothing new for more than 10 periods";
   EXPECT_EQ(ctrl.at("messages"), 1);
   EXPECT_EQ(ctrl.at("rate_hz").get<double>(), 0.0) << "written once, 0.8 s ago";
   EXPECT_GT(ctrl.at("age_ns").get<int64_t>(), 700'000'000);

@@ -1,6 +1,7 @@
 // A controller killed with SIGKILL and started again, as real processes: cubestat (its controller
 // view in --json, and --channels) never shows the dead controller's motor_enabled as current once
-// its status is older than the staleness bound, says it is gone, and follows the new controller.
+// its status is older than the monitors' late bound (shm::late_after_ns), says it is gone, and
+// follows the new controller.
 // The controllers are child processes publishing a ControllerStatus every 5 ms through the shm
 // ChannelWriter, as cube-balancer does every cycle.
 #include <signal.h>
@@ -18,6 +19,7 @@
 #include <cubed/shm/channel.hpp>
 #include <cubed/shm/clock.hpp>
 #include <cubed/shm/controller_status.hpp>
+#include <cubed/shm/writer_view.hpp>
 
 #include "fixed_segment.hpp"
 #include "subprocess.hpp"
@@ -26,8 +28,8 @@ namespace cubed::cubestat::test {
 namespace {
 
 constexpr int64_t kControllerPeriodNs = 5'000'000;
-// cubestat's bound: a status older than this many of the channel's periods is not current.
-constexpr int64_t kStaleAfterPeriods = 3;
+// The monitors' bound (shm/writer_view.hpp): a status older than this is not current.
+constexpr int64_t kLateAfterNs = shm::late_after_ns(kControllerPeriodNs);
 
 // A controller process: publishes `mode` with the motor on or off every 5 ms until killed.
 // Returns once it has published (its pid), so the channel exists.
@@ -121,7 +123,7 @@ TEST(CubestatControllerRestart, AKilledControllersMotorIsNeverShownLiveAndTheRes
     const nlohmann::json& ctrl = j.at("controller");
     if (!ctrl.is_object()) continue;
     const bool motor_live = ctrl.at("motor_enabled") == true;
-    if (t > killed_ns + kStaleAfterPeriods * kControllerPeriodNs) {
+    if (t > killed_ns + kLateAfterNs) {
       EXPECT_FALSE(motor_live) << "the dead controller's motor shown as current, "
                                << static_cast<double>(t - killed_ns) * 1e-6 << " ms after its kill: " << ctrl.dump();
     }
@@ -191,9 +193,9 @@ TEST(CubestatControllerRestart, OnceOnAKilledControllerSaysGoneWithNoCurrentMoto
   EXPECT_EQ(text.out.find("torque"), std::string::npos) << "no torque shown as current:\n" << text.out;
 }
 
-// A controller that hangs (SIGSTOP: alive, not publishing) is STALE, not gone, and its motor is
+// A controller that hangs (SIGSTOP: alive, not publishing) is LATE, not gone, and its motor is
 // not shown as current; once it runs again (SIGCONT) it is current again.
-TEST(CubestatControllerRestart, AHungControllerIsStaleWithNoCurrentMotorStateUntilItRunsAgain) {
+TEST(CubestatControllerRestart, AHungControllerIsLateWithNoCurrentMotorStateUntilItRunsAgain) {
   const FixedSegment seg("ctrl_hung");
   Controllers ctl{seg.name + ".controller", {}};
   const pid_t pid = start_controller(ctl.name, "balance", true);
@@ -202,15 +204,15 @@ TEST(CubestatControllerRestart, AHungControllerIsStaleWithNoCurrentMotorStateUnt
   ::kill(pid, SIGSTOP);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, WUNTRACED), pid);
-  const timespec pause{0, 4 * kStaleAfterPeriods * kControllerPeriodNs};
+  const timespec pause{0, 2 * kLateAfterNs};
   ::nanosleep(&pause, nullptr);
   const Output hung = run({"--shm", seg.name, "--once", "--json"});
   const nlohmann::json h = nlohmann::json::parse(hung.out).at("controller");
   ASSERT_TRUE(h.is_object()) << hung.out;
-  EXPECT_EQ(h.value("writer", ""), "stale") << h.dump();
+  EXPECT_EQ(h.value("writer", ""), "late") << h.dump();
   EXPECT_EQ(h.value("current", true), false) << h.dump();
   EXPECT_TRUE(h.at("motor_enabled").is_null()) << h.dump();
-  EXPECT_NE(run({"--shm", seg.name, "--once"}).out.find("controller balance (none), STALE (pid " + std::to_string(pid)),
+  EXPECT_NE(run({"--shm", seg.name, "--once"}).out.find("controller balance (none), LATE (pid " + std::to_string(pid)),
             std::string::npos);
 
   ::kill(pid, SIGCONT);
@@ -222,6 +224,55 @@ TEST(CubestatControllerRestart, AHungControllerIsStaleWithNoCurrentMotorStateUnt
   }
   EXPECT_EQ(a.value("writer", ""), "running") << a.dump();
   EXPECT_EQ(a.at("motor_enabled"), true) << a.dump();
+}
+
+// The monitors' rule, the bridge's too: a status is current until it is 10 of its channel's
+// periods old (at least 50 ms), then late while its writer lives, in the controller view and in
+// the channel table alike. A 100 ms period here: the bound (1 s) is far from the time cubestat
+// takes to start, and 4 periods are past the 3 cubestat once had of its own.
+TEST(CubestatControllerRestart, AStatusIsCurrentForTenPeriodsThenLate) {
+  const FixedSegment seg("ctrl_late");
+  constexpr int64_t kPeriod = 100'000'000;
+  auto w = shm::ChannelWriter<shm::ControllerStatus>::create(seg.name + ".controller", kPeriod);
+  shm::ControllerStatus s{};
+  shm::set_text(s.mode_text, "balance");
+  shm::set_text(s.reason_text, "none");
+  s.flags = shm::kControllerMotorEnabled;
+  s.seq = 1;
+  s.time_ns = shm::monotonic_ns() - 4 * kPeriod;
+  w.publish(s);
+  const nlohmann::json young = nlohmann::json::parse(run({"--shm", seg.name, "--once", "--json"}).out);
+  EXPECT_EQ(young.at("controller").value("writer", ""), "running") << young.dump();
+  EXPECT_EQ(young.at("controller").at("motor_enabled"), true) << young.dump();
+  const nlohmann::json* row = channel_row(young.at("channels"), seg.name + ".controller");
+  ASSERT_NE(row, nullptr) << young.dump();
+  EXPECT_EQ(row->at("writer"), "running");
+
+  s.seq = 2;
+  s.time_ns = shm::monotonic_ns() - 20 * kPeriod;
+  w.publish(s);
+  const nlohmann::json old = nlohmann::json::parse(run({"--shm", seg.name, "--once", "--json"}).out);
+  EXPECT_EQ(old.at("controller").value("writer", ""), "late") << old.dump();
+  EXPECT_EQ(old.at("controller").value("current", true), false) << old.dump();
+  EXPECT_TRUE(old.at("controller").at("motor_enabled").is_null()) << old.dump();
+  row = channel_row(old.at("channels"), seg.name + ".controller");
+  ASSERT_NE(row, nullptr) << old.dump();
+  EXPECT_EQ(row->at("writer"), "late") << "a writer that lives and writes nothing is late in the table too";
+  EXPECT_NE(run({"--shm", seg.name, "--once"}).out.find("controller balance (none), LATE (pid " + std::to_string(::getpid())),
+            std::string::npos);
+}
+
+// The rule is a policy: --help states it, with the words the views print.
+TEST(CubestatControllerRestart, HelpStatesTheMonitorsRule) {
+  const Output o = run({"--help"});
+  ASSERT_EQ(o.exit_status, 0);
+  std::string text;  // the help as one line: its sentences are wrapped at 88 columns
+  for (const char c : o.out)
+    if (!(c == ' ' || c == '\n') || (!text.empty() && text.back() != ' ')) text += c == '\n' ? ' ' : c;
+  for (const char* s : {"A status is current only while its writer runs and it is at most 10 of the channel's periods "
+                        "old (at least 50 ms",
+                        "(LATE: it hangs", "late (nothing new for 10 of its periods, at least 50 ms, its process alive"})
+    EXPECT_NE(text.find(s), std::string::npos) << s;
 }
 
 }  // namespace
