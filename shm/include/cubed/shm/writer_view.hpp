@@ -1,8 +1,8 @@
 #pragma once
 // How a monitor (cubestat, cube-bridge, a dashboard) sees the writer of a segment or channel: one
 // rule for every monitor, so no two show the same writer differently. A monitor shows a writer's
-// values as current only while it is live: a killed writer's last message ("motor on") stays
-// readable for ever and must never be repeated as if it were current.
+// values as current only while it is live: a killed writer's last message stays readable for
+// ever and must never be repeated as if it were current.
 //
 //   stopped  the writer marked it stopped (a clean shutdown);
 //   gone     its process exited, was killed, is a zombie, or the pid is another process's (one
@@ -17,7 +17,7 @@
 //            busy (the writer stuck mid-write) keeps the last message, which ages the same way.
 //
 // Not a controller's rule: a controller acts on a sample only while it is fresh() (2 periods,
-// reader.hpp) and turns its motor off long before a monitor says late.
+// reader.hpp), long before a monitor says late.
 #include <algorithm>
 #include <cstdint>
 #include <optional>
