@@ -16,3 +16,7 @@ add_test(NAME readme_commands_test
 set_tests_properties(readme_commands_test PROPERTIES TIMEOUT 300 LABELS "readme")
 # It starts the project's binaries as child processes (label `spawns`, cmake/cubed_test.cmake).
 cubed_tests_spawn(readme_commands_test)
+# docs/safety.md's hazard table: every row's tests exist and run (safety_table_test.sh).
+add_test(NAME safety_table_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/safety_table_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(safety_table_test PROPERTIES TIMEOUT 120 LABELS "readme")
