@@ -4,19 +4,11 @@
 // The mode machine alone: a writer found gone while braking faults at once.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <ostream>
 
-#include <cubed/shm/clock.hpp>
 #include <cubed/shm/controller_status.hpp>
-#include <cubed/shm/reader.hpp>
-#include <cubed/shm/writer.hpp>
 
-#include "actuator.hpp"
-#include "balancer_config.hpp"
-#include "balancer_loop.hpp"
-#include "mode_machine.hpp"
-#include "sim_cube.hpp"
+#include "loop_on_segment.hpp"
 
 namespace cubed::balancer {
 // Names in a failure message, not bytes.
@@ -30,55 +22,16 @@ namespace {
 using balancer::FaultReason;
 using balancer::Mode;
 
-// Records what the loop commands, and whether the motor was ever enabled.
-class RecordingActuator final : public balancer::Actuator {
- public:
-  bool apply(const balancer::MotorOutput& out, Mode, FaultReason, int64_t) noexcept override {
-    enabled = out.motor_enabled;
-    ever_enabled = ever_enabled || out.motor_enabled;
-    return apply_ok;
-  }
-  balancer::WheelReading wheel_speed(int64_t now_ns) noexcept override { return {true, 0.0, now_ns}; }
-  void disable(FaultReason, int64_t) noexcept override { enabled = false; }
-  const char* name() const noexcept override { return "recording"; }
-  bool enabled = false;
-  bool ever_enabled = false;
-  bool apply_ok = true;
-};
-
-class Operator : public ::testing::Test {
+class Operator : public LoopOnSegment {
  protected:
-  static constexpr int64_t kPeriod = 5'000'000;
-  Operator()
-      : name_(unique_name("operator")),
-        writer_(shm::SegmentWriter::create(name_, shm::WriterInfo{kPeriod, 0})),
-        reader_(shm::SegmentReader::open(name_)),
-        loop_(config_, reader_, actuator_, requests_) {}
-
-  void publish(double phi, uint32_t status) {
-    shm::State s{};
-    s.sample_seq = ++seq_;
-    s.edge_time_ns = s.publish_time_ns = shm::monotonic_ns();
-    s.phi = phi;
-    s.status = status;
-    writer_.publish(s);
-  }
+  Operator() : LoopOnSegment("operator") {}
   // n cycles on fresh upright samples of the given status.
   void cycles(int n, uint32_t status = shm::kValid) {
     for (int i = 0; i < n; ++i) {
-      publish(0.01, status);
+      publish(0.01, 0.0, status);
       loop_.cycle();
     }
   }
-
-  balancer::BalancerConfig config_{};
-  std::string name_;
-  shm::SegmentWriter writer_;
-  shm::SegmentReader reader_;
-  RecordingActuator actuator_;
-  balancer::Requests requests_;
-  balancer::BalancerLoop loop_;
-  uint64_t seq_ = 0;
 };
 
 // SIGUSR1 and SIGUSR2 between two cycles (both sent while the loop was busy, or before it
@@ -131,7 +84,7 @@ TEST_F(Operator, AStopCancelsAStartGivenBeforeAnySample) {
 TEST_F(Operator, TerminateWinsOverAStart) {
   requests_.start = true;
   requests_.terminate = true;
-  publish(0.01, shm::kValid);
+  publish(0.01, 0.0, shm::kValid);
   EXPECT_FALSE(loop_.cycle());
   EXPECT_FALSE(actuator_.ever_enabled);
   EXPECT_EQ(loop_.mode(), Mode::idle);
@@ -172,35 +125,7 @@ TEST_F(Operator, AnActuatorFaultCancelsAWaitingStart) {
 }
 
 // The mode machine alone, through a jump.
-class Brake : public ::testing::Test {
- protected:
-  static balancer::BalancerConfig config() {
-    balancer::BalancerConfig c;
-    c.jump_up.settle_s = 0.0;
-    return c;
-  }
-  balancer::Observation obs(double phi_deg, uint32_t status, double wheel) {
-    now_ += 5'000'000;
-    balancer::Observation o;
-    o.now_ns = now_;
-    o.fresh = true;
-    o.state.sample_seq = ++seq_;
-    o.state.publish_time_ns = now_;
-    o.state.phi = phi_deg * M_PI / 180.0;
-    o.state.status = status;
-    o.wheel = {true, wheel, now_};
-    return o;
-  }
-  void to_brake() {
-    machine_.step(obs(-45.0, shm::kValid, 0.0), balancer::Request::start);
-    ASSERT_EQ(machine_.mode(), Mode::spin_up);
-    machine_.step(obs(-45.0, shm::kValid, 213.0), balancer::Request::none);
-    ASSERT_EQ(machine_.mode(), Mode::brake);
-  }
-  balancer::ModeMachine machine_{config()};
-  int64_t now_ = 1'000'000'000;
-  uint64_t seq_ = 0;
-};
+using Brake = MachineOnClock;
 
 // The brake sits out the samples its jolt makes invalid, never a lost writer: nothing will
 // come to catch the cube on, so it faults at once instead of waiting for brake_timeout_s.

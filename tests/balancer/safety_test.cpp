@@ -8,15 +8,10 @@
 
 #include <cubed/shm/clock.hpp>
 #include <cubed/shm/controller_status.hpp>
-#include <cubed/shm/reader.hpp>
 #include <cubed/shm/segment_error.hpp>
-#include <cubed/shm/writer.hpp>
 
-#include "actuator.hpp"
-#include "balancer_config.hpp"
-#include "balancer_loop.hpp"
+#include "loop_on_segment.hpp"
 #include "sim_actuator.hpp"
-#include "sim_cube.hpp"
 
 namespace cubed::test {
 namespace {
@@ -24,48 +19,9 @@ namespace {
 using balancer::FaultReason;
 using balancer::Mode;
 
-// Records what the loop commands; the wheel reads as a fresh report at rest.
-class RecordingActuator final : public balancer::Actuator {
- public:
-  bool apply(const balancer::MotorOutput& out, Mode, FaultReason, int64_t) noexcept override {
-    enabled = out.motor_enabled;
-    torque_nm = out.torque_nm;
-    ++applies;
-    return apply_ok;
-  }
-  balancer::WheelReading wheel_speed(int64_t now_ns) noexcept override { return {wheel_ok, wheel_rad_s, now_ns}; }
-  void disable(FaultReason, int64_t) noexcept override { enabled = false; }
-  bool brake_applied(const balancer::MotorOutput& out) const noexcept override {
-    return out.brake || (!out.motor_enabled && brake_safe_engaged);
-  }
-  const char* name() const noexcept override { return "recording"; }
-  bool brake_safe_engaged = false;  // as a hardware actuator with brake_safe = "engaged"
-  bool enabled = false;
-  bool wheel_ok = true;  // false: the driver's report is absent (the read failed)
-  bool apply_ok = true;  // false: the device refused the write
-  double wheel_rad_s = 0;
-  double torque_nm = 0;
-  int applies = 0;
-};
-
-class Safety : public ::testing::Test {
+class Safety : public LoopOnSegment {
  protected:
-  static constexpr int64_t kPeriod = 5'000'000;
-  Safety()
-      : name_(unique_name("safety")),
-        writer_(shm::SegmentWriter::create(name_, shm::WriterInfo{kPeriod, 0})),
-        reader_(shm::SegmentReader::open(name_)),
-        loop_(config_, reader_, actuator_, requests_) {}
-
-  void publish(double phi, double phi_dot, uint32_t status) {
-    shm::State s{};
-    s.sample_seq = ++seq_;
-    s.edge_time_ns = s.publish_time_ns = shm::monotonic_ns();
-    s.phi = phi;
-    s.phi_dot = phi_dot;
-    s.status = status;
-    writer_.publish(s);
-  }
+  Safety() : LoopOnSegment("safety") {}
   // Upright, balancing: the motor is on.
   void balance() {
     publish(0.01, 0.0, shm::kValid);
@@ -74,15 +30,6 @@ class Safety : public ::testing::Test {
     ASSERT_EQ(loop_.mode(), Mode::balance) << balancer::to_string(loop_.reason());
     ASSERT_TRUE(actuator_.enabled);
   }
-
-  balancer::BalancerConfig config_{};
-  std::string name_;
-  shm::SegmentWriter writer_;
-  shm::SegmentReader reader_;
-  RecordingActuator actuator_;
-  balancer::Requests requests_;
-  balancer::BalancerLoop loop_;
-  uint64_t seq_ = 0;
 };
 
 // The writer (this process) lives: no sample within 2 periods is a late sample. The output
@@ -372,42 +319,7 @@ namespace {
 
 // The mode machine alone, driven through a jump: the brake phase sits out samples the
 // brake's jolt makes invalid, but never a stale state, and balances only on a valid one.
-class Jump : public ::testing::Test {
- protected:
-  Jump() : machine_(config()) {}
-  static balancer::BalancerConfig config() {
-    balancer::BalancerConfig c;
-    c.jump_up.settle_s = 0.0;
-    return c;
-  }
-  balancer::MotorOutput step(double phi_deg, uint32_t status, double wheel, bool fresh = true,
-                             balancer::Request r = balancer::Request::none) {
-    now_ += 5'000'000;
-    balancer::Observation o;
-    o.now_ns = now_;
-    o.fresh = fresh;
-    o.state.sample_seq = ++seq_;
-    o.state.publish_time_ns = now_;
-    o.state.phi = phi_deg * M_PI / 180.0;
-    o.state.status = status;
-    o.wheel = {true, wheel, now_};
-    return machine_.step(o, r);
-  }
-  void to_brake() {
-    auto out = step(-45.0, shm::kValid, 0.0, true, balancer::Request::start);
-    ASSERT_EQ(machine_.mode(), Mode::spin_up);
-    EXPECT_TRUE(out.motor_enabled);
-    EXPECT_GT(out.torque_nm, 0.0) << "lying at -45°, the wheel spins positive (presses the cube onto its face)";
-    EXPECT_LE(out.torque_nm, 4.0 * 0.005 + 1e-12) << "the spin-up torque must ramp (slew limit), not step";
-    out = step(-45.0, shm::kValid, 213.0);
-    ASSERT_EQ(machine_.mode(), Mode::brake);
-    EXPECT_FALSE(out.motor_enabled);
-    EXPECT_TRUE(out.brake);
-  }
-  balancer::ModeMachine machine_;
-  int64_t now_ = 1'000'000'000;
-  uint64_t seq_ = 0;
-};
+using Jump = MachineOnClock;
 
 TEST_F(Jump, BrakeSitsOutInvalidSamplesAndBalancesOnAValidOne) {
   to_brake();
