@@ -31,35 +31,6 @@
 namespace cubed::test {
 namespace {
 
-
-// fork + exec with stdout/stderr to `log`; returns the pid.
-pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::freopen(log.c_str(), "w", stdout);
-    std::freopen(log.c_str(), "a", stderr);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_exit(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // sim.toml with the external scenario (the cube lies on its face; only the balancer moves it).
 std::string external_sim_config() {
   return sim_config_with("scenario", "scenario = \"external:-45\"", "sim_external.toml");
@@ -87,18 +58,6 @@ TEST(Binaries, ShippedConfigPassesCheckConfigAndABadOneNamesTheKey) {
   EXPECT_NE(slurp(log).find("bad_balancer.toml:2:1: limits.max_torque_nm = 9: expected a number of N m in (0, 5]"),
             std::string::npos)
       << slurp(log);
-}
-
-// Exit status, or -1 if it had to be killed after `seconds` (it hung).
-int wait_exit_within(pid_t pid, int seconds) {
-  for (int i = 0; i < seconds * 100; ++i) {
-    int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, nullptr, 0);
-  return -1;
 }
 
 // A configuration path that is not a TOML file (/dev/zero, a FIFO nobody writes, a directory,
@@ -199,7 +158,6 @@ TEST(Binaries, SafeOffNeedsNoCubedAndNamesWhatItCouldNotWrite) {
   EXPECT_NE(out.find("cube-balancer safe-off brake"), std::string::npos) << out;
   // One pwrite at offset 0, as sysfs takes it: a regular file keeps the old tail, so the
   // value is the first line.
-  const auto first_line = [](const std::string& path) { return slurp(path).substr(0, slurp(path).find('\n')); };
   // The enable line's state unknown: the PWM at the 0 N m set value (duty_at_zero 0.5 of the
   // default 50000 ns period), left on.
   EXPECT_EQ(first_line(dir + "/pwmchip0/pwm0/duty_cycle"), "25000") << out;
