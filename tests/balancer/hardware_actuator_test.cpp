@@ -18,6 +18,7 @@
 #include <cubed/shm/segment_error.hpp>
 
 #include "balancer_config.hpp"
+#include "files.hpp"
 #include "config/config_error.hpp"
 #include "gpio_output.hpp"
 #include "hardware_actuator.hpp"
@@ -27,13 +28,6 @@ namespace cubed::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::string s;
-  std::getline(in, s);
-  return s;
-}
 
 class FakeSysfs : public ::testing::Test {
  protected:
@@ -51,8 +45,18 @@ class FakeSysfs : public ::testing::Test {
     params_.wheel_speed_scale = 0.1;
   }
   ~FakeSysfs() override { fs::remove_all(root_); }
-  std::string pwm(const char* f) const { return slurp(root_ / "pwmchip0" / "pwm1" / f); }
+  std::string pwm(const char* f) const { return first_line(root_ / "pwmchip0" / "pwm1" / f); }
   balancer::HardwareActuator make() const { return {params_, nullptr, nullptr, 0.4, motor_, 5'000'000}; }
+  // The error make() refuses with; a failure saying `why` if it makes an actuator.
+  std::string refusal(const char* why) const {
+    try {
+      balancer::HardwareActuator a = make();
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << why;
+    return {};
+  }
   shm::MotorReport report() const {
     auto r = shm::ChannelReader<shm::MotorReport>::open(motor_);
     shm::MotorReport m{};
@@ -143,13 +147,9 @@ TEST_F(FakeSysfs, ThePolarityIsSetWhileThePwmIsOff) {
     EXPECT_EQ(pwm("polarity"), "inversed") << "as configured";
   }
   fs::remove(root_ / "pwmchip0" / "pwm1" / "polarity");
-  try {
-    balancer::HardwareActuator a = make();
-    FAIL() << "a channel without polarity support was taken as inversed";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("pwmchip0/pwm1/polarity"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("pwm_polarity"), std::string::npos) << e.what();
-  }
+  const std::string refused = refusal("a channel without polarity support was taken as inversed");
+  EXPECT_NE(refused.find("pwmchip0/pwm1/polarity"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("pwm_polarity"), std::string::npos) << refused;
   EXPECT_EQ(pwm("enable"), "0");
   params_.pwm_polarity = balancer::PwmPolarity::normal;
   balancer::HardwareActuator a = make();  // no polarity attribute: normal is what it does
@@ -158,13 +158,9 @@ TEST_F(FakeSysfs, ThePolarityIsSetWhileThePwmIsOff) {
 
 TEST_F(FakeSysfs, AMissingChannelIsAClearError) {
   params_.pwm_channel = 7;
-  try {
-    balancer::HardwareActuator a = make();
-    FAIL() << "opened a PWM channel that does not exist";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("pwmchip0/pwm7/enable"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("exported"), std::string::npos) << e.what();
-  }
+  const std::string refused = refusal("opened a PWM channel that does not exist");
+  EXPECT_NE(refused.find("pwmchip0/pwm7/enable"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("exported"), std::string::npos) << refused;
 }
 
 TEST_F(FakeSysfs, PublishesWhatItMeasuredAndSetAsTheMotorReport) {

@@ -13,25 +13,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "files.hpp"
 
 namespace cubed::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-std::string first_line(const fs::path& p) {
-  const std::string s = slurp(p);
-  return s.substr(0, s.find('\n'));
-}
 
 class SafeOffBinary : public ::testing::Test {
  protected:

@@ -27,6 +27,7 @@
 
 #include "balancer_config.hpp"
 #include "fake_gpiod.hpp"
+#include "files.hpp"
 #include "gpio_output.hpp"
 #include "hardware_actuator.hpp"
 #include "safe_off.hpp"
@@ -39,13 +40,6 @@ namespace fake = cubed::test::fake_gpiod;
 
 constexpr const char* kChip = "/dev/gpiochip0";
 constexpr unsigned kEnable = 17, kBrake = 27, kHeartbeat = 22;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::string s;
-  std::getline(in, s);
-  return s;
-}
 
 class SafeOff : public ::testing::Test {
  protected:
@@ -67,7 +61,7 @@ class SafeOff : public ::testing::Test {
     fs::remove_all(root_);
     ::shm_unlink(motor_.c_str());  // a killed child could not unlink its channel
   }
-  std::string pwm(const char* f) const { return slurp(root_ / "pwmchip0" / "pwm1" / f); }
+  std::string pwm(const char* f) const { return test::first_line(root_ / "pwmchip0" / "pwm1" / f); }
 
   // The balancer's hardware path as open_hardware_actuator builds it, in this process.
   std::unique_ptr<HardwareActuator> open(bool heartbeat = false) const {
