@@ -1,10 +1,10 @@
 #include "channels.hpp"
 
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <utility>
 
+#include "controller_view.hpp"
 #include "counters.hpp"
 #include "snapshot.hpp"
 
@@ -101,7 +101,7 @@ json controller_schema() {
       {{"present", boolean("a controller's status channel has a status")},
        {"live", boolean("the controller writes its status now: only then are mode and motor_enabled current")},
        {"writer", text(kWriterDescription)},
-       {"pid", integer("the controller's process id (0: none)")},
+       {"writer_pid", integer("the controller's process id (0: none)")},
        {"mode", text("the controller's mode, e.g. balance; none, late, gone or stopped when it is not live")},
        {"reason", text("why the motor is off, or none; when not live, what its last status said")},
        {"stopped", boolean("the controller shut down")},
@@ -170,21 +170,23 @@ const char* watchdog_text(uint32_t w) {
   return "unknown";
 }
 
-// A text field up to its NUL or its end: another process wrote it, a NUL is not promised.
-template <std::size_t N>
-std::string text_of(const char (&field)[N]) {
-  return std::string(field, strnlen(field, N));
-}
-
 // "spin-up, motor on, torque 0.060 N m" / "idle (stopped), motor off".
 std::string last_status_text(const shm::ControllerStatus& s) {
   char torque[32];
   std::snprintf(torque, sizeof torque, "%.3f", s.torque_nm);
-  const std::string reason = text_of(s.reason_text);
-  return text_of(s.mode_text) +
+  const std::string reason = cubestat::text_of(s.reason_text);
+  return cubestat::text_of(s.mode_text) +
          (reason.empty() || reason == "none" ? "" : " (" + reason + ")") +
          ((s.flags & shm::kControllerMotorEnabled) != 0 ? ", motor on, torque " + std::string(torque) + " N m"
                                                         : ", motor off");
+}
+
+// A channel in a payload: whether it has a message, its writer (live or not, its word), then `fields`.
+template <class T>
+ordered_json channel_json(const ChannelView<T>& v, const ordered_json& fields) {
+  ordered_json j = {{"present", v.last.has_value()}, {"live", v.live()}, {"writer", shm::to_string(v.writer)}};
+  j.update(fields);
+  return j;
 }
 
 std::string seconds_text(int64_t ns) {
@@ -249,17 +251,12 @@ ordered_json jitter_payload(const shm::Stats& stats) {
 
 ordered_json controller_payload(const ControllerInputs& in) {
   const ChannelView<shm::ControllerStatus>& st = in.status;
-  const shm::ControllerStatus s = st.last.value_or(shm::ControllerStatus{});
-  const bool live = st.live();
-  const int64_t age_ns = st.last ? in.now_ns - s.time_ns : 0;
-  // A claim about the motor now: the value while its writer is live, else null (unknown).
-  const auto now = [](bool is_live, auto value) { return is_live ? ordered_json(value) : ordered_json(); };
-  std::string mode = text_of(s.mode_text);
-  std::string reason = text_of(s.reason_text);
-  if (!live) {
+  const cubestat::ControllerView v = cubestat::controller_view(st, in.now_ns);
+  ordered_json j = {{"present", st.last.has_value()}};
+  j.update(cubestat::controller_json(v, shm::to_string(st.writer)));
+  if (!st.live()) {  // one text for a panel: what the writer is, and what its last status said
     const std::string pid = "controller pid " + std::to_string(st.pid);
-    const std::string last = st.last ? "; its last status (" + seconds_text(age_ns) + " old): " + last_status_text(s) : "";
-    reason = "no controller";
+    std::string reason = "no controller";
     switch (st.writer) {
       case WriterView::late: reason = pid + " writes nothing, its process alive (hung or stopped by a signal)"; break;
       case WriterView::gone: reason = pid + " exited or was killed"; break;
@@ -267,51 +264,29 @@ ordered_json controller_payload(const ControllerInputs& in) {
       case WriterView::none:
       case WriterView::live: break;
     }
-    mode = st.writer == WriterView::live ? "none" : shm::to_string(st.writer);
-    reason += last;
+    if (st.last) reason += "; its last status (" + seconds_text(v.age_ns) + " old): " + last_status_text(v.status);
+    j["mode"] = st.writer == WriterView::live ? "none" : shm::to_string(st.writer);
+    j["reason"] = reason;
   }
-  ordered_json j;
-  j["present"] = st.last.has_value();
-  j["live"] = live;
-  j["writer"] = shm::to_string(st.writer);
-  j["pid"] = st.pid;
-  j["mode"] = mode;
-  j["reason"] = reason;
-  j["stopped"] = st.writer == WriterView::stopped;
-  j["age_ns"] = age_ns;
-  j["torque_nm"] = now(live, s.torque_nm);
-  j["motor_enabled"] = now(live, (s.flags & shm::kControllerMotorEnabled) != 0);
-  j["brake"] = now(live, (s.flags & shm::kControllerBrakeOn) != 0);
-  j["holding"] = now(live, (s.flags & shm::kControllerHolding) != 0);
-  j["sample_seq"] = s.sample_seq;
-  j["late_samples"] = s.late_samples;
-  j["held_cycles"] = s.held_cycles;
-  j["writer_lost"] = s.writer_lost;
-  j["rejected_ridden"] = s.rejected_ridden;
-  j["faults"] = s.faults;
-  j["longest_gap_ns"] = s.longest_gap_ns;
+  // A claim about the motor now: the value while its writer is live, else null (unknown).
+  const auto now = [](bool is_live, auto value) { return is_live ? ordered_json(value) : ordered_json(); };
   const shm::MotorCommand c = in.command.last.value_or(shm::MotorCommand{});
   const bool command_live = in.command.live();
-  j["command"] = {{"present", in.command.last.has_value()},
-                  {"live", command_live},
-                  {"writer", shm::to_string(in.command.writer)},
-                  {"seq", c.seq},
-                  {"torque_nm", now(command_live, c.torque_nm)},
-                  {"enable", now(command_live, (c.flags & shm::kMotorEnable) != 0)},
-                  {"brake", now(command_live, (c.flags & shm::kBrakeOn) != 0)}};
+  j["command"] = channel_json(in.command, {{"seq", c.seq},
+                                           {"torque_nm", now(command_live, c.torque_nm)},
+                                           {"enable", now(command_live, (c.flags & shm::kMotorEnable) != 0)},
+                                           {"brake", now(command_live, (c.flags & shm::kBrakeOn) != 0)}});
   const shm::MotorReport r = in.report.last.value_or(shm::MotorReport{});
   const bool report_live = in.report.live();
-  j["motor"] = {{"present", in.report.last.has_value()},
-                {"live", report_live},
-                {"writer", shm::to_string(in.report.writer)},
-                {"seq", r.seq},
-                {"wheel_speed_rad_s", now(report_live, r.wheel_speed_rad_s)},
-                {"applied_torque_nm", now(report_live, r.applied_torque_nm)},
-                {"enabled", now(report_live, (r.flags & shm::kReportMotorEnabled) != 0)},
-                {"brake", now(report_live, (r.flags & shm::kReportBrakeOn) != 0)},
-                {"watchdog", report_live ? watchdog_text(r.watchdog)
-                             : in.report.writer == WriterView::none ? "absent"
-                                                                    : shm::to_string(in.report.writer)}};
+  j["motor"] = channel_json(
+      in.report, {{"seq", r.seq},
+                  {"wheel_speed_rad_s", now(report_live, r.wheel_speed_rad_s)},
+                  {"applied_torque_nm", now(report_live, r.applied_torque_nm)},
+                  {"enabled", now(report_live, (r.flags & shm::kReportMotorEnabled) != 0)},
+                  {"brake", now(report_live, (r.flags & shm::kReportBrakeOn) != 0)},
+                  {"watchdog", report_live                            ? watchdog_text(r.watchdog)
+                               : in.report.writer == WriterView::none ? "absent"
+                                                                      : shm::to_string(in.report.writer)}});
   return j;
 }
 

@@ -3,15 +3,6 @@
 #include <fmt/format.h>
 
 namespace cubed::cubestat {
-namespace {
-// A text field up to its NUL or its end: another process wrote it, a NUL is not promised.
-template <std::size_t N>
-std::string text_of(const char (&field)[N]) {
-  std::size_t n = 0;
-  while (n < N && field[n] != '\0') ++n;
-  return std::string(field, n);
-}
-}  // namespace
 
 const char* writer_word(shm::WriterView v) noexcept {
   switch (v) {
@@ -26,15 +17,19 @@ const char* writer_word(shm::WriterView v) noexcept {
 
 ControllerChannel::ControllerChannel(const std::string& state_name) : watch_(state_name + ".controller") {}
 
-std::optional<ControllerView> ControllerChannel::read(int64_t now_ns) {
-  const shm::ChannelView<shm::ControllerStatus> seen = watch_.read(now_ns);
-  if (!seen.last) return std::nullopt;
+ControllerView controller_view(const shm::ChannelView<shm::ControllerStatus>& seen, int64_t now_ns) {
   ControllerView v;
-  v.status = *seen.last;
-  v.age_ns = now_ns - v.status.time_ns;
+  v.status = seen.last.value_or(shm::ControllerStatus{});
+  v.age_ns = seen.last ? now_ns - v.status.time_ns : 0;
   v.writer_pid = seen.pid;
   v.writer = seen.writer;
   return v;
+}
+
+std::optional<ControllerView> ControllerChannel::read(int64_t now_ns) {
+  const shm::ChannelView<shm::ControllerStatus> seen = watch_.read(now_ns);
+  if (!seen.last) return std::nullopt;
+  return controller_view(seen, now_ns);
 }
 
 std::string controller_line(const ControllerView& v) {
@@ -52,16 +47,16 @@ std::string controller_line(const ControllerView& v) {
                      s.faults, static_cast<double>(s.longest_gap_ns) * 1e-6);
 }
 
-nlohmann::ordered_json controller_json(const ControllerView& v) {
+nlohmann::ordered_json controller_json(const ControllerView& v, const char* writer) {
   const shm::ControllerStatus& s = v.status;
-  // What the controller does now: only while it is current, else null (not its last words).
+  // What the controller does now: only while it is live, else null (not its last words).
   const auto now = [&](auto value) { return v.current() ? nlohmann::ordered_json(value) : nlohmann::ordered_json(); };
   nlohmann::ordered_json j;
+  j["live"] = v.current();
+  j["writer"] = writer;
+  j["writer_pid"] = v.writer_pid;
   j["mode"] = text_of(s.mode_text);
   j["reason"] = text_of(s.reason_text);
-  j["writer"] = writer_word(v.writer);
-  j["writer_pid"] = v.writer_pid;
-  j["current"] = v.current();
   j["stopped"] = v.stopped();
   j["age_ns"] = v.age_ns;
   j["torque_nm"] = now(s.torque_nm);
@@ -77,5 +72,7 @@ nlohmann::ordered_json controller_json(const ControllerView& v) {
   j["longest_gap_ns"] = s.longest_gap_ns;
   return j;
 }
+
+nlohmann::ordered_json controller_json(const ControllerView& v) { return controller_json(v, writer_word(v.writer)); }
 
 }  // namespace cubed::cubestat

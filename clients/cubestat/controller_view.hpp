@@ -8,6 +8,7 @@
 // looked for once a second while the old one is gone or stopped, and then shown instead. A
 // status that is not live shows no torque, motor enable, brake or holding as current: a killed
 // controller's last "motor on" is not the motor's state.
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -33,6 +34,17 @@ struct ControllerView {
   [[nodiscard]] bool stopped() const noexcept { return writer == shm::WriterView::stopped; }
 };
 
+// The view of the status channel as one read saw it; without a status, a zero status of age 0.
+[[nodiscard]] ControllerView controller_view(const shm::ChannelView<shm::ControllerStatus>& seen, int64_t now_ns);
+
+// A status's text field up to its NUL or its end: another process wrote it, a NUL is not promised.
+template <std::size_t N>
+[[nodiscard]] std::string text_of(const char (&field)[N]) {
+  std::size_t n = 0;
+  while (n < N && field[n] != '\0') ++n;
+  return std::string(field, n);
+}
+
 class ControllerChannel {
  public:
   // state_name: the state segment's name; the channel is state_name + ".controller".
@@ -50,6 +62,13 @@ class ControllerChannel {
 // faults 0, longest gap 11.2 ms"; not current: "controller balance (none), GONE (pid 812, last
 // status 1520.3 ms ago); late 2 ..."
 [[nodiscard]] std::string controller_line(const ControllerView& v);
+// The status as JSON: cubestat --json's "controller", and the status part of cube-bridge's
+// /cube/controller. Keys: live, writer (`writer`: the tool's word for v.writer), writer_pid, mode,
+// reason, stopped, age_ns, torque_nm, motor_enabled, brake, holding (these four null unless live:
+// a dead controller's last "motor on" is not the motor's state), sample_seq, late_samples,
+// held_cycles, writer_lost, rejected_ridden, faults, longest_gap_ns.
+[[nodiscard]] nlohmann::ordered_json controller_json(const ControllerView& v, const char* writer);
+// cubestat's: the writer in writer_word's words.
 [[nodiscard]] nlohmann::ordered_json controller_json(const ControllerView& v);
 
 }  // namespace cubed::cubestat

@@ -76,9 +76,9 @@ JSON (--json, one object per line; --once --json prints exactly one)
   the I2C controller), transfer_plan (combined: one transfer a cycle; per_transaction: one
   per die, as on every Raspberry Pi), transfers_per_cycle, plan_trial (what the adapter
   said to the combined form at start-up)}, controller (null when no controller publishes
-  on <segment>.controller) {mode, reason, writer (running | late | stopped | gone, below),
-  writer_pid, current (writer running), stopped, age_ns, torque_nm, motor_enabled, brake,
-  holding (no new sample: the last command held; these four null unless current),
+  on <segment>.controller) {live (writer running), writer (running | late | stopped | gone,
+  below), writer_pid, mode, reason, stopped, age_ns, torque_nm, motor_enabled, brake,
+  holding (no new sample: the last command held; these four null unless live),
   sample_seq, late_samples (came after the
   2-period deadline, writer alive), held_cycles, writer_lost (times the writer was found
   stopped or gone), rejected_ridden, faults, longest_gap_ns}. Values that do not exist yet are null. With --hist also: histograms {wakeup,

@@ -157,7 +157,7 @@ TEST(Channels, OnlyALiveWritersMotorOnIsShown) {
     EXPECT_EQ(j["live"], false) << name;
     EXPECT_EQ(j["writer"], name);
     EXPECT_EQ(j["mode"], name);
-    EXPECT_EQ(j["pid"], 4242);
+    EXPECT_EQ(j["writer_pid"], 4242);
     for (const char* claim : {"motor_enabled", "brake", "holding", "torque_nm"})
       EXPECT_TRUE(j[claim].is_null()) << name << ": " << claim << " " << j[claim];
     for (const char* claim : {"enable", "brake", "torque_nm"})

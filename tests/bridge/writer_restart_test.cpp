@@ -165,7 +165,7 @@ TEST_F(BridgeWriterRestart, AKilledControllerIsShownGoneThenItsRestartedOneIsFol
   const auto keep = [this] { pump(); };
   const auto first = w.wait_for(kController, is_live_idle, 10'000, keep);
   ASSERT_TRUE(first) << "no idle controller on /cube/controller: " << w.last(kController).dump();
-  EXPECT_EQ(first->value("pid", 0), balancer_->pid());
+  EXPECT_EQ(first->value("writer_pid", 0), balancer_->pid());
   EXPECT_EQ(first->value("writer", ""), "live");
   // Nothing a client sends can reach the cube: the bridge maps everything read-only.
   const auto maps = shm_mappings(bridge_->pid(), name_);
@@ -192,7 +192,7 @@ TEST_F(BridgeWriterRestart, AKilledControllerIsShownGoneThenItsRestartedOneIsFol
   EXPECT_EQ(gone->value("live", true), false);
   EXPECT_EQ((*gone)["mode"], "gone");
   EXPECT_TRUE((*gone)["motor_enabled"].is_null()) << "a dead controller's motor state is unknown, not off";
-  EXPECT_EQ(gone->value("pid", 0), dead);
+  EXPECT_EQ(gone->value("writer_pid", 0), dead);
   EXPECT_NE((*gone)["reason"].get<std::string>().find("motor on"), std::string::npos)
       << "the reason does not tell the dead controller's last output: " << gone->dump();
   // And it stays so: messages keep coming (once a second), none of them live.
@@ -205,7 +205,7 @@ TEST_F(BridgeWriterRestart, AKilledControllerIsShownGoneThenItsRestartedOneIsFol
   const auto next = w.wait_for(kController, is_live_idle, 5000, keep);
   ASSERT_TRUE(next) << "the restarted controller not followed within 5 s: " << w.last(kController).dump();
   std::printf("restarted cube-balancer followed after %lld ms\n", static_cast<long long>(now_ms() - restarted));
-  EXPECT_EQ(next->value("pid", 0), balancer_->pid());
+  EXPECT_EQ(next->value("writer_pid", 0), balancer_->pid());
 
   // Stopped by a signal (alive, but writing nothing): late, never live.
   balancer_->signal(SIGSTOP);

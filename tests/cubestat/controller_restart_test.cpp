@@ -130,7 +130,7 @@ TEST(CubestatControllerRestart, AKilledControllersMotorIsNeverShownLiveAndTheRes
     if (ctrl.value("writer_pid", int64_t{0}) == first && ctrl.value("writer", "") == "gone") {
       shown_gone = true;
       EXPECT_TRUE(ctrl.at("motor_enabled").is_null()) << ctrl.dump();
-      EXPECT_EQ(ctrl.at("current"), false) << ctrl.dump();
+      EXPECT_EQ(ctrl.at("live"), false) << ctrl.dump();
     }
     if (ctrl.value("writer_pid", int64_t{0}) == second && ctrl.value("writer", "") == "running") {
       shown_second = true;
@@ -210,7 +210,7 @@ TEST(CubestatControllerRestart, AHungControllerIsLateWithNoCurrentMotorStateUnti
   const nlohmann::json h = nlohmann::json::parse(hung.out).at("controller");
   ASSERT_TRUE(h.is_object()) << hung.out;
   EXPECT_EQ(h.value("writer", ""), "late") << h.dump();
-  EXPECT_EQ(h.value("current", true), false) << h.dump();
+  EXPECT_EQ(h.value("live", true), false) << h.dump();
   EXPECT_TRUE(h.at("motor_enabled").is_null()) << h.dump();
   EXPECT_NE(run({"--shm", seg.name, "--once"}).out.find("controller balance (none), LATE (pid " + std::to_string(pid)),
             std::string::npos);
@@ -253,7 +253,7 @@ TEST(CubestatControllerRestart, AStatusIsCurrentForTenPeriodsThenLate) {
   w.publish(s);
   const nlohmann::json old = nlohmann::json::parse(run({"--shm", seg.name, "--once", "--json"}).out);
   EXPECT_EQ(old.at("controller").value("writer", ""), "late") << old.dump();
-  EXPECT_EQ(old.at("controller").value("current", true), false) << old.dump();
+  EXPECT_EQ(old.at("controller").value("live", true), false) << old.dump();
   EXPECT_TRUE(old.at("controller").at("motor_enabled").is_null()) << old.dump();
   row = channel_row(old.at("channels"), seg.name + ".controller");
   ASSERT_NE(row, nullptr) << old.dump();

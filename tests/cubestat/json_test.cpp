@@ -118,7 +118,7 @@ TEST(CubestatJson, TheControllersStatusIsShownWhenOnePublishes) {
   EXPECT_EQ(c.at("stopped"), false);
   EXPECT_EQ(c.at("writer"), "running");
   EXPECT_EQ(c.at("writer_pid"), ::getpid());
-  EXPECT_EQ(c.at("current"), true);
+  EXPECT_EQ(c.at("live"), true);
   EXPECT_DOUBLE_EQ(c.at("torque_nm").get<double>(), 0.125);
   EXPECT_EQ(c.at("motor_enabled"), true);
   EXPECT_EQ(c.at("brake"), false);
