@@ -39,6 +39,7 @@
 #include "as_user.hpp"
 #include "shm_object.hpp"  // detail::lock_writer (shm/src)
 #include "raw_mapping.hpp"
+#include "stuck_channel.hpp"
 #include "test_names.hpp"
 #include "torture.hpp"
 
@@ -70,12 +71,6 @@ std::string error_of(const std::function<void()>& f) {
 }
 
 std::string path_of(const std::string& name) { return "/dev/shm" + name; }
-
-uint64_t peek_counter(const RawMapping& raw, std::size_t at) {
-  uint64_t v = 0;
-  std::memcpy(&v, raw.mem + at, sizeof v);
-  return v;
-}
 
 // The motor report's follower as the service runs it, keeping the lines it logs.
 struct LoggedFollower {
@@ -118,9 +113,9 @@ TEST(ShmHostile, AForeignCounterFlipCostsOneReadNotAPermanentFlip) {
   const std::size_t state_seq = offsetof(Segment, state);  // a Seqlock's counter is its first word
   const std::size_t stats_seq = offsetof(Segment, stats);
   const std::size_t slot_seq = offsetof(Segment, ring) + (6 % kRingCapacity) * sizeof(Seqlock<RingSample>);
-  ASSERT_EQ(peek_counter(raw, state_seq), 2U);
+  ASSERT_EQ(raw.peek<uint64_t>(state_seq), 2U);
   raw.poke<uint64_t>(state_seq, 3);  // odd: "mid-write"
-  raw.poke<uint64_t>(stats_seq, peek_counter(raw, stats_seq) + 1);
+  raw.poke<uint64_t>(stats_seq, raw.peek<uint64_t>(stats_seq) + 1);
   raw.poke<uint64_t>(slot_seq, 1);
 
   // The flipped counter costs the reads until the next publish: busy, after the bound, which is
@@ -141,7 +136,7 @@ TEST(ShmHostile, AForeignCounterFlipCostsOneReadNotAPermanentFlip) {
     ASSERT_EQ(r.read_state(s), ReadResult::ok) << "after publish " << seq;
     EXPECT_EQ(s.sample_seq, seq);
     EXPECT_TRUE(consistent(s));
-    EXPECT_EQ(peek_counter(raw, state_seq) % 2, 0U);
+    EXPECT_EQ(raw.peek<uint64_t>(state_seq) % 2, 0U);
   }
   RingSample rs{};
   ASSERT_EQ(cursor.next(rs).status, RingStatus::sample) << "the flipped ring slot, rewritten";
@@ -152,20 +147,13 @@ TEST(ShmHostile, AForeignCounterFlipCostsOneReadNotAPermanentFlip) {
   EXPECT_EQ(r.read_stats(st), ReadResult::ok);
 
   // The same for a channel.
-  const ScopedName ch("flip.channel");
-  auto cw = ChannelWriter<MotorReport>::create(ch.name, 5'000'000, locks.path);
-  const auto cr = ChannelReader<MotorReport>::open(ch.name);
+  StuckChannel ch("flip.channel", locks.path);
+  ASSERT_NE(ch.raw.mem, nullptr);
   MotorReport m{};
-  m.seq = 1;
-  cw.publish(m);
-  RawMapping craw(ch.name, sizeof(ChannelSegment<MotorReport>));
-  ASSERT_NE(craw.mem, nullptr);
-  const std::size_t ch_seq = offsetof(ChannelSegment<MotorReport>, slot);
-  craw.poke<uint64_t>(ch_seq, peek_counter(craw, ch_seq) + 1);
-  EXPECT_EQ(cr.read(m, 10'000), ReadResult::busy);
+  EXPECT_EQ(ch.reader.read(m, 10'000), ReadResult::busy);
   m.seq = 2;
-  cw.publish(m);
-  ASSERT_EQ(cr.read(m), ReadResult::ok);
+  ch.writer.publish(m);
+  ASSERT_EQ(ch.reader.read(m), ReadResult::ok);
   EXPECT_EQ(m.seq, 2U);
 }
 

@@ -25,6 +25,12 @@ struct RawMapping {
   }
   template <class T>
   void poke(std::size_t offset, T value) { std::memcpy(mem + offset, &value, sizeof value); }
+  template <class T>
+  T peek(std::size_t offset) const {
+    T value{};
+    std::memcpy(&value, mem + offset, sizeof value);
+    return value;
+  }
   std::size_t size;
   int fd = -1;
   unsigned char* mem = nullptr;

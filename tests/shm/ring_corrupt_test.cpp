@@ -48,8 +48,13 @@ Drained drain(RingCursor& cursor) {
   return d;
 }
 
+// A writer's segment, a reader of it and a raw mapping of it to break its slots through.
 struct Ring {
-  explicit Ring(const std::string& what) : seg(what), writer(SegmentWriter::create(seg.name, WriterInfo{})) {}
+  explicit Ring(const std::string& what)
+      : seg(what),
+        writer(SegmentWriter::create(seg.name, WriterInfo{})),
+        reader(SegmentReader::open(seg.name)),
+        raw(seg.name, sizeof(Segment)) {}
   void publish_up_to(uint64_t last) {
     int16_t raw[kSensors][kAxes];
     while (seq < last) {
@@ -58,23 +63,25 @@ struct Ring {
       writer.publish(state_for(seq), raw);
     }
   }
+  // The sample_seq in the slot of `sample`, overwritten.
+  void poke_slot_seq(uint64_t sample, uint64_t value) { raw.poke<uint64_t>(slot_at(sample) + kPayload, value); }
   ScopedName seg;
   SegmentWriter writer;
+  SegmentReader reader;
+  RawMapping raw;
   uint64_t seq = 0;
 };
 
 TEST(ShmRingCorrupt, ACorruptSlotIsSkippedAndCountedAndTheCursorGoesOn) {
   Ring ring("ring_corrupt");
-  const SegmentReader r = SegmentReader::open(ring.seg.name);
   ring.publish_up_to(100);
-  RawMapping raw(ring.seg.name, sizeof(Segment));
-  ASSERT_NE(raw.mem, nullptr);
-  raw.poke<uint64_t>(slot_at(60) + kPayload, 5);     // another slot's number, from the past
-  raw.poke<uint64_t>(slot_at(70) + kPayload, 1000);  // another slot's number, ahead of the writer
-  raw.poke<uint64_t>(slot_at(80) + kPayload, 80 + 1000 * uint64_t{kRingCapacity});  // this slot's, far ahead
-  raw.poke<uint64_t>(slot_at(90), 7);  // the counter odd on a slot written long ago
+  ASSERT_NE(ring.raw.mem, nullptr);
+  ring.poke_slot_seq(60, 5);     // another slot's number, from the past
+  ring.poke_slot_seq(70, 1000);  // another slot's number, ahead of the writer
+  ring.poke_slot_seq(80, 80 + 1000 * uint64_t{kRingCapacity});  // this slot's, far ahead
+  ring.raw.poke<uint64_t>(slot_at(90), 7);  // the counter odd on a slot written long ago
 
-  RingCursor cursor = r.ring_cursor_from(50);
+  RingCursor cursor = ring.reader.ring_cursor_from(50);
   const Drained d = drain(cursor);
   std::vector<uint64_t> expected;
   for (uint64_t s = 50; s <= 100; ++s)
@@ -95,12 +102,10 @@ TEST(ShmRingCorrupt, ACorruptSlotIsSkippedAndCountedAndTheCursorGoesOn) {
 // (newest - capacity + 1) on it would wrap round to ~2^64.
 TEST(ShmRingCorrupt, AnotherSlotsSampleNeverMakesTheResumeIndexWrap) {
   Ring ring("ring_wrap");
-  const SegmentReader r = SegmentReader::open(ring.seg.name);
   ring.publish_up_to(100);
-  RawMapping raw(ring.seg.name, sizeof(Segment));
-  ASSERT_NE(raw.mem, nullptr);
-  raw.poke<uint64_t>(slot_at(70) + kPayload, 1000);
-  RingCursor cursor = r.ring_cursor_from(70);
+  ASSERT_NE(ring.raw.mem, nullptr);
+  ring.poke_slot_seq(70, 1000);
+  RingCursor cursor = ring.reader.ring_cursor_from(70);
   RingSample rs{};
   const RingNext first = cursor.next(rs);
   EXPECT_EQ(first.status, RingStatus::lost);
@@ -116,12 +121,10 @@ TEST(ShmRingCorrupt, AnotherSlotsSampleNeverMakesTheResumeIndexWrap) {
 // cursor waits for it rather than skip a sample that is still coming.
 TEST(ShmRingCorrupt, ASlotNotYetPublishedIsWaitedForWhateverItHolds) {
   Ring ring("ring_ahead");
-  const SegmentReader r = SegmentReader::open(ring.seg.name);
   ring.publish_up_to(100);
-  RawMapping raw(ring.seg.name, sizeof(Segment));
-  ASSERT_NE(raw.mem, nullptr);
-  raw.poke<uint64_t>(slot_at(101) + kPayload, 12345);
-  RingCursor cursor = r.ring_cursor_from(101);
+  ASSERT_NE(ring.raw.mem, nullptr);
+  ring.poke_slot_seq(101, 12345);
+  RingCursor cursor = ring.reader.ring_cursor_from(101);
   RingSample rs{};
   EXPECT_EQ(cursor.next(rs).status, RingStatus::none_yet);
   EXPECT_EQ(cursor.next_seq(), 101U);
@@ -135,12 +138,10 @@ TEST(ShmRingCorrupt, ASlotNotYetPublishedIsWaitedForWhateverItHolds) {
 // of the ring) must not make the cursor skip the samples still to come as corrupt.
 TEST(ShmRingCorrupt, AGarbageHotBlockDoesNotMakeTheCursorRunAhead) {
   Ring ring("ring_hot");
-  const SegmentReader r = SegmentReader::open(ring.seg.name);
   ring.publish_up_to(100);
-  RingCursor cursor = r.ring_cursor_from(101);
-  RawMapping raw(ring.seg.name, sizeof(Segment));
-  ASSERT_NE(raw.mem, nullptr);
-  raw.poke<uint64_t>(offsetof(Segment, state) + kPayload, uint64_t{1} << 62);
+  RingCursor cursor = ring.reader.ring_cursor_from(101);
+  ASSERT_NE(ring.raw.mem, nullptr);
+  ring.raw.poke<uint64_t>(offsetof(Segment, state) + kPayload, uint64_t{1} << 62);
   const Drained d = drain(cursor);
   EXPECT_TRUE(d.samples.empty());
   EXPECT_EQ(d.lost, 0U);
@@ -153,8 +154,7 @@ TEST(ShmRingCorrupt, AGarbageHotBlockDoesNotMakeTheCursorRunAhead) {
 // A real lap still counts exactly, and the garbage of one slot in it does not change the count.
 TEST(ShmRingCorrupt, ALapIsStillCountedExactly) {
   Ring ring("ring_lap");
-  const SegmentReader r = SegmentReader::open(ring.seg.name);
-  RingCursor cursor = r.ring_cursor_from(1);
+  RingCursor cursor = ring.reader.ring_cursor_from(1);
   ring.publish_up_to(kRingCapacity + 500);
   const Drained d = drain(cursor);
   EXPECT_EQ(d.lost, 500U);

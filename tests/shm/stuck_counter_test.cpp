@@ -18,17 +18,12 @@
 #include <cubed/shm/writer.hpp>
 
 #include "raw_mapping.hpp"
+#include "stuck_channel.hpp"
 #include "test_names.hpp"
 #include "torture.hpp"
 
 namespace cubed::shm::test {
 namespace {
-
-uint64_t peek_counter(const RawMapping& raw, std::size_t at) {
-  uint64_t v = 0;
-  std::memcpy(&v, raw.mem + at, sizeof v);
-  return v;
-}
 
 int64_t thread_cpu_ns() {
   timespec ts{};
@@ -47,7 +42,7 @@ struct StuckSegment {
     writer.set_running();
     for (uint64_t seq = 1; seq <= 3; ++seq) writer.publish(state_for(seq));
     const std::size_t at = offsetof(Segment, state);  // a Seqlock's counter is its first word
-    raw.poke<uint64_t>(at, peek_counter(raw, at) + 1);
+    raw.poke<uint64_t>(at, raw.peek<uint64_t>(at) + 1);
   }
   ScopedName seg;
   SegmentWriter writer;
@@ -112,23 +107,17 @@ TEST(ShmStuckCounter, AnotherOddValueIsRetriedAsUsual) {
   State s{};
   ASSERT_EQ(r.read_state(s), ReadResult::busy);
   const std::size_t at = offsetof(Segment, state);
-  stuck.raw.poke<uint64_t>(at, peek_counter(stuck.raw, at) + 2);  // odd again, another value
+  stuck.raw.poke<uint64_t>(at, stuck.raw.peek<uint64_t>(at) + 2);  // odd again, another value
   const int64_t t0 = monotonic_ns();
   EXPECT_EQ(r.read_state(s), ReadResult::busy);
   EXPECT_GE(monotonic_ns() - t0, kDefaultReadBudgetNs) << "a new odd value gets the whole budget";
 }
 
 TEST(ShmStuckCounter, AChannelsStuckCounterCostsOneBudgetNotOneEach) {
-  const ScopedName ch("stuck_channel");
-  auto w = ChannelWriter<MotorReport>::create(ch.name, 5'000'000);
-  const auto r = ChannelReader<MotorReport>::open(ch.name);
+  StuckChannel stuck("stuck_channel");
+  ASSERT_NE(stuck.raw.mem, nullptr);
+  const auto& r = stuck.reader;
   MotorReport m{};
-  m.seq = 1;
-  w.publish(m);
-  RawMapping raw(ch.name, sizeof(ChannelSegment<MotorReport>));
-  ASSERT_NE(raw.mem, nullptr);
-  const std::size_t at = offsetof(ChannelSegment<MotorReport>, slot);
-  raw.poke<uint64_t>(at, peek_counter(raw, at) + 1);
 
   const int64_t t0 = monotonic_ns();
   ASSERT_EQ(r.read(m), ReadResult::busy);
@@ -138,7 +127,7 @@ TEST(ShmStuckCounter, AChannelsStuckCounterCostsOneBudgetNotOneEach) {
   EXPECT_LT(monotonic_ns() - t1, (kReads / 4) * one_ns);
 
   m.seq = 2;
-  w.publish(m);
+  stuck.writer.publish(m);
   ASSERT_EQ(r.read(m), ReadResult::ok);
   EXPECT_EQ(m.seq, 2U);
 }

@@ -45,6 +45,16 @@ pid_t reaped_child() {
   return child;
 }
 
+// A child that waits, alive, until it is killed (-1 if fork failed).
+pid_t paused_child() {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    ::pause();
+    _exit(0);
+  }
+  return child;
+}
+
 TEST(WriterView, LateAfterTenPeriodsAndNeverSoonerThan50Ms) {
   EXPECT_EQ(late_after_ns(5 * kMs), 50 * kMs);
   EXPECT_EQ(late_after_ns(1 * kMs), 50 * kMs) << "at least 50 ms: a VM stall is not a dead writer";
@@ -82,12 +92,8 @@ TEST(WriterView, ADeadWritersFreshMessageIsGoneAtFirstSightAndForGood) {
 
 TEST(WriterView, AWriterKilledWhileLiveIsGoneAsSoonAsItIsNoLongerLive) {
   const int64_t t0 = monotonic_ns();
-  const pid_t child = ::fork();
+  const pid_t child = paused_child();
   ASSERT_GE(child, 0);
-  if (child == 0) {
-    ::pause();
-    _exit(0);
-  }
   const WriterStamp w = stamp(child, monotonic_ns());  // its channel, created after the child started
   WriterWatch watch;
   EXPECT_EQ(watch.view(w, t0, t0 + kMs), WriterView::live);
@@ -99,12 +105,8 @@ TEST(WriterView, AWriterKilledWhileLiveIsGoneAsSoonAsItIsNoLongerLive) {
 
 TEST(WriterView, AStoppedProcessIsLateNotGone) {
   const int64_t t0 = monotonic_ns();
-  const pid_t child = ::fork();
+  const pid_t child = paused_child();
   ASSERT_GE(child, 0);
-  if (child == 0) {
-    ::pause();
-    _exit(0);
-  }
   ::kill(child, SIGSTOP);
   int status = 0;
   ASSERT_EQ(::waitpid(child, &status, WUNTRACED), child);
