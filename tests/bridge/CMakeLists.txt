@@ -19,8 +19,11 @@ if(TARGET cubed)
   endif()
   add_test(NAME bridge_npm_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/npm_install.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(bridge_npm_install PROPERTIES TIMEOUT 300 FIXTURES_SETUP bridge_node)
-  # A WebSocket client that misbehaves on purpose (floods, stops reading), for the bounds' tests.
-  add_library(bridge_test_support STATIC raw_ws_client.cpp)
+  # A WebSocket client that misbehaves on purpose (floods, stops reading), for the bounds' tests;
+  # cube-bridge and cubed run as children, waited for and stopped (bridge_process.hpp).
+  add_library(bridge_test_support STATIC raw_ws_client.cpp bridge_process.cpp)
+  target_include_directories(bridge_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/cubestat)
+  target_link_libraries(bridge_test_support PUBLIC cubestat_test_support GTest::gtest nlohmann_json::nlohmann_json)
   cubed_add_gtest(NAME bridge_end_to_end_test SOURCES end_to_end_test.cpp
                   LIBS cubestat_test_support bridge_test_support nlohmann_json::nlohmann_json TIMEOUT 180)
   target_include_directories(bridge_end_to_end_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/cubestat)

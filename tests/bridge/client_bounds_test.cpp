@@ -8,8 +8,10 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <set>
 #include <string>
@@ -19,6 +21,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_process.hpp"
 #include "raw_ws_client.hpp"
 #include "subprocess.hpp"
 
@@ -26,14 +29,8 @@ namespace cubed::bridge::test {
 namespace {
 
 using cubed::cubestat::test::Child;
-using cubed::cubestat::test::Output;
 using namespace std::chrono_literals;
 using nlohmann::json;
-
-int64_t now_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 int open_fds(pid_t pid) {
   DIR* d = ::opendir(("/proc/" + std::to_string(pid) + "/fd").c_str());
@@ -68,6 +65,26 @@ json next_status(RawWsClient& c, int timeout_ms) {
   return nullptr;
 }
 
+// `count` TCP connections to the bridge at url ("ws://127.0.0.1:PORT") that never speak: their
+// descriptors, fewer (and a test failure) if one could not be made.
+std::vector<int> connect_silently(const std::string& url, int count) {
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(std::stoul(url.substr(url.rfind(':') + 1))));
+  ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
+  std::vector<int> fds;
+  for (int i = 0; i < count; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0 || ::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+      ADD_FAILURE() << "connection " << i + 1 << " of " << count << ": " << std::strerror(errno);
+      if (fd >= 0) ::close(fd);
+      break;
+    }
+    fds.push_back(fd);
+  }
+  return fds;
+}
+
 class BridgeClientBounds : public ::testing::Test {
  protected:
   void SetUp() override { start({}); }
@@ -83,20 +100,12 @@ class BridgeClientBounds : public ::testing::Test {
     for (const char* a : {"--config", CUBED_BRIDGE_CONFIG, "--shm", name_.c_str(), "--listen", "127.0.0.1:0"})
       args.emplace_back(a);
     bridge_ = std::make_unique<Child>(prefix.empty() ? std::string(CUBE_BRIDGE_BINARY) : prefix[0], args);
-    ASSERT_TRUE(bridge_->wait_for_stderr("Foxglove WebSocket", 10'000)) << bridge_->stderr_so_far();
-    const std::string& err = bridge_->stderr_so_far();
-    const auto p = err.find("serving ws://");
-    ASSERT_NE(p, std::string::npos) << err;
-    url_ = err.substr(p + 8, err.find(' ', p + 8) - (p + 8));
+    url_ = wait_until_serving(*bridge_);
+    ASSERT_FALSE(url_.empty());
   }
 
   void TearDown() override {
-    if (!bridge_) return;
-    bridge_->signal(SIGTERM);
-    const Output b = bridge_->finish(10'000);
-    EXPECT_EQ(b.exit_status, 0) << b.err;
-    std::printf("cube-bridge's log (%zu bytes), its end:\n%s", b.err.size(),
-                b.err.substr(b.err.size() > 3000 ? b.err.size() - 3000 : 0).c_str());
+    if (bridge_) stop_bridge(*bridge_, 3000);
   }
 
   // A connected client past serverInfo and advertise.
@@ -177,18 +186,8 @@ TEST_F(BridgeClientBounds, RequestsBeyondTheRateWaitTheirTurn) {
 TEST_F(BridgeClientBounds, AConnectionFloodHoldsABoundedNumberOfDescriptors) {
   const pid_t pid = bridge_->pid();
   const int idle = open_fds(pid);
-  const std::size_t port = std::stoul(url_.substr(url_.rfind(':') + 1));
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
-  std::vector<int> flood;
-  for (int i = 0; i < 200; ++i) {
-    const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    ASSERT_GE(fd, 0);
-    ASSERT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
-    flood.push_back(fd);
-  }
+  const std::vector<int> flood = connect_silently(url_, 200);
+  ASSERT_EQ(flood.size(), 200U);
   std::this_thread::sleep_for(500ms);  // accepted by now (the listen backlog is the kernel's)
   const int held = open_fds(pid);
   std::printf("cube-bridge file descriptors: %d idle, %d with 200 silent connections\n", idle, held);
@@ -204,18 +203,8 @@ TEST_F(BridgeClientBounds, AConnectionFloodHoldsABoundedNumberOfDescriptors) {
 TEST_F(BridgeClientBounds, OutOfDescriptorsTheAcceptIsRetriedNotSpun) {
   TearDown();
   start({"/usr/bin/prlimit", "--nofile=16:16", "--"});
-  const std::size_t port = std::stoul(url_.substr(url_.rfind(':') + 1));
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  ::inet_pton(AF_INET, "127.0.0.1", &addr.sin_addr);
-  std::vector<int> flood;
-  for (int i = 0; i < 30; ++i) {
-    const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    ASSERT_GE(fd, 0);
-    ASSERT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
-    flood.push_back(fd);
-  }
+  const std::vector<int> flood = connect_silently(url_, 30);
+  ASSERT_EQ(flood.size(), 30U);
   for (int i = 0; i < 10; ++i) (void)bridge_->wait_for_stderr("\x01", 100);
   const std::string& err = bridge_->stderr_so_far();
   std::size_t lines = 0;

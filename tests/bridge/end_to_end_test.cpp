@@ -25,6 +25,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_process.hpp"
 #include "raw_ws_client.hpp"
 #include "subprocess.hpp"
 
@@ -73,13 +74,7 @@ class BridgeEndToEnd : public ::testing::Test {
     name_ = "/cubed.test." + std::to_string(::getpid()) + ".bridge";
     cubed_ = std::make_unique<Child>(CUBED_SERVICE_BINARY,
                                      std::vector<std::string>{"--config", CUBED_SIM_CONFIG, "--shm", name_, "--allow-non-rt"});
-    bool up = false;
-    for (int i = 0; i < 100 && !up; ++i) {
-      const Output o = run({"--shm", name_, "--once", "--json"});
-      up = o.exit_status != 2 && !json::parse(o.out, nullptr, false).value("seq", json()).is_null();
-      if (!up) std::this_thread::sleep_for(100ms);
-    }
-    ASSERT_TRUE(up) << "cubed did not come up: " << cubed_->finish(5000).err;
+    ASSERT_TRUE(wait_until_publishing(name_, cubed_->pid())) << "cubed did not come up: " << cubed_->finish(5000).err;
     std::string config = CUBED_BRIDGE_CONFIG;
     if (queue_messages_ > 0) {  // a shorter queue than the shipped one: drops come sooner
       config = own_config_ = binary_dir() + "/bridge_e2e_" + std::to_string(::getpid()) + ".toml";
@@ -87,24 +82,13 @@ class BridgeEndToEnd : public ::testing::Test {
     }
     bridge_ = std::make_unique<Child>(CUBE_BRIDGE_BINARY, std::vector<std::string>{
         "--config", config, "--shm", name_, "--listen", "127.0.0.1:0"});
-    ASSERT_TRUE(bridge_->wait_for_stderr("Foxglove WebSocket", 10'000)) << bridge_->stderr_so_far();
-    const std::string& err = bridge_->stderr_so_far();
-    const auto p = err.find("serving ws://");
-    ASSERT_NE(p, std::string::npos) << err;
-    url_ = err.substr(p + 8, err.find(' ', p + 8) - (p + 8));
+    url_ = wait_until_serving(*bridge_);
+    ASSERT_FALSE(url_.empty());
   }
 
   void TearDown() override {
-    if (bridge_) {
-      bridge_->signal(SIGTERM);
-      const Output b = bridge_->finish(10'000);
-      EXPECT_EQ(b.exit_status, 0) << b.err;
-      std::printf("cube-bridge's log:\n%s", b.err.c_str());
-    }
-    if (cubed_) {
-      cubed_->signal(SIGTERM);
-      (void)cubed_->finish(20'000);
-    }
+    if (bridge_) stop_bridge(*bridge_);
+    if (cubed_) (void)stop(*cubed_, 20'000);
     if (!own_config_.empty()) std::remove(own_config_.c_str());
   }
 

@@ -24,6 +24,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "bridge_process.hpp"
 #include "raw_ws_client.hpp"
 #include "subprocess.hpp"
 
@@ -31,15 +32,8 @@ namespace cubed::bridge::test {
 namespace {
 
 using cubed::cubestat::test::Child;
-using cubed::cubestat::test::Output;
-using cubed::cubestat::test::run;
 using namespace std::chrono_literals;
 using nlohmann::json;
-
-int64_t now_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 // Subscription ids chosen here: the channel's id + 10 (channels.hpp: 1 state, 3 controller, 4 status).
 constexpr uint32_t kState = 1, kController = 3, kStatus = 4;
@@ -89,40 +83,21 @@ class BridgeWriterRestart : public ::testing::Test {
     start_cubed();
     bridge_ = std::make_unique<Child>(CUBE_BRIDGE_BINARY, std::vector<std::string>{
         "--config", CUBED_BRIDGE_CONFIG, "--shm", name_, "--listen", "127.0.0.1:0"});
-    ASSERT_TRUE(bridge_->wait_for_stderr("Foxglove WebSocket", 10'000)) << bridge_->stderr_so_far();
-    const std::string& err = bridge_->stderr_so_far();
-    const auto p = err.find("serving ws://");
-    ASSERT_NE(p, std::string::npos) << err;
-    url_ = err.substr(p + 8, err.find(' ', p + 8) - (p + 8));
+    url_ = wait_until_serving(*bridge_);
+    ASSERT_FALSE(url_.empty());
   }
 
   void TearDown() override {
     balancer_.reset();  // SIGKILL if still there: its channels are removed below
-    if (bridge_) {
-      bridge_->signal(SIGTERM);
-      const Output b = bridge_->finish(10'000);
-      EXPECT_EQ(b.exit_status, 0) << b.err;
-      std::printf("cube-bridge's log:\n%s", b.err.c_str());
-    }
-    if (cubed_) {
-      cubed_->signal(SIGTERM);
-      (void)cubed_->finish(20'000);
-    }
+    if (bridge_) stop_bridge(*bridge_);
+    if (cubed_) (void)stop(*cubed_, 20'000);
     for (const char* suffix : {"", ".command", ".controller", ".motor"}) ::shm_unlink((name_ + suffix).c_str());
   }
 
   void start_cubed() {
     cubed_ = std::make_unique<Child>(CUBED_SERVICE_BINARY,
                                      std::vector<std::string>{"--config", CUBED_SIM_CONFIG, "--shm", name_, "--allow-non-rt"});
-    bool up = false;
-    for (int i = 0; i < 100 && !up; ++i) {
-      const Output o = run({"--shm", name_, "--once", "--json"});
-      const json j = json::parse(o.out, nullptr, false);
-      up = o.exit_status != 2 && j.is_object() && !j.value("seq", json()).is_null() &&
-           j["writer"]["pid"] == cubed_->pid();
-      if (!up) std::this_thread::sleep_for(100ms);
-    }
-    ASSERT_TRUE(up) << "cubed did not come up: " << cubed_->finish(5000).err;
+    ASSERT_TRUE(wait_until_publishing(name_, cubed_->pid())) << "cubed did not come up: " << cubed_->finish(5000).err;
   }
 
   void start_balancer() {
