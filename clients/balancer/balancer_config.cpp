@@ -272,34 +272,31 @@ void read_safe_off_hardware(TableReader& t, HardwareParams& h, std::vector<std::
     t.choice("pwm_polarity", h.pwm_polarity, {{"normal", PwmPolarity::normal}, {"inversed", PwmPolarity::inversed}});
   });
   leniently(problems, number_text(d.duty_at_zero), [&] { t.number("duty_at_zero", h.duty_at_zero, {0, 1}, ""); });
-  leniently(problems, shown(d.enable_chip), [&] {
-    t.string("enable_chip", h.enable_chip, non_empty, "a GPIO chip path, name, number or label");
-  });
-  leniently(problems, number_text(d.enable_line), [&] { t.integer("enable_line", h.enable_line, 0, 1023, "line offset"); });
-  leniently(problems, shown(d.enable_active_low), [&] { t.boolean("enable_active_low", h.enable_active_low); });
-  bool enable_bias_unreadable = false;
-  leniently(problems, "the pull towards inactive", [&] {
-    try {
-      read_bias(t, "enable_bias", h.enable_bias);
-    } catch (const config::ConfigError&) {
-      enable_bias_unreadable = true;
-      throw;
-    }
-  });
-  leniently(problems, shown(d.brake_chip), [&] {
-    t.string("brake_chip", h.brake_chip, non_empty, "a GPIO chip path, name, number or label");
-  });
-  leniently(problems, number_text(d.brake_line), [&] { t.integer("brake_line", h.brake_line, 0, 1023, "line offset"); });
-  leniently(problems, shown(d.brake_active_low), [&] { t.boolean("brake_active_low", h.brake_active_low); });
-  bool brake_bias_unreadable = false;
-  leniently(problems, "the pull towards brake_safe", [&] {
-    try {
-      read_bias(t, "brake_bias", h.brake_bias);
-    } catch (const config::ConfigError&) {
-      brake_bias_unreadable = true;
-      throw;
-    }
-  });
+  // A GPIO line's <line>_chip, _line, _active_low and _bias, each on its own; whether the pull
+  // could not be read (safe_bias then sets the safe one).
+  using P = HardwareParams;
+  const auto read_line = [&](const std::string& line, std::string P::*chip, uint32_t P::*offset, bool P::*active_low,
+                             GpioBias P::*bias, const char* bias_default_text) {
+    leniently(problems, shown(d.*chip), [&] {
+      t.string(line + "_chip", h.*chip, non_empty, "a GPIO chip path, name, number or label");
+    });
+    leniently(problems, number_text(d.*offset), [&] { t.integer(line + "_line", h.*offset, 0, 1023, "line offset"); });
+    leniently(problems, shown(d.*active_low), [&] { t.boolean(line + "_active_low", h.*active_low); });
+    bool unreadable = false;
+    leniently(problems, bias_default_text, [&] {
+      try {
+        read_bias(t, line + "_bias", h.*bias);
+      } catch (const config::ConfigError&) {
+        unreadable = true;
+        throw;
+      }
+    });
+    return unreadable;
+  };
+  const bool enable_bias_unreadable = read_line("enable", &P::enable_chip, &P::enable_line, &P::enable_active_low,
+                                                &P::enable_bias, "the pull towards inactive");
+  const bool brake_bias_unreadable = read_line("brake", &P::brake_chip, &P::brake_line, &P::brake_active_low,
+                                               &P::brake_bias, "the pull towards brake_safe");
   leniently(problems, "\"released\"", [&] {
     t.choice("brake_safe", h.brake_safe_engaged, {{"released", false}, {"engaged", true}});
   });
