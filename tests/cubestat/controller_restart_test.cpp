@@ -85,8 +85,20 @@ const nlohmann::json* channel_row(const nlohmann::json& channels, const std::str
 
 struct Controllers {
   ~Controllers() {
-    for (pid_t p : live) kill_and_reap(p);
+    kill_all();
     shm::detail::remove_channel(name);
+  }
+  // A controller publishing `mode` on the channel, killed at the end if still running; <= 0 if
+  // it did not start.
+  pid_t start(const char* mode, bool motor_on) {
+    const pid_t p = start_controller(name, mode, motor_on);
+    if (p > 0) live.push_back(p);
+    return p;
+  }
+  // kill -9 (and reap) each controller started and still running.
+  void kill_all() {
+    for (pid_t p : live) kill_and_reap(p);
+    live.clear();
   }
   std::string name;
   std::vector<pid_t> live;
@@ -95,22 +107,19 @@ struct Controllers {
 TEST(CubestatControllerRestart, AKilledControllersMotorIsNeverShownLiveAndTheRestartedOneIsFollowed) {
   const FixedSegment seg("ctrl_restart");
   Controllers ctl{seg.name + ".controller", {}};
-  const pid_t first = start_controller(ctl.name, "balance", true);
+  const pid_t first = ctl.start("balance", true);
   ASSERT_GT(first, 0);
-  ctl.live.push_back(first);
 
   Child c({"--shm", seg.name, "--json", "0.1", "150"});
   ASSERT_TRUE(c.wait_for_stdout("\"mode\":\"balance\"", 10'000)) << c.stdout_so_far() << c.stderr_so_far();
-  kill_and_reap(first);
-  ctl.live.clear();
+  ctl.kill_all();
   const int64_t killed_ns = shm::monotonic_ns();  // its last status is older than this
   const std::size_t after_kill = c.stdout_so_far().size();
   // cubestat checks the writer's process once a second (reading its output meanwhile).
   EXPECT_TRUE(c.wait_for_stdout("\"writer\":\"gone\"", 10'000, after_kill)) << c.stdout_so_far().substr(after_kill);
 
-  const pid_t second = start_controller(ctl.name, "idle", false);
+  const pid_t second = ctl.start("idle", false);
   ASSERT_GT(second, 0);
-  ctl.live.push_back(second);
   EXPECT_TRUE(c.wait_for_stdout("\"mode\":\"idle\"", 10'000, after_kill))
       << "the restarted controller was never shown:\n" << c.stdout_so_far().substr(after_kill);
   (void)c.wait_for_stdout("no such text", 300);  // a few lines more of the new controller
@@ -149,19 +158,16 @@ TEST(CubestatControllerRestart, AKilledControllersMotorIsNeverShownLiveAndTheRes
 TEST(CubestatControllerRestart, TheChannelTableFollowsARestartedWriter) {
   const FixedSegment seg("ctrl_table");
   Controllers ctl{seg.name + ".controller", {}};
-  const pid_t first = start_controller(ctl.name, "balance", true);
+  const pid_t first = ctl.start("balance", true);
   ASSERT_GT(first, 0);
-  ctl.live.push_back(first);
   Child c({"--shm", seg.name, "--channels", "0.1", "150"});
   const std::string first_pid = "(" + std::to_string(first) + ")";
   ASSERT_TRUE(c.wait_for_stdout(first_pid, 10'000)) << c.stdout_so_far();
-  kill_and_reap(first);
-  ctl.live.clear();
+  ctl.kill_all();
   const std::size_t after_kill = c.stdout_so_far().size();
   EXPECT_TRUE(c.wait_for_stdout(" gone ", 10'000, after_kill)) << c.stdout_so_far().substr(after_kill);
-  const pid_t second = start_controller(ctl.name, "idle", false);
+  const pid_t second = ctl.start("idle", false);
   ASSERT_GT(second, 0);
-  ctl.live.push_back(second);
   const std::size_t after_restart = c.stdout_so_far().size();
   EXPECT_TRUE(c.wait_for_stdout("(" + std::to_string(second) + ")", 10'000, after_restart))
       << "the table never showed the new writer:\n" << c.stdout_so_far().substr(after_restart);
@@ -176,9 +182,9 @@ TEST(CubestatControllerRestart, TheChannelTableFollowsARestartedWriter) {
 TEST(CubestatControllerRestart, OnceOnAKilledControllerSaysGoneWithNoCurrentMotorState) {
   const FixedSegment seg("ctrl_gone");
   Controllers ctl{seg.name + ".controller", {}};
-  const pid_t first = start_controller(ctl.name, "balance", true);
+  const pid_t first = ctl.start("balance", true);
   ASSERT_GT(first, 0);
-  kill_and_reap(first);
+  ctl.kill_all();
   const Output o = run({"--shm", seg.name, "--once", "--json"});
   const nlohmann::json ctrl = nlohmann::json::parse(o.out).at("controller");
   ASSERT_TRUE(ctrl.is_object()) << o.out;
@@ -198,9 +204,8 @@ TEST(CubestatControllerRestart, OnceOnAKilledControllerSaysGoneWithNoCurrentMoto
 TEST(CubestatControllerRestart, AHungControllerIsLateWithNoCurrentMotorStateUntilItRunsAgain) {
   const FixedSegment seg("ctrl_hung");
   Controllers ctl{seg.name + ".controller", {}};
-  const pid_t pid = start_controller(ctl.name, "balance", true);
+  const pid_t pid = ctl.start("balance", true);
   ASSERT_GT(pid, 0);
-  ctl.live.push_back(pid);
   ::kill(pid, SIGSTOP);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, WUNTRACED), pid);
