@@ -1,6 +1,7 @@
 // A ring slot that holds what no writer could have put there (a foreign or broken write): the
 // cursor skips that one sample and counts it (lost, and corrupt), and goes on in order with the
 // next; it never stalls on it, never jumps by the garbage's value, never moves backwards.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -156,12 +157,15 @@ TEST(ShmRingCorrupt, ALapIsStillCountedExactly) {
   Ring ring("ring_lap");
   RingCursor cursor = ring.reader.ring_cursor_from(1);
   ring.publish_up_to(kRingCapacity + 500);
+  ring.poke_slot_seq(1000, 7);  // one slot of the lap the cursor still finds holds garbage
   const Drained d = drain(cursor);
-  EXPECT_EQ(d.lost, 500U);
+  EXPECT_EQ(d.lost, 501U) << "the 500 the lap overwrote, and the corrupt slot";
   ASSERT_FALSE(d.samples.empty());
   EXPECT_EQ(d.samples.front(), 501U);
   EXPECT_EQ(d.samples.back(), kRingCapacity + 500U);
-  EXPECT_EQ(cursor.corrupt_total(), 0U);
+  EXPECT_EQ(d.samples.size(), kRingCapacity - 1U);
+  EXPECT_EQ(std::count(d.samples.begin(), d.samples.end(), 1000U), 0);
+  EXPECT_EQ(cursor.corrupt_total(), 1U);
 }
 
 }  // namespace
