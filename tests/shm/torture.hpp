@@ -4,6 +4,7 @@
 // accepted read against that derivation, so any torn read that slipped through is caught.
 #include <atomic>
 #include <cstdint>
+#include <thread>
 
 #include <cubed/shm/clock.hpp>
 #include <cubed/shm/reader.hpp>
@@ -86,7 +87,12 @@ inline ReaderResult run_reader(const SegmentReader& r, uint64_t reads, int64_t d
       if (res.first_seq == 0) res.first_seq = s.sample_seq;
       if (s.sample_seq > res.last_seq) res.last_seq = s.sample_seq;
     } else {
+      // A busy answer comes at once while the counter stays at an odd value a read already
+      // spun its budget on (a writer preempted mid-write, StuckCounter): hot-looping on it would
+      // count one preempted write thousands of times and keep the writer off a shared core.
+      // Like a real reader, which waits after a busy answer, this one gives the core away.
       ++res.state_busy;
+      std::this_thread::yield();
     }
     if ((i & 3) == 0) {
       RingSample rs;
