@@ -80,7 +80,10 @@ bool alive_since(pid_t pid, int64_t since_ns) noexcept {
   if (tick_hz <= 0) return true;
   const int64_t tick_ns = 1'000'000'000 / tick_hz;
   const auto started_ns = static_cast<int64_t>(st.start_time) * tick_ns;
-  return started_ns <= since_ns + (ns(boot) - ns(mono)) + 2 * tick_ns;
+  // since_ns comes from a header any writer filled in: compared without adding to it, so no
+  // value of it can overflow (the slack, the clocks' offset and two ticks, is small).
+  const int64_t slack_ns = (ns(boot) - ns(mono)) + 2 * tick_ns;
+  return started_ns - slack_ns <= since_ns;
 }
 
 ProcessCheck check_process(const ProcessIdentity& id) noexcept {
