@@ -1,5 +1,7 @@
 #include "controller_view.hpp"
 
+#include <limits>
+
 #include <fmt/format.h>
 
 namespace cubed::cubestat {
@@ -20,7 +22,9 @@ ControllerChannel::ControllerChannel(const std::string& state_name) : watch_(sta
 ControllerView controller_view(const shm::ChannelView<shm::ControllerStatus>& seen, int64_t now_ns) {
   ControllerView v;
   v.status = seen.last.value_or(shm::ControllerStatus{});
-  v.age_ns = seen.last ? now_ns - v.status.time_ns : 0;
+  // The status's time is the writer's word: an age that would overflow saturates.
+  if (seen.last && __builtin_sub_overflow(now_ns, v.status.time_ns, &v.age_ns))
+    v.age_ns = v.status.time_ns < 0 ? std::numeric_limits<int64_t>::max() : std::numeric_limits<int64_t>::min();
   v.writer_pid = seen.pid;
   v.writer = seen.writer;
   return v;
