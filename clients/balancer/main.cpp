@@ -98,12 +98,15 @@ int run_safe_off(const std::string& config_path) { return cubed::balancer::safe_
 // Nothing if a signal to exit came while waiting (an orderly stop: the motor was never on).
 std::optional<cubed::shm::SegmentReader> open_state(const std::string& name, double wait_s) {
   const int64_t until = cubed::shm::monotonic_ns() + static_cast<int64_t>(wait_s * 1e9);
-  for (;;) {
+  for (bool said = false;; said = true) {
     if (g_requests.terminate.load(std::memory_order_acquire)) return std::nullopt;
     try {
       return cubed::shm::SegmentReader::open(name);
     } catch (const cubed::shm::SegmentError&) {
       if (cubed::shm::monotonic_ns() >= until) throw;
+      // Once: an operator who started the balancer first sees why it is idle; the signals'
+      // handlers are installed by now (a start or a stop is kept for when cubed comes).
+      if (!said) say(fmt::format("waiting up to {:g} s for cubed's state segment {}", wait_s, name));
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   }

@@ -40,17 +40,12 @@ std::string proc_status(pid_t pid, const std::string& key) {
   return {};
 }
 
-// The process catches `sig` (its handler is installed): SigCgt of /proc/<pid>/status.
-bool catches(pid_t pid, int sig) {
-  const std::string mask = proc_status(pid, "SigCgt");
-  return !mask.empty() && ((std::stoull(mask, nullptr, 16) >> (sig - 1)) & 1U) != 0;
-}
-
-bool wait_until_catches(pid_t pid, std::initializer_list<int> sigs) {
-  for (int i = 0; i < 500; ++i) {
-    bool all = true;
-    for (int s : sigs) all = all && catches(pid, s);
-    if (all) return true;
+// The balancer says it waits for cubed's segment once its signal handlers are installed. (Not
+// SigCgt of /proc/<pid>/status: under qemu-user the emulator catches every signal from its
+// start, long before the program's handlers exist.)
+bool wait_until_waiting(const std::string& log) {
+  for (int i = 0; i < 3000; ++i) {  // up to 30 s: qemu starts it slowly
+    if (slurp(log).find("waiting up to") != std::string::npos) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return false;
@@ -90,7 +85,7 @@ TEST(OperatorBinaries, AStopSentBeforeCubedIsUpCancelsTheStartSentBeforeIt) {
   const std::string cubed_log = work_dir() + "/op_stop_cubed.log";
   const pid_t balancer =
       spawn({CUBE_BALANCER_EXE, "--config", source_dir() + "/config/balancer.toml", "--shm", shm, "--wait-s", "30"}, log);
-  ASSERT_TRUE(wait_until_catches(balancer, {SIGUSR1, SIGUSR2})) << slurp(log);
+  ASSERT_TRUE(wait_until_waiting(log)) << slurp(log);
   ::kill(balancer, SIGUSR1);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ::kill(balancer, SIGUSR2);
@@ -256,7 +251,7 @@ TEST(OperatorBinaries, ASignalToExitWhileWaitingForCubedIsAnOrderlyStop) {
     const std::string shm = "/cubed.opwaitstop." + std::to_string(::getpid());
     const pid_t balancer = spawn(
         {CUBE_BALANCER_EXE, "--config", source_dir() + "/config/balancer.toml", "--shm", shm, "--wait-s", "30"}, log);
-    ASSERT_TRUE(wait_until_catches(balancer, {sig})) << slurp(log);
+    ASSERT_TRUE(wait_until_waiting(log)) << slurp(log);
     ::kill(balancer, sig);
     EXPECT_EQ(wait_exit_within(balancer, 5), 0) << "signal " << sig << "\n" << slurp(log);
     EXPECT_NE(slurp(log).find("stopped while waiting for cubed's state segment"), std::string::npos) << slurp(log);

@@ -25,11 +25,14 @@ namespace cubed::test {
 inline std::string source_dir() { return std::getenv("CUBED_SOURCE_DIR"); }
 inline std::string work_dir() { return std::string(std::getenv("CUBED_BINARY_DIR")) + "/tests/balancer"; }
 
-// fork + exec of argv[0] (a path) with stdout/stderr to `log`; returns the pid.
+// fork + exec of argv[0] (a path) with stdout/stderr to `log`; returns the pid. The log is
+// emptied before the fork, so what the caller reads from it is this child's, never a previous
+// run's that the child has not yet truncated.
 inline pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
+  std::ofstream(log, std::ios::trunc).close();
   const pid_t pid = ::fork();
   if (pid == 0) {
-    std::freopen(log.c_str(), "w", stdout);
+    std::freopen(log.c_str(), "a", stdout);
     std::freopen(log.c_str(), "a", stderr);
     std::vector<char*> args;
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));

@@ -217,7 +217,7 @@ TEST(LostEdge, ALateEdgeOfAConversionAlreadyPolledIsNotASecondSample) {
 
 // Every 50th edge taken 1.3 periods late (the loop woken late): its read gets the conversion
 // after the edge's (sensor 1's accelerometer overwrote it: ZYXOR, the overrun letter), and
-// that later conversion's time is the sample's, not the edge's.
+// that later conversion's time, the last on the grid before the wake-up, is the sample's.
 TEST(LostEdge, ALateReadIsStampedWithTheConversionItGot) {
   const LoopRun run = run_loop("stalled", {}, 50);
   expect_sample_times_on_the_conversion_grid(run, false);
@@ -229,7 +229,13 @@ TEST(LostEdge, ALateReadIsStampedWithTheConversionItGot) {
     if (w.kind != hw::Edge::Kind::edge || w.returned_ns - w.edge_ns < kPeriodNs * 13 / 10) continue;
     ++late;
     EXPECT_NE(s.status & shm::kOverrun, 0u) << "sample " << s.sample_seq << " read a newer conversion";
-    EXPECT_EQ(s.edge_time_ns, w.edge_ns + kPeriodNs) << "sample " << s.sample_seq;
+    // The newest conversion before the wake-up: edge + k periods, k >= 1 (1 for the injected
+    // 1.3 periods; more when the machine stalled the loop further, as qemu does).
+    const int64_t after_edge_ns = s.edge_time_ns - w.edge_ns;
+    EXPECT_EQ(after_edge_ns % kPeriodNs, 0) << "sample " << s.sample_seq << " off the conversion grid";
+    EXPECT_GE(after_edge_ns, kPeriodNs) << "sample " << s.sample_seq << " kept the edge's time";
+    EXPECT_GT(s.edge_time_ns, w.returned_ns - kPeriodNs) << "sample " << s.sample_seq << ": an older conversion";
+    EXPECT_LE(s.edge_time_ns, s.publish_time_ns) << "sample " << s.sample_seq;
   }
   std::printf("%llu of %llu cycles woken 1.3 periods after their edge; overrun samples %llu\n",
               static_cast<unsigned long long>(late), static_cast<unsigned long long>(kCycles),
