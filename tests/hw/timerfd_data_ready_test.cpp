@@ -86,11 +86,17 @@ TEST(TimerfdDataReady, RandomDropsLoseAboutTheGivenFractionDeterministically) {
   constexpr int64_t kFast = 1'000'000;
   TimerfdDataReady a(kFast, dropping(0.1, 0, 7));
   uint64_t edges = 0, lost = 0;
-  int64_t previous = 0;
-  while (edges < 400) {
+  // The gap before the first edge counts too: a first wait that came late reads several
+  // expirations, and drops among them precede the edge it returns.
+  int64_t previous = a.edge_time_ns(1) - kFast;
+  // A wait that came late reads several expirations at once; a drop among them after the one
+  // it returns is counted now but is a gap only before the next edge: take edges until every
+  // drop counted so far lies behind one (a few at most).
+  uint64_t extra = 0;
+  while (edges < 400 || (lost < a.dropped() && extra++ < 10)) {
     const Edge e = a.wait(kLongWait);
     ASSERT_EQ(e.kind, Edge::Kind::edge);
-    if (previous != 0) lost += static_cast<uint64_t>((e.edge_time_ns - previous) / kFast - 1 - e.skipped);
+    lost += static_cast<uint64_t>((e.edge_time_ns - previous) / kFast - 1 - e.skipped);
     previous = e.edge_time_ns;
     ++edges;
   }
