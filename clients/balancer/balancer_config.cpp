@@ -138,25 +138,58 @@ void check_pull(TableReader& t, const std::string& bias_key, GpioBias bias, cons
                      !safe_active ? "active" : "inactive", safe_what));
 }
 
+std::string shown(const std::string& s) { return "\"" + s + "\""; }
+std::string shown(bool b) { return b ? "true" : "false"; }
+std::string shown(GpioBias b) { return shown(std::string(kBiasNames[static_cast<int>(b)])); }
+
+// The keys the motor-off needs (what --safe-off drives), declared once: the loader reads them
+// strictly, --safe-off each on its own. each(default_text, read) runs one read and says whether
+// it worked (the strict one throws instead). Returns whether the enable and the brake line's
+// pulls were read.
+struct PullsRead {
+  bool enable = true, brake = true;
+};
+template <typename Each>
+PullsRead read_motor_off_keys(TableReader& t, HardwareParams& h, Each each) {
+  const HardwareParams d;
+  const auto text = [](auto v) { return fmt::format("{}", v); };
+  each(shown(d.pwm_chip),
+       [&] { t.string("pwm_chip", h.pwm_chip, absolute_path, "an absolute path (/sys/class/pwm/pwmchipN)"); });
+  each(text(d.pwm_channel), [&] { t.integer("pwm_channel", h.pwm_channel, 0, 1023, "PWM channel"); });
+  each(text(d.pwm_period_ns),
+       [&] { t.integer("pwm_period_ns", h.pwm_period_ns, 1000, 1'000'000'000, "of nanoseconds"); });
+  each("\"normal\"", [&] {
+    t.choice("pwm_polarity", h.pwm_polarity, {{"normal", PwmPolarity::normal}, {"inversed", PwmPolarity::inversed}});
+  });
+  each(text(d.duty_at_zero), [&] { t.number("duty_at_zero", h.duty_at_zero, {0, 1}, ""); });
+  // A GPIO line's <line>_chip, _line, _active_low and _bias.
+  using P = HardwareParams;
+  const auto line = [&](const std::string& name, std::string P::*chip, uint32_t P::*offset, bool P::*active_low,
+                        GpioBias P::*bias, const char* bias_default_text) {
+    each(shown(d.*chip),
+         [&] { t.string(name + "_chip", h.*chip, non_empty, "a GPIO chip path, name, number or label"); });
+    each(text(d.*offset), [&] { t.integer(name + "_line", h.*offset, 0, 1023, "line offset"); });
+    each(shown(d.*active_low), [&] { t.boolean(name + "_active_low", h.*active_low); });
+    return each(bias_default_text, [&] { read_bias(t, name + "_bias", h.*bias); });
+  };
+  PullsRead pulls;
+  pulls.enable = line("enable", &P::enable_chip, &P::enable_line, &P::enable_active_low, &P::enable_bias,
+                      "the pull towards inactive");
+  pulls.brake = line("brake", &P::brake_chip, &P::brake_line, &P::brake_active_low, &P::brake_bias,
+                     "the pull towards brake_safe");
+  each("\"released\"", [&] { t.choice("brake_safe", h.brake_safe_engaged, {{"released", false}, {"engaged", true}}); });
+  return pulls;
+}
+
 void read_hardware(TableReader& actuator, HardwareParams& h, bool required) {
   TableReader t = actuator.table("hardware");
   if (required) t.require("wheel_speed_path", "the sysfs attribute with the motor driver's wheel speed");
-  t.string("pwm_chip", h.pwm_chip, absolute_path, "an absolute path (/sys/class/pwm/pwmchipN)");
-  t.integer("pwm_channel", h.pwm_channel, 0, 1023, "PWM channel");
-  t.integer("pwm_period_ns", h.pwm_period_ns, 1000, 1'000'000'000, "of nanoseconds");
-  t.choice("pwm_polarity", h.pwm_polarity, {{"normal", PwmPolarity::normal}, {"inversed", PwmPolarity::inversed}});
-  t.number("duty_at_zero", h.duty_at_zero, {0, 1}, "");
+  read_motor_off_keys(t, h, [](const std::string&, const auto& read) {
+    read();
+    return true;
+  });
   t.number("duty_per_nm", h.duty_per_nm, {-10, 10}, "1/(N m)");
   if (h.duty_per_nm == 0) t.fail("duty_per_nm", "0", "expected a non-zero duty fraction per N m");
-  t.string("enable_chip", h.enable_chip, non_empty, "a GPIO chip path, name, number or label");
-  t.integer("enable_line", h.enable_line, 0, 1023, "line offset");
-  t.boolean("enable_active_low", h.enable_active_low);
-  read_bias(t, "enable_bias", h.enable_bias);
-  t.string("brake_chip", h.brake_chip, non_empty, "a GPIO chip path, name, number or label");
-  t.integer("brake_line", h.brake_line, 0, 1023, "line offset");
-  t.boolean("brake_active_low", h.brake_active_low);
-  read_bias(t, "brake_bias", h.brake_bias);
-  t.choice("brake_safe", h.brake_safe_engaged, {{"released", false}, {"engaged", true}});
   t.string("heartbeat_chip", h.heartbeat_chip, non_empty, "a GPIO chip path, name, number or label");
   t.integer("heartbeat_line", h.heartbeat_line, -1, 1023, "line offset (-1: no heartbeat)");
   check_pull(t, "enable_bias", h.enable_bias, "enable_active_low", h.enable_active_low, false,
@@ -218,17 +251,15 @@ std::optional<toml::table> parse_dropping_bad_lines(std::string text, const std:
   return std::nullopt;
 }
 
-std::string shown(const std::string& s) { return "\"" + s + "\""; }
-std::string shown(bool b) { return b ? "true" : "false"; }
-std::string shown(GpioBias b) { return shown(std::string(kBiasNames[static_cast<int>(b)])); }
-
 // Runs one read; a ConfigError becomes a problem line and the value keeps its default.
 template <typename Read>
-void leniently(std::vector<std::string>& problems, const std::string& default_text, Read read) {
+bool leniently(std::vector<std::string>& problems, const std::string& default_text, const Read& read) {
   try {
     read();
+    return true;
   } catch (const config::ConfigError& e) {
     problems.push_back(std::string(e.what()) + "; using " + default_text);
+    return false;
   }
 }
 
@@ -259,49 +290,10 @@ void safe_bias(std::vector<std::string>& problems, const TableReader& t, const s
 }
 
 void read_safe_off_hardware(TableReader& t, HardwareParams& h, std::vector<std::string>& problems) {
-  const HardwareParams d;
-  const auto number_text = [](auto v) { return fmt::format("{}", v); };
-  leniently(problems, shown(d.pwm_chip), [&] {
-    t.string("pwm_chip", h.pwm_chip, absolute_path, "an absolute path (/sys/class/pwm/pwmchipN)");
-  });
-  leniently(problems, number_text(d.pwm_channel), [&] { t.integer("pwm_channel", h.pwm_channel, 0, 1023, "PWM channel"); });
-  leniently(problems, number_text(d.pwm_period_ns), [&] {
-    t.integer("pwm_period_ns", h.pwm_period_ns, 1000, 1'000'000'000, "of nanoseconds");
-  });
-  leniently(problems, "\"normal\"", [&] {
-    t.choice("pwm_polarity", h.pwm_polarity, {{"normal", PwmPolarity::normal}, {"inversed", PwmPolarity::inversed}});
-  });
-  leniently(problems, number_text(d.duty_at_zero), [&] { t.number("duty_at_zero", h.duty_at_zero, {0, 1}, ""); });
-  // A GPIO line's <line>_chip, _line, _active_low and _bias, each on its own; whether the pull
-  // could not be read (safe_bias then sets the safe one).
-  using P = HardwareParams;
-  const auto read_line = [&](const std::string& line, std::string P::*chip, uint32_t P::*offset, bool P::*active_low,
-                             GpioBias P::*bias, const char* bias_default_text) {
-    leniently(problems, shown(d.*chip), [&] {
-      t.string(line + "_chip", h.*chip, non_empty, "a GPIO chip path, name, number or label");
-    });
-    leniently(problems, number_text(d.*offset), [&] { t.integer(line + "_line", h.*offset, 0, 1023, "line offset"); });
-    leniently(problems, shown(d.*active_low), [&] { t.boolean(line + "_active_low", h.*active_low); });
-    bool unreadable = false;
-    leniently(problems, bias_default_text, [&] {
-      try {
-        read_bias(t, line + "_bias", h.*bias);
-      } catch (const config::ConfigError&) {
-        unreadable = true;
-        throw;
-      }
-    });
-    return unreadable;
-  };
-  const bool enable_bias_unreadable = read_line("enable", &P::enable_chip, &P::enable_line, &P::enable_active_low,
-                                                &P::enable_bias, "the pull towards inactive");
-  const bool brake_bias_unreadable = read_line("brake", &P::brake_chip, &P::brake_line, &P::brake_active_low,
-                                               &P::brake_bias, "the pull towards brake_safe");
-  leniently(problems, "\"released\"", [&] {
-    t.choice("brake_safe", h.brake_safe_engaged, {{"released", false}, {"engaged", true}});
-  });
-  safe_bias(problems, t, "enable_bias", h.enable_bias, h.enable_active_low, false, enable_bias_unreadable);
-  safe_bias(problems, t, "brake_bias", h.brake_bias, h.brake_active_low, h.brake_safe_engaged, brake_bias_unreadable);
+  const PullsRead pulls = read_motor_off_keys(
+      t, h, [&](const std::string& default_text, const auto& read) { return leniently(problems, default_text, read); });
+  safe_bias(problems, t, "enable_bias", h.enable_bias, h.enable_active_low, false, !pulls.enable);
+  safe_bias(problems, t, "brake_bias", h.brake_bias, h.brake_active_low, h.brake_safe_engaged, !pulls.brake);
 }
 
 BalancerConfig read(const toml::table& root_table, const std::string& name) {
