@@ -179,7 +179,8 @@ int main(int argc, char** argv) {
   uint64_t cycles = 0;
   double wait_s = 10.0;
   auto* config_opt = app.add_option("-c,--config", config_path, "Configuration file (TOML, see config/balancer.toml)")->capture_default_str();
-  app.add_option("--check-config", check_path, "Validate FILE, print 'FILE: ok' or the error, exit 0 or 2");
+  const auto* check_opt = cubed::cli::add_check_config_option(
+      app, check_path, balancer::kDefaultConfigPath, "Validate FILE, print 'FILE: ok' or the error, exit 0 or 2");
   app.add_option("--shm", shm_name,
                  "State segment name, overriding [channels] state (the derived command/motor channel names follow)");
   app.add_flag("--auto-start", auto_start, "Start once at launch (as SIGUSR1), at cubed's first valid sample");
@@ -218,6 +219,7 @@ int main(int argc, char** argv) {
   cubed::cli::add_version_flag(app);
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 
+  cubed::cli::resolve_check_config(*check_opt, check_path, balancer::kDefaultConfigPath);
   if (!check_path.empty()) {
     try {
       (void)balancer::load_balancer_config(check_path);

@@ -141,7 +141,8 @@ int main(int argc, char** argv) {
   std::string shm_name;
   cli::add_version_flag(app);
   auto* config_opt = app.add_option("-c,--config", config_path, "Configuration file (TOML, see config/bridge.toml)")->capture_default_str();
-  app.add_option("--check-config", check_path, "Validate FILE, print 'FILE: ok' or the error, exit 0 or 2");
+  const auto* check_opt = cli::add_check_config_option(
+      app, check_path, bridge::kDefaultConfigPath, "Validate FILE, print 'FILE: ok' or the error, exit 0 or 2");
   app.add_option("--listen", listen,
                  "ADDRESS:PORT to listen on, overriding [server] listen (e.g. 0.0.0.0:8765; port 0 = any\n"
                  "free port, which the start-up line names)");
@@ -149,6 +150,7 @@ int main(int argc, char** argv) {
                  "State segment name, overriding [channels] state (the derived channel names follow)");
   if (const auto status = cli::parse(app, argc, argv)) return *status;
 
+  cli::resolve_check_config(*check_opt, check_path, bridge::kDefaultConfigPath);
   if (!check_path.empty()) {
     try {
       (void)bridge::load_bridge_config(check_path);

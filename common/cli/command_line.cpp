@@ -70,4 +70,15 @@ std::optional<int> check_default_config(const CLI::App& app, bool given, const s
   return kExitUsage;
 }
 
+CLI::Option* add_check_config_option(CLI::App& app, std::string& path, const std::string& default_path,
+                                     const std::string& description) {
+  return app.add_option("--check-config", path, description + " (without FILE: " + default_path + ")")
+      ->expected(0, 1)
+      ->type_name("[FILE]");
+}
+
+void resolve_check_config(const CLI::Option& option, std::string& path, const std::string& default_path) {
+  if (option.count() > 0 && path.empty()) path = default_path;
+}
+
 }  // namespace cubed::cli

@@ -43,4 +43,11 @@ std::optional<int> parse(CLI::App& app, int argc, const char* const* argv);
 // kExitUsage; otherwise nothing, and the loader reports whatever else is wrong with the file.
 std::optional<int> check_default_config(const CLI::App& app, bool given, const std::string& path);
 
+// "--check-config [FILE]": validate FILE, or without one the default configuration (so an
+// operator, and a test, can ask a program which file it reads by default: it names it). After
+// parse, resolve_check_config() fills path with the default when the option came without FILE.
+CLI::Option* add_check_config_option(CLI::App& app, std::string& path, const std::string& default_path,
+                                     const std::string& description);
+void resolve_check_config(const CLI::Option& option, std::string& path, const std::string& default_path);
+
 }  // namespace cubed::cli

@@ -128,9 +128,10 @@ int main(int argc, char** argv) {
   auto* config_opt =
       app.add_option("-c,--config", config_path, "Configuration file (TOML), then its drop-ins FILE.d/*.toml")
           ->capture_default_str();
-  app.add_option("--check-config", check_path,
-                 "Validate FILE and its drop-ins FILE.d/*.toml and exit: 0 (listing the files read) if valid, "
-                 "2 with file:line: key: message otherwise");
+  const auto* check_opt = cubed::cli::add_check_config_option(
+      app, check_path, config::kDefaultConfigPath,
+      "Validate FILE and its drop-ins FILE.d/*.toml and exit: 0 (listing the files read) if valid, "
+      "2 with file:line: key: message otherwise");
   app.add_option("--shm", shm_name, "Segment name, overriding [shm] name (e.g. /cubed.test)");
   app.add_flag("--allow-non-rt", allow_non_rt,
                "Run degraded when a real-time set-up step is not permitted (the segment header "
@@ -140,6 +141,7 @@ int main(int argc, char** argv) {
   cubed::cli::add_version_flag(app, fmt::format("libgpiod {}", hw::gpiod_library_version()));
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
 
+  cubed::cli::resolve_check_config(*check_opt, check_path, config::kDefaultConfigPath);
   if (!check_path.empty()) {
     // "FILE: ok" on stdout; an error (file:line: key: message) on stderr, like every other error.
     std::ostringstream report;

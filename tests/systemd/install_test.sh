@@ -77,8 +77,16 @@ echo "--prefix /usr: systemd-analyze verify --root: ok"
 grep -qx 'ExecStart=/usr/bin/cube-bridge --config /etc/cubed/bridge.toml' "$root/usr/lib/systemd/system/cube-bridge.service" ||
   fail "cube-bridge.service: $(grep ^Exec "$root/usr/lib/systemd/system/cube-bridge.service")"
 "$root/usr/bin/cube-bridge" --check-config "$root/etc/cubed/bridge.toml" || fail "the installed cube-bridge refuses the installed bridge.toml"
-default=$("$root/usr/bin/cubed" --help | sed -n 's/.*--config TEXT=\([^ ]*\).*/\1/p')
-[ "$default" = /etc/cubed/cubed.toml ] || fail "cubed's default config is '$default', the unit's /etc/cubed/cubed.toml"
+# Each program names the file it reads by default: --check-config without FILE checks it, and
+# its first line starts with that path ("PATH: ok", "PATH: cannot open ..." or "PATH:LINE: ...").
+for tool in cubed:cubed.toml cube-balancer:balancer.toml cube-bridge:bridge.toml; do
+  default=$("$root/usr/bin/${tool%%:*}" --check-config 2>&1 | sed -n '1s/\(:[0-9]*\)\{0,1\}: .*//p')
+  [ "$default" = "/etc/cubed/${tool#*:}" ] || fail "${tool%%:*}'s default config is '$default', not /etc/cubed/${tool#*:}"
+done
+for unit in cubed:cubed.toml cube-balancer:balancer.toml cube-bridge:bridge.toml; do
+  grep -q "^ExecStart=/usr/bin/${unit%%:*} .*--config /etc/cubed/${unit#*:}" "$root/usr/lib/systemd/system/${unit%%:*}.service" ||
+    fail "${unit%%:*}.service does not start it on /etc/cubed/${unit#*:}: $(grep ^ExecStart "$root/usr/lib/systemd/system/${unit%%:*}.service")"
+done
 
 # --- a second install keeps the operator's configuration.
 echo "# calibrated on the cube" >>"$root/etc/cubed/cubed.toml"
