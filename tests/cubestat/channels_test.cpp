@@ -78,7 +78,7 @@ TEST(CubestatChannels, ShowsEachChannelsWriterRateAndAge) {
   EXPECT_EQ(state.at("writer"), "running");
   EXPECT_EQ(state.at("writer_pid"), ::getpid());
 
-  const nlohmann::json& cmd = row(ch, seg.name + ".command");
+  const nlohmann::json cmd = row(ch, seg.name + ".command");  // a copy: the name is a temporary
   EXPECT_EQ(cmd.at("kind"), "MOTORCMD");
   EXPECT_EQ(cmd.at("writer"), "running");
   EXPECT_EQ(cmd.at("writer_pid"), ::getpid());
@@ -88,14 +88,14 @@ TEST(CubestatChannels, ShowsEachChannelsWriterRateAndAge) {
   EXPECT_LT(cmd.at("rate_hz").get<double>(), 130.0);
   EXPECT_LT(cmd.at("age_ns").get<int64_t>(), 500'000'000);
 
-  const nlohmann::json& ctrl = row(ch, seg.name + ".controller");
+  const nlohmann::json ctrl = row(ch, seg.name + ".controller");
   EXPECT_EQ(ctrl.at("kind"), "CTRLSTAT");
   EXPECT_EQ(ctrl.at("writer"), "late") << "alive, nothing new for more than 10 periods";
   EXPECT_EQ(ctrl.at("messages"), 1);
   EXPECT_EQ(ctrl.at("rate_hz").get<double>(), 0.0) << "written once, 0.8 s ago";
   EXPECT_GT(ctrl.at("age_ns").get<int64_t>(), 700'000'000);
 
-  const nlohmann::json& motor = row(ch, seg.name + ".motor");
+  const nlohmann::json motor = row(ch, seg.name + ".motor");
   EXPECT_EQ(motor.at("present"), false);
   EXPECT_EQ(motor.at("writer"), "absent");
   EXPECT_TRUE(motor.at("rate_hz").is_null());
