@@ -1,4 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
+# CMake 3.30 removed its FindBoost module (trixie has 3.31, bookworm 3.25): Boost is found by its
+# own BoostConfig.cmake, which both releases' Boost (1.74, 1.83) install.
+if(POLICY CMP0167)
+  cmake_policy(SET CMP0167 NEW)
+endif()
 project(cubed VERSION 0.1.0 DESCRIPTION "Real-time state estimation for a self-balancing cube" LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -20,6 +25,12 @@ option(CUBED_BUILD_TESTS "Build the test suite" ${BUILD_TESTING})
 option(CUBED_BUILD_BENCH "Build the benchmarks" ${BUILD_TESTING})
 set(CUBED_SANITIZER "" CACHE STRING "Sanitizer build: '', 'address' (ASan+UBSan) or 'thread' (TSan)")
 
+# Debian's multiarch library directory for every build, native or cross, whatever the prefix
+# (GNUInstallDirs picks it by itself only for a native build with prefix /usr): the amd64
+# packages come from the default tree, which the tests ran with the default prefix.
+if(CMAKE_LIBRARY_ARCHITECTURE AND NOT CMAKE_INSTALL_LIBDIR)
+  set(CMAKE_INSTALL_LIBDIR "lib/${CMAKE_LIBRARY_ARCHITECTURE}" CACHE PATH "object code libraries (multiarch)")
+endif()
 include(GNUInstallDirs)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/manpages.cmake)
 # Install rules that name no component belong to the service's package (packaging/cpack.cmake);
