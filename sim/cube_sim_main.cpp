@@ -90,7 +90,8 @@ int main(int argc, char** argv) {
       "Scenarios (--scenario):\n" +
       std::string(sim::scenario_help()) +
       "\nOutput formats:\n"
-      "  raw:   t_ns,s1_ax,s1_ay,s1_az,s1_gx,s1_gy,s1_gz,s2_ax,...,s2_gz,s1_a_fresh,s1_g_fresh,s2_a_fresh,s2_g_fresh,\n"
+      "  raw:   t_ns,s1_ax,s1_ay,s1_az,s1_gx,s1_gy,s1_gz,s2_ax,...,s2_gz,\n"
+      "         s1_a_fresh,s1_g_fresh,s2_a_fresh,s2_g_fresh,\n"
       "         wheel_speed,motor_torque_nm,brake,drive_fresh\n"
       "  truth: t_ns,phi,phi_dot,phi_ddot,theta,wheel_speed,motor_torque_nm,brake\n"
       "         (rad, rad/s, rad/s^2, rad, rad/s, N m, 0/1)\n"
