@@ -23,7 +23,29 @@ set(CPACK_PACKAGE_DIRECTORY ${PROJECT_BINARY_DIR}/packages)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL runtime shm)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)              # <name>_<version>-<release>_<arch>.deb
-set(CPACK_DEBIAN_PACKAGE_RELEASE 1)
+# The Debian release the packages are for: the build machine's (a cross build's :arm64
+# libraries are that release's too), from os-release(5) VERSION_ID, as backports name theirs:
+# 1~deb12 on bookworm, 1~deb13 on trixie. Their Depends come from that release's libraries
+# (dpkg-shlibdeps: libgpiod2 and libfmt9 on bookworm, libgpiod3 and libfmt10 on trixie), so
+# each installs only there; 1~deb12 < 1~deb13, so a bookworm cube upgraded to trixie takes
+# the trixie package. Without a VERSION_ID (testing, sid) the release is plain 1.
+set(CUBED_DEB_SUITE "" CACHE STRING "Debian release tag of the packages (deb12, deb13); empty: this machine's")
+set(CUBED_DEB_CODENAME unstable)  # the changelog's distribution
+if(EXISTS /etc/os-release)
+  file(STRINGS /etc/os-release _cubed_os_release REGEX "^VERSION_(ID|CODENAME)=")
+  foreach(line IN LISTS _cubed_os_release)
+    if(NOT CUBED_DEB_SUITE AND line MATCHES "^VERSION_ID=\"?([0-9]+)")
+      set(CUBED_DEB_SUITE deb${CMAKE_MATCH_1})
+    elseif(line MATCHES "^VERSION_CODENAME=\"?([a-z]+)")
+      set(CUBED_DEB_CODENAME ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+endif()
+if(CUBED_DEB_SUITE)
+  set(CPACK_DEBIAN_PACKAGE_RELEASE 1~${CUBED_DEB_SUITE})
+else()
+  set(CPACK_DEBIAN_PACKAGE_RELEASE 1)
+endif()
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "https://github.com/cubed-robotics/cubed")
 # Control files 0644 and maintainer scripts 0755, whatever the checkout's umask (lintian checks).

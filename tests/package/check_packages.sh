@@ -21,8 +21,18 @@ case $arch in
   *) fail "unknown architecture '$arch' (amd64 or arm64)" ;;
 esac
 version=$(sed -n 's/^project(cubed VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")
-deb=$debs/cubed_${version}-1_${arch}.deb
-dev=$debs/cubed-dev_${version}-1_${arch}.deb
+# Packages are built for the release of the machine that builds them (packaging/cpack.cmake),
+# which is the one checking them: 1~deb12 and libgpiod2/libfmt9 on bookworm, 1~deb13 and
+# libgpiod3/libfmt10 on trixie.
+version_id=$(. /etc/os-release && echo "${VERSION_ID:-}")
+case ${version_id%%.*} in
+  12) release=1~deb12 suite_libs="libgpiod2 libfmt9" ;;
+  13) release=1~deb13 suite_libs="libgpiod3 libfmt10" ;;
+  '') release=1 suite_libs= ;;
+  *) release=1~deb${version_id%%.*} suite_libs= ;;
+esac
+deb=$debs/cubed_${version}-${release}_${arch}.deb
+dev=$debs/cubed-dev_${version}-${release}_${arch}.deb
 [ -f "$deb" ] || fail "no $deb (ls: $(ls "$debs" 2>&1))"
 [ -f "$dev" ] || fail "no $dev"
 rm -rf "$work"
@@ -65,7 +75,7 @@ say "contents: $(grep -c . "$work/cubed.list") paths in cubed, $(grep -c . "$wor
 [ "$(dpkg-deb -f "$deb" Architecture)" = "$arch" ] || fail "cubed: Architecture $(dpkg-deb -f "$deb" Architecture)"
 [ "$(dpkg-deb -f "$dev" Architecture)" = "$arch" ] || fail "cubed-dev: Architecture $(dpkg-deb -f "$dev" Architecture)"
 depends=$(dpkg-deb -f "$deb" Depends)
-for d in libc6 libgpiod libsystemd0 libfmt systemd; do
+for d in libc6 libgpiod libsystemd0 libfmt systemd $suite_libs; do
   echo "$depends" | grep -q "$d" || fail "cubed: Depends has no $d: $depends"
 done
 dpkg-deb -f "$dev" Depends | grep -q libboost-dev || fail "cubed-dev: Depends has no libboost-dev"
@@ -77,12 +87,13 @@ dpkg-deb --ctrl-tarfile "$deb" | tar -t | grep -qx './postinst' || fail "cubed: 
 say "Depends: $depends"
 say "conffiles: $(tr '\n' ' ' <"$work/conffiles")"
 
-# --- lintian: errors fail, the rest is shown.
+# --- lintian, this release's: errors and warnings fail, infos are shown.
 lintian --tag-display-limit 0 "$deb" "$dev" >"$work/lintian.txt" 2>&1 || true
 errors=$(grep -c '^E:' "$work/lintian.txt" || true)
-say "lintian: $errors errors, $(grep -c '^W:' "$work/lintian.txt" || true) warnings, $(grep -c '^I:' "$work/lintian.txt" || true) infos"
-sed 's/^/  /' "$work/lintian.txt"
-[ "$errors" -eq 0 ] || fail "lintian reports errors"
+warnings=$(grep -c '^W:' "$work/lintian.txt" || true)
+say "lintian $(lintian --version | sed 's/^Lintian v//'): $errors errors, $warnings warnings, $(grep -c '^I:' "$work/lintian.txt" || true) infos"
+grep -v 'running with root privileges is not recommended' "$work/lintian.txt" | sed 's/^/  /'
+[ "$errors" -eq 0 ] && [ "$warnings" -eq 0 ] || fail "lintian reports errors or warnings"
 
 # --- unpacked into a scratch root: the units as systemd reads them there.
 root=$work/root
