@@ -2,13 +2,14 @@
 # Installs what building for the cube and packaging need, on top of install-deps.sh:
 #   - the aarch64 cross toolchain and the :arm64 dev packages (Debian multiarch), and
 #     qemu-user-static, which runs the aarch64 test binaries on this PC;
-#   - lintian, which checks the .deb packages.
+#   - lintian, which checks the .deb packages;
+#   - mmdebstrap, which makes the trixie root that `make trixie` and `make packages` use.
 # Called by `make cube`; does nothing when everything is present. As root it runs apt-get
 # itself; otherwise it prints the lines to run.
 set -eu
 
 # Arch-independent headers (Eigen, CLI11, nlohmann-json) come from install-deps.sh.
-PACKAGES="crossbuild-essential-arm64 qemu-user-static lintian file dpkg-dev help2man \
+PACKAGES="crossbuild-essential-arm64 qemu-user-static lintian file dpkg-dev help2man mmdebstrap \
   libgpiod-dev:arm64 libboost-dev:arm64 libtomlplusplus-dev:arm64 libfmt-dev:arm64 \
   libsystemd-dev:arm64 libgtest-dev:arm64 libgmock-dev:arm64"
 

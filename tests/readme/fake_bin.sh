@@ -234,7 +234,9 @@ apt|apt-get)
     name=${p#./}; name=${name%%_*}
     grep -qx "$name" <<<"$shipped" || die "$p: not a package the project builds ($(echo $shipped))" 100
     if [[ $p == ./* ]]; then
-      [[ $p =~ ^\./[a-z0-9-]+_.*_(amd64|arm64)\.deb$ ]] || die "$p: not a NAME_VERSION_ARCH.deb that make packages writes" 100
+      # NAME_VERSION-1~debNN_ARCH.deb (packaging/cpack.cmake), the version or the release a glob.
+      [[ $p =~ ^\./[a-z0-9-]+_(\*|[0-9.]+-1)~deb(12|13)_(amd64|arm64)\.deb$ ]] ||
+        die "$p: not a NAME_VERSION-1~deb12|13_ARCH.deb that make packages writes" 100
     fi
     echo "apt (README test fake): $p: ok"
   done

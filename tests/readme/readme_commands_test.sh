@@ -126,7 +126,7 @@ run_blocks() {  # DIR_OF_BLOCKS RUN_DIR [retry]: each block in order; stops at t
 # --- self-check: a misspelt option, an unshipped unit and a missing sudo must each fail
 n=0
 for bad in 'cubestat --oncee' 'sudo systemctl start cubedd' 'systemctl start cubed' \
-           'sudo apt install ./cubd_1.0-1_arm64.deb' 'cubecal fit --pose=0:x.csv --out x.toml --configg x'; do
+           'sudo apt install ./cubd_1.0-1_arm64.deb' 'sudo apt install ./cubed_1.0-1_arm64.deb' 'cubecal fit --pose=0:x.csv --out x.toml --configg x'; do
   n=$((n + 1))
   (
     d=$work/self/$n
