@@ -2,6 +2,6 @@
 # per-cycle jitter accounting (on the shared segment's bin scheme, hence cubed::shm), and the
 # systemd watchdog thread that cubed and cube-balancer share (libsystemd's sd_notify).
 cubed_service_library(cubed_rt
-  SOURCES rt_setup.cpp helper_thread.cpp log_drain.cpp jitter.cpp sd_watchdog.cpp
+  SOURCES rt_setup.cpp scheduler_facts.cpp helper_thread.cpp log_drain.cpp jitter.cpp sd_watchdog.cpp
   PUBLIC cubed::shm fmt::fmt Threads::Threads
   PRIVATE PkgConfig::SYSTEMD)

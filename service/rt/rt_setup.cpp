@@ -37,12 +37,6 @@ std::string limit_text(uint64_t value) {
   return value == Privileges::kUnlimited ? std::string("unlimited") : std::to_string(value);
 }
 
-// The RT bandwidth the kernel gives all SCHED_FIFO tasks (-1 = unlimited); 0 forbids them.
-int64_t rt_runtime_us() {
-  const std::string text = read_text("/proc/sys/kernel/sched_rt_runtime_us");
-  return text.empty() ? -1 : std::strtoll(text.c_str(), nullptr, 10);
-}
-
 StepResult success(std::string step) { return StepResult{std::move(step), true, false, false, 0, {}}; }
 
 StepResult failure(std::string step, int error, std::string why) {
@@ -94,7 +88,7 @@ std::string explain_mlock_failure(int error, const Privileges& privileges) {
 }
 
 std::string explain_fifo_failure(int error, int priority, const Privileges& privileges,
-                                 int64_t rt_runtime_us) {
+                                 const SchedulerFacts& facts) {
   if (error == EINVAL) return "SCHED_FIFO priorities are 1..99";
   if (error != EPERM) return {};
   const bool limit_allows = privileges.rtprio_soft == Privileges::kUnlimited ||
@@ -105,14 +99,8 @@ std::string explain_fifo_failure(int error, int priority, const Privileges& priv
         "AmbientCapabilities=CAP_SYS_NICE (limits.conf does not apply to services), and do not set "
         "RestrictRealtime=yes",
         limit_text(privileges.rtprio_soft), priority);
-  // Permitted by limit or capability and still refused: the RT bandwidth is the usual cause.
-  if (rt_runtime_us == 0)
-    return "permitted, but /proc/sys/kernel/sched_rt_runtime_us is 0: no RT time at all";
-  return fmt::format(
-      "permitted ({}), yet refused: with CONFIG_RT_GROUP_SCHED the process's cgroup may have an RT "
-      "budget of 0 (cpu.rt_runtime_us); give the service's cgroup RT time or move it to the root "
-      "cgroup; systemd's RestrictRealtime=yes also causes this",
-      privileges.describe());
+  // Permitted by limit or capability and still refused: the kernel's RT budget, or a filter.
+  return fmt::format("permitted ({}), yet refused: {}", privileges.describe(), explain_permitted_refusal(facts));
 }
 
 // mlockall: every page the process has or will map stays in RAM, so the loop never takes a
@@ -163,13 +151,13 @@ StepResult reserve_heap(size_t kib) {
 // SCHED_FIFO: the thread runs as soon as its wake-up arrives and until it blocks, ahead of every
 // normal task. Priority 80 sits above PREEMPT_RT's irq threads (50) unless the GPIO's irq thread
 // is raised on purpose (docs). sched_setscheduler(0) changes the calling thread only.
-StepResult set_fifo_priority(int priority, const Privileges& privileges) {
+StepResult set_fifo_priority(int priority, const Privileges& privileges, const SchedulerFacts& facts) {
   const std::string step = fmt::format("SCHED_FIFO priority {}", priority);
   sched_param param{};
   param.sched_priority = priority;
   if (sched_setscheduler(0, SCHED_FIFO, &param) == 0) return success(step);
   const int error = errno;
-  return failure(step, error, explain_fifo_failure(error, priority, privileges, rt_runtime_us()));
+  return failure(step, error, explain_fifo_failure(error, priority, privileges, facts));
 }
 
 // Pinning keeps the loop's cache and TLB warm and lets the operator isolate that core
@@ -271,13 +259,14 @@ std::string RtSetupResult::summary() const {
 RtSetupResult setup_realtime(const RtOptions& options) {
   RtSetupResult result;
   result.privileges = read_privileges();
+  result.scheduler = read_scheduler_facts();
   // mallopt before mlockall/reserve so the reserved heap is not an mmap that free() would unmap.
   result.steps.push_back(disable_malloc_trim_and_mmap());
   result.steps.push_back(lock_memory(result.privileges));
   result.steps.push_back(reserve_heap(options.heap_reserve_kib));
   result.steps.push_back(prefault_stack(options.stack_prefault_kib));
   result.steps.push_back(pin_to_cpu(options.cpu));
-  result.steps.push_back(set_fifo_priority(options.priority, result.privileges));
+  result.steps.push_back(set_fifo_priority(options.priority, result.privileges, result.scheduler));
   if (options.hold_cpu_dma_latency) result.steps.push_back(result.dma_latency.hold());
   return result;
 }

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "rt/scheduler_facts.hpp"
+
 namespace cubed::rt {
 
 // What the process may do, read before trying (so a failure can be explained, not just reported).
@@ -68,6 +70,7 @@ class CpuDmaLatency {
 
 struct RtSetupResult {
   Privileges privileges;
+  SchedulerFacts scheduler;
   std::vector<StepResult> steps;
   CpuDmaLatency dma_latency;  // keep the result alive as long as the loop runs
 
@@ -86,7 +89,8 @@ StepResult lock_memory(const Privileges& privileges);    // mlockall(MCL_CURRENT
 StepResult disable_malloc_trim_and_mmap();               // mallopt(M_TRIM_THRESHOLD/M_MMAP_MAX)
 StepResult prefault_stack(size_t kib);
 StepResult reserve_heap(size_t kib);
-StepResult set_fifo_priority(int priority, const Privileges& privileges);  // this thread only
+StepResult set_fifo_priority(int priority, const Privileges& privileges,  // this thread only
+                             const SchedulerFacts& facts);
 StepResult pin_to_cpu(int cpu);                                            // this thread only
 
 // All of the above, each attempted even if an earlier one failed (so one run lists every problem).
@@ -94,7 +98,7 @@ RtSetupResult setup_realtime(const RtOptions& options);
 
 // The operator-facing explanation of a failed sched_setscheduler (pure: unit-tested).
 std::string explain_fifo_failure(int error, int priority, const Privileges& privileges,
-                                 int64_t rt_runtime_us);
+                                 const SchedulerFacts& facts);
 // The operator-facing explanation of a failed mlockall (pure: unit-tested).
 std::string explain_mlock_failure(int error, const Privileges& privileges);
 

@@ -41,27 +41,91 @@ TEST(Privileges, ReadsThisProcess) {
   EXPECT_NE(p.describe().find("RLIMIT_RTPRIO"), std::string::npos);
 }
 
+SchedulerFacts no_rt_groups(int64_t rt_runtime_us) {
+  SchedulerFacts f;
+  f.rt_runtime_us = rt_runtime_us;
+  f.cgroup = "/system.slice/cubed.service";
+  return f;
+}
+
+// A v1 cpu hierarchy with RT group scheduling, the service's cgroup without a budget.
+SchedulerFacts rt_group_without_budget() {
+  SchedulerFacts f = no_rt_groups(950000);
+  f.rt_group_sched = true;
+  f.controller_root = "/sys/fs/cgroup/cpu,cpuacct";
+  f.cgroup_dir = f.controller_root + f.cgroup;
+  f.cgroup_rt_runtime_us = 0;
+  return f;
+}
+
 TEST(ExplainFifoFailure, NamesTheLimitTheCapabilityAndTheSystemdFix) {
   Privileges p;  // RLIMIT_RTPRIO 0, no capabilities: the usual first run as a service user
-  const std::string why = explain_fifo_failure(EPERM, 80, p, 950000);
+  const std::string why = explain_fifo_failure(EPERM, 80, p, no_rt_groups(950000));
   EXPECT_NE(why.find("RLIMIT_RTPRIO is 0"), std::string::npos) << why;
   EXPECT_NE(why.find("CAP_SYS_NICE is missing"), std::string::npos) << why;
   EXPECT_NE(why.find("LimitRTPRIO=80"), std::string::npos) << why;
   EXPECT_NE(why.find("limits.conf does not apply"), std::string::npos) << why;
 }
 
-TEST(ExplainFifoFailure, PermittedButRefusedPointsAtTheRtBudget) {
+TEST(ExplainFifoFailure, PermittedButRefusedNamesRtGroupSchedulingTheCgroupAndTheFix) {
   Privileges p;
   p.cap_eff = kCapSysNice;
-  const std::string cgroup = explain_fifo_failure(EPERM, 80, p, 950000);
-  EXPECT_NE(cgroup.find("CONFIG_RT_GROUP_SCHED"), std::string::npos) << cgroup;
+  const std::string why = explain_fifo_failure(EPERM, 80, p, rt_group_without_budget());
+  EXPECT_NE(why.find("RT group scheduling (CONFIG_RT_GROUP_SCHED)"), std::string::npos) << why;
+  EXPECT_NE(why.find("/sys/fs/cgroup/cpu,cpuacct/system.slice/cubed.service/cpu.rt_runtime_us = 0"), std::string::npos)
+      << why;
+  EXPECT_NE(why.find("systemd does not support RT group scheduling"), std::string::npos) << why;
+  // The fix, parents first: a child's budget cannot exceed its parent's.
+  const auto parent = why.find("echo 500000 > /sys/fs/cgroup/cpu,cpuacct/system.slice/cpu.rt_runtime_us");
+  const auto child = why.find("echo 500000 > /sys/fs/cgroup/cpu,cpuacct/system.slice/cubed.service/cpu.rt_runtime_us");
+  ASSERT_NE(parent, std::string::npos) << why;
+  ASSERT_NE(child, std::string::npos) << why;
+  EXPECT_LT(parent, child);
   p.cap_eff = 0;
   p.rtprio_soft = 99;  // the limit alone permits it, too
-  EXPECT_NE(explain_fifo_failure(EPERM, 80, p, 950000).find("CONFIG_RT_GROUP_SCHED"), std::string::npos);
-  EXPECT_NE(explain_fifo_failure(EPERM, 80, p, 0).find("sched_rt_runtime_us is 0"), std::string::npos);
+  EXPECT_NE(explain_fifo_failure(EPERM, 80, p, rt_group_without_budget()).find("CONFIG_RT_GROUP_SCHED"),
+            std::string::npos);
+  EXPECT_NE(explain_fifo_failure(EPERM, 80, p, no_rt_groups(0)).find("sched_rt_runtime_us is 0"), std::string::npos);
+  // Nothing in the kernel's budgets explains it: a seccomp filter does.
+  EXPECT_NE(explain_fifo_failure(EPERM, 80, p, no_rt_groups(950000)).find("RestrictRealtime=yes"), std::string::npos);
   p.rtprio_soft = 50;  // below the requested priority: not permitted
-  EXPECT_NE(explain_fifo_failure(EPERM, 80, p, 950000).find("RLIMIT_RTPRIO is 50"), std::string::npos);
-  EXPECT_NE(explain_fifo_failure(EINVAL, 0, p, 950000).find("1..99"), std::string::npos);
+  EXPECT_NE(explain_fifo_failure(EPERM, 80, p, no_rt_groups(950000)).find("RLIMIT_RTPRIO is 50"), std::string::npos);
+  EXPECT_NE(explain_fifo_failure(EINVAL, 0, p, no_rt_groups(950000)).find("1..99"), std::string::npos);
+}
+
+TEST(CpuList, ReadsTheKernelsRanges) {
+  EXPECT_TRUE(cpu_in_list(1, "1"));
+  EXPECT_TRUE(cpu_in_list(3, "0,2-3"));
+  EXPECT_FALSE(cpu_in_list(1, "0,2-3"));
+  EXPECT_FALSE(cpu_in_list(0, ""));
+}
+
+TEST(DescribeLoopCpu, GovernorIsolationAndWhatToChange) {
+  SchedulerFacts f;
+  f.governors = {"ondemand", "performance"};
+  f.isolated = "1";
+  f.nohz_full = "1";
+  EXPECT_EQ(describe_loop_cpu(f, 1), "loop on CPU 1; governor cpu1 performance; isolated (isolcpus), tickless (nohz_full)");
+  const std::string scaling = describe_loop_cpu(f, 0);
+  EXPECT_NE(scaling.find("governor cpu0 ondemand (the clock scales"), std::string::npos) << scaling;
+  EXPECT_NE(scaling.find("not isolated, ticked (isolcpus=0 nohz_full=0"), std::string::npos) << scaling;
+  f.governors = {"", ""};
+  EXPECT_NE(describe_loop_cpu(f, -1).find("loop not pinned ([service] cpu = -1); no cpufreq governor"), std::string::npos);
+  EXPECT_NE(describe_loop_cpu(f, -1).find("isolated CPUs: 1"), std::string::npos);
+}
+
+TEST(SchedulerFacts, ReadsThisMachine) {
+  const SchedulerFacts f = read_scheduler_facts();
+  EXPECT_EQ(f.governors.size(), static_cast<std::size_t>(sysconf(_SC_NPROCESSORS_CONF)));
+  EXPECT_FALSE(f.cgroup.empty()) << "every process is in a cgroup (/proc/self/cgroup)";
+  if (f.rt_group_sched) {
+    // Every cgroup of a hierarchy with RT group scheduling has the file.
+    EXPECT_FALSE(f.cgroup_dir.empty());
+    EXPECT_NE(f.cgroup_rt_runtime_us, -1) << f.cgroup_dir;
+  }
+  std::printf("sched_rt_runtime_us %lld, RT group scheduling %s, cgroup %s (%s, cpu.rt_runtime_us %lld); %s\n",
+              static_cast<long long>(f.rt_runtime_us), f.rt_group_sched ? "yes" : "no", f.cgroup.c_str(),
+              f.cgroup_dir.c_str(), static_cast<long long>(f.cgroup_rt_runtime_us), describe_loop_cpu(f, 0).c_str());
 }
 
 TEST(ExplainMlockFailure, NamesLimitMemlock) {
@@ -88,7 +152,7 @@ long minor_faults();
     const rlimit zero{0, 0};
     if (setrlimit(RLIMIT_RTPRIO, &zero) != 0 || setgid(65534) != 0 || setuid(65534) != 0)
       std::_Exit(3);
-    const StepResult r = set_fifo_priority(80, read_privileges());
+    const StepResult r = set_fifo_priority(80, read_privileges(), read_scheduler_facts());
     std::fprintf(stderr, "%s: %s\n", r.step.c_str(), r.detail.c_str());
     std::_Exit(!r.ok && r.error == EPERM ? 0 : 1);
   }
@@ -120,7 +184,7 @@ long minor_faults();
   }
 
 TEST(SetFifoPriority, InvalidPriorityFailsNamingTheStep) {
-  const StepResult r = on_own_thread([] { return set_fifo_priority(0, read_privileges()); });
+  const StepResult r = on_own_thread([] { return set_fifo_priority(0, read_privileges(), read_scheduler_facts()); });
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.error, EINVAL);
   EXPECT_EQ(r.step, "SCHED_FIFO priority 0");
