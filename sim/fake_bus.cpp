@@ -14,6 +14,7 @@ FakeLsm9ds0Bus::FakeLsm9ds0Bus(SampleSource& source, Clock& clock, const Params&
       clock_(clock),
       options_(options),
       bus_clock_hz_(params.bus_clock_hz),
+      scl_hz_(params.bus_clock_hz),
       addresses_{params.sensors[0].gyro_address, params.sensors[0].accel_address,
                  params.sensors[1].gyro_address, params.sensors[1].accel_address},
       dies_{FakeDie(0, Die::gyro), FakeDie(0, Die::accel), FakeDie(1, Die::gyro), FakeDie(1, Die::accel)} {}
@@ -55,7 +56,7 @@ int FakeLsm9ds0Bus::run_messages(std::span<hw::I2cMessage> messages, int64_t wir
     } else {
       d->write({m.buf, m.len});
     }
-    t_ns += hw::i2c_wire_time_ns(std::span<const hw::I2cMessage>(&m, 1), bus_clock_hz_);
+    t_ns += hw::i2c_wire_time_ns(std::span<const hw::I2cMessage>(&m, 1), scl_hz_);
   }
   return 0;
 }
@@ -79,12 +80,15 @@ int FakeLsm9ds0Bus::transfer(std::span<hw::I2cMessage> messages) noexcept {
                                          (m.flags & hw::I2cMessage::kRead) == 0 && m.len > 0 ? m.buf[0] : uint8_t{0}};
   }
   const int64_t start_ns = clock_.now_ns();
+  if (first_transfer_ns_ < 0) first_transfer_ns_ = start_ns;
+  scl_hz_ = static_cast<uint32_t>(static_cast<double>(bus_clock_hz_) *
+                                  hw::scl_fraction(options_.core_clock, start_ns - first_transfer_ns_));
   const int64_t wire_start_ns = start_ns + options_.transfer_overhead_ns / 2;
 
   // What the kernel does with the list, before and instead of the devices.
   const hw::I2cTransferVerdict verdict = hw::judge_transfer(options_.adapter, messages);
   const std::span<hw::I2cMessage> on_wire = messages.first(verdict.messages_run);
-  int64_t wire_ns = on_wire.empty() ? 0 : hw::i2c_wire_time_ns(on_wire, bus_clock_hz_);
+  int64_t wire_ns = on_wire.empty() ? 0 : hw::i2c_wire_time_ns(on_wire, scl_hz_);
   int64_t busy_ns = options_.transfer_overhead_ns + wire_ns;
   int result = 0;
   if (verdict.error != 0) {
@@ -104,7 +108,7 @@ int FakeLsm9ds0Bus::transfer(std::span<hw::I2cMessage> messages) noexcept {
     // The controller stops part-way and counts what it did; i2c-dev hands that count back.
     --short_remaining_;
     const std::span<hw::I2cMessage> done = messages.first(std::min(short_messages_run_, messages.size()));
-    wire_ns = done.empty() ? 0 : hw::i2c_wire_time_ns(done, bus_clock_hz_);
+    wire_ns = done.empty() ? 0 : hw::i2c_wire_time_ns(done, scl_hz_);
     busy_ns = options_.transfer_overhead_ns + wire_ns;
     const int error = run_messages(done, wire_start_ns);
     result = error < 0 ? error : hw::i2c_rdwr_result(static_cast<long>(done.size()), 0, messages.size());

@@ -37,6 +37,8 @@ struct FakeBusOptions {
   int64_t transfer_overhead_ns = 50'000;
   // The adapter's timeout (I2C_TIMEOUT): what a hung transfer costs before -ETIMEDOUT.
   int64_t timeout_ns = 10'000'000;
+  // SCL below the configured rate, as a Pi's scaled core clock makes it (hw/i2c_adapter_model.hpp).
+  hw::CoreClockScaling core_clock = hw::CoreClockScaling::none;
 };
 
 // What the fake saw of one message (tests assert the burst's shape).
@@ -111,7 +113,9 @@ class FakeLsm9ds0Bus final : public hw::I2cBus {
   SampleSource& source_;
   Clock& clock_;
   FakeBusOptions options_;
-  uint32_t bus_clock_hz_;
+  uint32_t bus_clock_hz_;   // the configured SCL rate
+  uint32_t scl_hz_;         // the rate the current transfer runs at (core_clock)
+  int64_t first_transfer_ns_ = -1;
   std::array<uint16_t, 4> addresses_;
   std::array<FakeDie, 4> dies_;
   std::array<uint16_t, 8> nacked_{};

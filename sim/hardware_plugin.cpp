@@ -50,6 +50,7 @@ void open(const config::Config& config, service::SimulatedBus& out) {
   fake.adapter = config.bus.controller;
   fake.transfer_overhead_ns = int64_t{config.bus.transfer_overhead_us} * 1000;
   fake.timeout_ns = int64_t{config.bus.timeout_ms} * 1'000'000;
+  fake.core_clock = config.bus.core_clock_scaling;
   auto bus = std::make_unique<lsm9ds0::FakeLsm9ds0Bus>(*cube->motor_driver, cube->clock, config.lsm9ds0, fake);
   const lsm9ds0::FakeDie* die = &bus->die(0, lsm9ds0::Die::accel);
   out.data_read_ns = [die] { return die->data_read_ns(); };

@@ -42,7 +42,7 @@ std::string text_of(const char (&field)[N]) {
   return std::string(field, n);
 }
 
-nlohmann::ordered_json bus_json(const shm::BusInfo& b) {
+nlohmann::ordered_json bus_json(const shm::BusInfo& b, const shm::BusMeasured& m) {
   nlohmann::ordered_json j = {{"device", text_of(b.device)},
                               {"adapter", text_of(b.adapter)},
                               {"transfer_plan", text_of(b.transfer_plan)},
@@ -50,7 +50,22 @@ nlohmann::ordered_json bus_json(const shm::BusInfo& b) {
   j["plan_trial"] = b.plan_trial < 0    ? nlohmann::ordered_json("not tried")
                     : b.plan_trial == 0 ? nlohmann::ordered_json("combined taken")
                                         : nlohmann::ordered_json(fmt::format("combined refused: errno {}", b.plan_trial));
+  const auto known = [](bool k, auto v) { return k ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
+  j["configured_scl_hz"] = m.configured_scl_hz;
+  j["scl_hz"] = known(m.scl_hz != 0, m.scl_hz);
+  j["transfer_overhead_ns"] = known(m.transfer_overhead_ns >= 0, m.transfer_overhead_ns);
+  j["transfers_timed"] = m.transfers_timed;
+  j["cycle_wire_ns"] = m.cycle_wire_ns;
   return j;
+}
+
+const char* deadline_source_name(uint32_t source) {
+  switch (source) {
+    case shm::kDeadlineFixed: return "fixed";
+    case shm::kDeadlineLearning: return "learning";
+    case shm::kDeadlineLearnt: return "auto";
+    default: return "unknown";
+  }
 }
 
 }  // namespace
@@ -109,11 +124,13 @@ nlohmann::ordered_json json_report(const shm::SegmentReader& reader, const Snaps
     for (const CounterName& n : kCounterNames) c[n.name] = snap.stats.counters.*n.field;
     j["counters"] = c;
     j["deadline_ns"] = snap.stats.deadline_ns;
-    j["bus"] = bus_json(snap.stats.bus);
+    j["deadline_source"] = deadline_source_name(snap.stats.deadline_source);
+    j["bus"] = bus_json(snap.stats.bus, snap.stats.bus_measured);
   } else {
     j["latency"] = nullptr;
     j["counters"] = nullptr;
     j["deadline_ns"] = nullptr;
+    j["deadline_source"] = nullptr;
     j["bus"] = nullptr;
   }
   return j;

@@ -72,10 +72,15 @@ JSON (--json, one object per line; --once --json prints exactly one)
   period_min_ns, period_max_ns, period_stddev_ns}, latency {period, period_error,
   wakeup, bus, processing, total: {since_start, last_second: {count, min_ns, mean_ns,
   max_ns, p50_ns, p99_ns, p999_ns}}}, counters {every counter by name; bus_transfers
-  counts ioctl(I2C_RDWR) calls}, deadline_ns, bus {device, adapter (the kernel's name of
-  the I2C controller), transfer_plan (combined: one transfer a cycle; per_transaction: one
-  per die, as on every Raspberry Pi), transfers_per_cycle, plan_trial (what the adapter
-  said to the combined form at start-up)}, controller (null when no controller publishes
+  counts ioctl(I2C_RDWR) calls}, deadline_ns, deadline_source (fixed: deadline_ms; learning:
+  "auto", still measuring, the period until then; auto: learnt from the measured burst),
+  bus {device, adapter (the kernel's name of the I2C controller), transfer_plan (combined:
+  one transfer a cycle; per_transaction: one per die, as on every Raspberry Pi),
+  transfers_per_cycle, plan_trial (what the adapter said to the combined form at
+  start-up), configured_scl_hz, scl_hz and transfer_overhead_ns (measured from the burst's
+  own transfer times, once a second; null until known: a Pi whose core clock scales shows
+  an SCL below the configured rate), transfers_timed, cycle_wire_ns (a cycle's bits at the
+  configured rate)}, controller (null when no controller publishes
   on <segment>.controller) {live (writer running), writer (running | late | stopped | gone,
   below), writer_pid, mode, reason, stopped, age_ns, torque_nm, motor_enabled, brake,
   holding (no new sample: the last command held; these four null unless live),

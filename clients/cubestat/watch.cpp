@@ -40,6 +40,20 @@ void line(std::string& frame, const std::string& text) {
   frame += '\n';
 }
 
+// "bus ~399 kHz (400 kHz set), 50.2 us a transfer; deadline 1.43 ms (auto)": the bus as cubed
+// measures it, and where the deadline came from.
+std::string bus_line(const shm::Stats& st) {
+  const shm::BusMeasured& m = st.bus_measured;
+  const std::string bus = m.scl_hz == 0 ? std::string("bus: measuring")
+                                        : fmt::format("bus ~{} kHz ({} kHz set), {} us a transfer{}", (m.scl_hz + 500) / 1000,
+                                                      m.configured_scl_hz / 1000, us(m.transfer_overhead_ns),
+                                                      m.scl_hz < 0.9 * m.configured_scl_hz ? ": SCL SCALED DOWN" : "");
+  const char* source = st.deadline_source == shm::kDeadlineLearnt     ? "auto"
+                       : st.deadline_source == shm::kDeadlineLearning ? "auto, learning"
+                                                                      : "fixed";
+  return fmt::format("{}; deadline {:.2f} ms ({})", bus, static_cast<double>(st.deadline_ns) / 1e6, source);
+}
+
 std::string status_words(uint32_t status) {
   std::string w;
   for (const StatusLetter& l : kStatusLetters)
@@ -104,7 +118,7 @@ std::string frame_text(const shm::SegmentReader& reader, const Snapshot& snap, c
     line(f, row(shm::kMetricNames[m], {cell(l, l.min_ns), cell(l, l.mean_ns), cell(l, l.p50_ns), cell(l, l.p99_ns),
                                        cell(l, l.p999_ns), cell(l, l.max_ns), cell(a, a.p99_ns), cell(a, a.max_ns)}));
   }
-  line(f, "");
+  line(f, bus_line(snap.stats));
   std::string counters;
   for (const CounterName& n : kCounterNames) {
     const std::string item = fmt::format("{} {}", n.name, snap.stats.counters.*n.field);

@@ -13,6 +13,6 @@ cubed_service_library(cubed_config_files
 # cubed_estimator for its check() of what spans keys; lsm9ds0/ contributes headers only. The
 # simulator's [sim] tables are read by cubed_sim (sim/sim_config.hpp), which links this.
 cubed_service_library(cubed_config
-  SOURCES shm_names.cpp read_service.cpp read_lsm9ds0.cpp read_estimator.cpp config.cpp
+  SOURCES shm_names.cpp read_service.cpp read_lsm9ds0.cpp read_estimator.cpp config.cpp timing_advice.cpp
   PUBLIC cubed_config_files tomlplusplus::tomlplusplus cubed_estimator cubed::shm
   PRIVATE fmt::fmt)

@@ -9,6 +9,7 @@
 #include "config/config_layers.hpp"
 #include "config/shm_names.hpp"
 #include "config/sections.hpp"
+#include "config/timing_advice.hpp"
 
 namespace cubed::config {
 namespace {
@@ -58,6 +59,7 @@ int check_config(const std::string& path, std::ostream& out, const std::function
   }
   // Which files made it: a drop-in the operator forgot (or one that is not there) shows here.
   out << path << ": ok\n";
+  if (const std::string advice = deadline_advice(config); !advice.empty()) out << "  warning: " << advice << '\n';
   for (const std::string& file : config.files) out << "  read " << file << '\n';
   if (config.files.size() == 1) out << "  (no drop-ins: no *.toml in " << dropin_directory(path) << "/)\n";
   return 0;

@@ -35,10 +35,19 @@ void read_service(TableReader& root, Config& config) {
                          fmt::format(": the loop's clock is sensor 1's accelerometer's data-ready, and the driver "
                                      "sets that die to {} Hz (lsm9ds0/config_table.hpp)",
                                      lsm9ds0::configured_odr_hz(0, lsm9ds0::Die::accel)));
-  service.number("deadline_ms", s.deadline_ms, {0, 100, true}, "milliseconds");
-  if (s.deadline_ms > s.period_ms)
-    service.fail("deadline_ms", fmt::format("{}", s.deadline_ms),
-                 fmt::format("expected a number of milliseconds in (0, period_ms = {}]", s.period_ms));
+  const std::optional<std::string> deadline_text = service.string_value("deadline_ms");
+  if (deadline_text) {
+    std::string word;
+    service.string("deadline_ms", word, [](const std::string& w) { return w == "auto"; },
+                   fmt::format("\"auto\" or a number of milliseconds in (0, period_ms = {}]", s.period_ms));
+    s.deadline_auto = true;
+  } else if (service.has("deadline_ms")) {
+    service.number("deadline_ms", s.deadline_ms, {0, 100, true}, "milliseconds");
+    if (s.deadline_ms > s.period_ms)
+      service.fail("deadline_ms", fmt::format("{}", s.deadline_ms),
+                   fmt::format("expected \"auto\" or a number of milliseconds in (0, period_ms = {}]", s.period_ms));
+    s.deadline_auto = false;
+  }
   service.integer("priority", s.priority, 1, 99, "SCHED_FIFO priority");
   service.integer("cpu", s.cpu, -1, 1023, "CPU number (-1 = no pinning)");
   service.boolean("allow_non_rt", s.allow_non_rt);
@@ -58,7 +67,7 @@ void read_service(TableReader& root, Config& config) {
   bus.require("kind", "\"linux\" or \"fake\"");
   bus.choice("kind", b.kind, {{"linux", BusParams::Kind::linux_i2c}, {"fake", BusParams::Kind::fake}});
   if (b.kind != BusParams::Kind::fake) {
-    for (const char* key : {"emulate_bus_time", "controller", "transfer_overhead_us"})
+    for (const char* key : {"emulate_bus_time", "controller", "transfer_overhead_us", "core_clock_scaling"})
       if (bus.has(key)) bus.fail(key, {}, "applies only to bus.kind = \"fake\"");
   }
   bus.boolean("emulate_bus_time", b.emulate_bus_time);
@@ -67,6 +76,8 @@ void read_service(TableReader& root, Config& config) {
               {"designware", hw::I2cAdapterModel::designware},
               {"generic", hw::I2cAdapterModel::generic}});
   bus.integer("transfer_overhead_us", b.transfer_overhead_us, 0, 1000, "number of microseconds");
+  bus.choice("core_clock_scaling", b.core_clock_scaling,
+             {{"none", hw::CoreClockScaling::none}, {"pi3", hw::CoreClockScaling::pi3}, {"pi4", hw::CoreClockScaling::pi4}});
   bus.integer("timeout_ms", b.timeout_ms, 10, 1000, "number of milliseconds");
   if (b.timeout_ms % 10 != 0)
     bus.fail("timeout_ms", std::to_string(b.timeout_ms),

@@ -21,7 +21,10 @@ struct ServiceParams {
   // converts at the fixed 200 Hz the driver writes (CTRL_REG1_XM AODR, lsm9ds0/config_table.hpp).
   static constexpr double kChipPeriodMs = 5.0;
   double period_ms = kChipPeriodMs;  // ms, exactly kChipPeriodMs: the data-ready period
-  double deadline_ms = 1.0;    // ms, (0, period_ms]: edge to published; later counts as a miss
+  // Edge to published; later counts as a miss. "auto" (the default): learnt from the measured
+  // burst over the first seconds (service/loop/deadline.hpp); or a number of ms in (0, period_ms].
+  bool deadline_auto = true;
+  double deadline_ms = 1.0;    // ms, when not deadline_auto
   int priority = 80;           // SCHED_FIFO, [1, 99]: above PREEMPT_RT's irq threads (50)
   int cpu = 1;                 // CPU to pin the loop to, [-1, 1023]; -1 = no pinning
   bool allow_non_rt = false;   // true: run degraded when RT set-up fails (header: rt_degraded)
@@ -58,6 +61,9 @@ struct BusParams {
   hw::I2cAdapterModel controller = hw::I2cAdapterModel::bcm2835;
   // fake only: the cost of one ioctl(I2C_RDWR) beyond its wire time, µs, [0, 1000], default 50.
   uint32_t transfer_overhead_us = 50;
+  // fake only: SCL below the configured rate as a Pi's scaled core clock makes it
+  // (hw/i2c_adapter_model.hpp): "none" (default), "pi3" (0.625 of it), "pi4" (half, after 2 s).
+  hw::CoreClockScaling core_clock_scaling = hw::CoreClockScaling::none;
 };
 
 struct DataReadyParams {

@@ -3,7 +3,7 @@
 # bus enforces (i2c_adapter_model.hpp).
 # cubed::shm for the one clock of the system (<cubed/shm/clock.hpp>), nothing else of it.
 cubed_service_library(cubed_hw
-  SOURCES i2c_sequencer.cpp i2c_adapter_model.cpp linux_i2c_bus.cpp gpio_chip_spec.cpp timerfd_data_ready.cpp
+  SOURCES i2c_sequencer.cpp bus_meter.cpp i2c_adapter_model.cpp linux_i2c_bus.cpp gpio_chip_spec.cpp timerfd_data_ready.cpp
   PUBLIC fmt::fmt cubed::shm)
 
 # cubed_gpiod: everything that calls libgpiod (the data-ready line, the chip lookup that

@@ -83,4 +83,22 @@ I2cTransferVerdict judge_transfer(I2cAdapterModel model, std::span<const I2cMess
   return v;
 }
 
+const char* to_string(CoreClockScaling scaling) noexcept {
+  switch (scaling) {
+    case CoreClockScaling::none: return "none";
+    case CoreClockScaling::pi3: return "pi3";
+    case CoreClockScaling::pi4: return "pi4";
+  }
+  return "?";
+}
+
+double scl_fraction(CoreClockScaling scaling, int64_t since_first_ns) noexcept {
+  switch (scaling) {
+    case CoreClockScaling::none: return 1.0;
+    case CoreClockScaling::pi3: return 250.0 / 400.0;
+    case CoreClockScaling::pi4: return since_first_ns < 2'000'000'000 ? 1.0 : 0.5;
+  }
+  return 1.0;
+}
+
 }  // namespace cubed::hw

@@ -18,6 +18,12 @@
 //                            target address") after the queued ones have run. Several reads to
 //                            one address are fine. A NACK is -EREMOTEIO.
 // A transfer that outlives the adapter's timeout (I2C_TIMEOUT) is -ETIMEDOUT on all of them.
+//
+// The SCL rate. i2c-bcm2835 divides SCL from the VPU core clock, the divider set for the core
+// clock it found; when the firmware scales the core clock down (core_freq_min below core_freq,
+// the default on a Pi 3 and 4), SCL drops with it. Measured on Pis (raspberrypi/linux and
+// raspberrypi/firmware issue threads): a configured 400 kHz ran at 250 kHz on a Pi 3, and on a
+// Pi 4 halved a few seconds after boot. CoreClockScaling models those two.
 #pragma once
 
 #include <cstddef>
@@ -38,6 +44,19 @@ const char* kernel_adapter_name(I2cAdapterModel model) noexcept;
 
 // The errno of a device that does not acknowledge its address.
 int nack_error(I2cAdapterModel model) noexcept;
+
+enum class CoreClockScaling : uint8_t {
+  none,  // SCL runs at the configured rate (core clock pinned, or an adapter with its own clock)
+  pi3,   // 250 of the configured 400: 0.625 of the rate, from the start
+  pi4,   // the configured rate for the first 2 s, then half of it
+};
+
+// "none", "pi3", "pi4": the names of [bus] core_clock_scaling.
+const char* to_string(CoreClockScaling scaling) noexcept;
+
+// The fraction of the configured SCL rate the adapter runs at, `since_first_ns` after the
+// first transfer.
+double scl_fraction(CoreClockScaling scaling, int64_t since_first_ns) noexcept;
 
 struct I2cTransferVerdict {
   int error = 0;                  // 0: the adapter executes the transfer; else its -errno

@@ -40,6 +40,14 @@ enum class I2cPlanRequest : uint8_t { automatic, combined, per_transaction };
 
 const char* to_string(I2cTransferPlan plan) noexcept;  // "combined", "per_transaction"
 
+// One I2C_RDWR call of a run: its bits on the wire (hw/i2c_timing.hpp) and how long the call
+// took, CLOCK_MONOTONIC around the ioctl: what the bus meter (hw/bus_meter.hpp) derives the
+// SCL rate and the per-transfer cost from.
+struct I2cTransferTime {
+  uint32_t bits = 0;
+  int64_t ns = 0;
+};
+
 struct I2cRunResult {
   int error = 0;           // 0, or the failing transfer's -errno (the list stops there)
   std::size_t failed = 0;  // first transaction of the failing transfer (0 under combined: the
@@ -74,14 +82,19 @@ class I2cSequencer {
 
   I2cTransferPlan plan() const noexcept { return plan_; }
   I2cBus& bus() const noexcept { return bus_; }
+  // The transfers of the last run() that completed, in order (a failed one is not kept).
+  std::span<const I2cTransferTime> last_times() const noexcept { return {times_.data(), timed_}; }
 
  private:
   std::size_t append(const I2cTransaction& t, std::size_t at) noexcept;
+  int timed_transfer(std::size_t messages) noexcept;
 
   I2cBus& bus_;
   I2cTransferPlan plan_;
   std::optional<int> trial_;
   std::array<I2cMessage, 2 * kMaxTransactions> messages_{};
+  std::array<I2cTransferTime, kMaxTransactions> times_{};
+  std::size_t timed_ = 0;
 };
 
 }  // namespace cubed::hw

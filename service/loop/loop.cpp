@@ -34,8 +34,16 @@ Loop::Loop(const LoopParams& params, hw::DataReady& data_ready, lsm9ds0::Lsm9ds0
       segment_(segment),
       log_(log),
       motor_report_(motor_report),
-      jitter_(rt::JitterParams{params.period_ns, params.deadline_ns, shm::kNsPerSecond}) {
-  stats_.deadline_ns = params.deadline_ns;
+      jitter_(rt::JitterParams{params.period_ns, params.deadline_auto ? params.period_ns : params.deadline_ns,
+                               shm::kNsPerSecond}),
+      deadline_ns_(params.deadline_auto ? params.period_ns : params.deadline_ns) {
+  stats_.deadline_ns = deadline_ns_;
+  stats_.deadline_source = params.deadline_auto ? shm::kDeadlineLearning : shm::kDeadlineFixed;
+  shm::BusMeasured& measured = stats_.bus_measured;
+  measured.configured_scl_hz = params.bus_clock_hz;
+  measured.transfer_overhead_ns = -1;
+  measured.cycle_wire_ns =
+      hw::i2c_wire_time_ns(lsm9ds0::Lsm9ds0Pair::cycle_wire_count(sensors.transfer_plan()), params.bus_clock_hz);
   // What the sensors are read over, as start() found it: published with every Stats.
   shm::BusInfo& bus = stats_.bus;
   shm::set_text(bus.device, sensors.bus_name());
@@ -100,6 +108,7 @@ void Loop::cycle() noexcept {
   }
   const lsm9ds0::BurstResult burst = sensors_.read_burst();
   const int64_t bus_end_ns = shm::monotonic_ns();
+  bus_meter_.add({burst.transfer_times.data(), burst.timed_transfers});
   // A read a period or more after its edge got a newer conversion: sensor 1's accelerometer
   // overwrote the edge's (ZYXOR), one conversion a period, and raised no edge for them (its
   // level was still high). The sample is the newest of them: the last grid point before the
@@ -137,12 +146,12 @@ void Loop::cycle() noexcept {
       .phi_dot = estimate.phi_dot,
       .phi_ddot = estimate.phi_ddot,
       .theta = estimate.theta,
-      .status = pipeline::state_status(estimate, burst, {edge_missed, publish_ns - edge_time_ns > params_.deadline_ns}) |
+      .status = pipeline::state_status(estimate, burst, {edge_missed, publish_ns - edge_time_ns > deadline_ns_}) |
                 pipeline::drive_status(drive_),
       .missed_edges = static_cast<uint32_t>(jitter_.counters().missed_edges + edge_timeouts_),
       .wheel_speed_rad_s = drive_.wheel_speed_rad_s,
       .motor_torque_nm = drive_.motor_torque_nm};
-  segment_.publish(state, raw);
+  segment_.publish(state, raw, shm::CycleTiming{wake_ns, bus_end_ns - bus_start_ns});
   published_.store(sample_seq_, std::memory_order_relaxed);
 
   // 6. Account the timing from the sample's time, as a reader of the ring sees it (edges only:
@@ -154,7 +163,11 @@ void Loop::cycle() noexcept {
       if ((m == shm::kPeriod || m == shm::kPeriodError) && !verdict.has_period) continue;
       segment_.add_latency(static_cast<shm::Metric>(m), verdict.value_ns[static_cast<std::size_t>(m)]);
     }
+    if (params_.deadline_auto) learn_deadline(publish_ns);
+  } else {
+    jitter_.polled(edge_time_ns);
   }
+  if (verdict.window_rolled || sample_seq_ == 1) measure_bus(publish_ns);
   if (state.status & shm::kSaturated) ++saturated_samples_;
   if (state.status & shm::kImplausible) ++implausible_samples_;
   if (!(state.status & shm::kValid)) ++invalid_published_;
@@ -184,6 +197,66 @@ void Loop::read_drive(int64_t edge_time_ns) noexcept {
   } else {
     drive_.fresh = false;  // keep the last values: the published State says "last known"
   }
+}
+
+// Once a second: the bus's SCL rate and per-transfer cost from the burst's own transfer times,
+// into Stats, and told in the log when first known and when either moves by more than 10 %.
+void Loop::measure_bus(int64_t now_ns) noexcept {
+  const hw::BusEstimate e = bus_meter_.estimate();
+  shm::BusMeasured& m = stats_.bus_measured;
+  m.scl_hz = e.scl_hz;
+  m.transfer_overhead_ns = e.overhead_ns;
+  m.transfers_timed = e.transfers;
+  if (e.scl_hz == 0) return;
+  const auto moved = [](double now, double before) { return before <= 0 || now > 1.1 * before || now < 0.9 * before; };
+  const bool changed = moved(e.scl_hz, logged_bus_.scl_hz) ||
+                       moved(static_cast<double>(e.overhead_ns), static_cast<double>(logged_bus_.overhead_ns));
+  if (!changed) return;
+  // A cycle's burst at the measured rate and cost, beside what the configured clock would give.
+  const double configured = params_.bus_clock_hz;
+  const double wire_now_ms = static_cast<double>(m.cycle_wire_ns) * 1e-6 * configured / e.scl_hz;
+  const double burst_ms = wire_now_ms + static_cast<double>(sensors_.transfers_per_cycle() * e.overhead_ns) * 1e-6;
+  using rt::Severity;
+  if (e.scl_hz < 0.9 * configured) {
+    log_.log(Severity::warning, now_ns,
+             "I2C runs at ~{} kHz, not {} kHz: the core clock scales (i2c-bcm2835 divides SCL from it); pin it "
+             "(config.txt core_freq_min equal to core_freq, e.g. core_freq=500 and core_freq_min=500 on a Pi 4) or "
+             "set the performance governor; a cycle's burst now takes {:.2f} ms ({} µs a transfer beyond the wire)",
+             (e.scl_hz + 500) / 1000, params_.bus_clock_hz / 1000, burst_ms, (e.overhead_ns + 500) / 1000);
+  } else if (e.scl_hz > 1.1 * configured) {
+    log_.log(Severity::warning, now_ns,
+             "I2C runs at ~{} kHz, faster than the {} kHz configured (lsm9ds0.bus_clock_hz): set it to the "
+             "overlay's i2c_arm_baudrate; a cycle's burst takes {:.2f} ms ({} µs a transfer beyond the wire)",
+             (e.scl_hz + 500) / 1000, params_.bus_clock_hz / 1000, burst_ms, (e.overhead_ns + 500) / 1000);
+  } else {
+    log_.log(Severity::info, now_ns,
+             "I2C measured: ~{} kHz ({} kHz configured), {} µs a transfer beyond the wire: a cycle's burst {:.2f} ms",
+             (e.scl_hz + 500) / 1000, params_.bus_clock_hz / 1000, (e.overhead_ns + 500) / 1000, burst_ms);
+  }
+  logged_bus_ = e;
+}
+
+void Loop::learn_deadline(int64_t now_ns) noexcept {
+  const std::optional<LearntDeadline> d = auto_deadline_.after_cycle(jitter_);
+  if (!d) return;
+  deadline_ns_ = d->deadline_ns;
+  jitter_.set_deadline_ns(deadline_ns_);
+  stats_.deadline_ns = deadline_ns_;
+  stats_.deadline_source = shm::kDeadlineLearnt;
+  // The margin is AutoDeadline::kComputeMarginNs (the log takes at most four numbers).
+  static_assert(AutoDeadline::kComputeMarginNs == 200'000);
+  if (d->capped)
+    log_.log(rt::Severity::warning, now_ns,
+             "deadline (auto): burst p99 {:.3f} ms + wake-up p99 {:.3f} ms + 0.2 ms exceed the period: the deadline is the "
+             "period, {:.3f} ms (from the first {} cycles)",
+             static_cast<double>(d->bus_p99_ns) * 1e-6, static_cast<double>(d->wakeup_p99_ns) * 1e-6,
+             static_cast<double>(d->deadline_ns) * 1e-6, d->cycles);
+  else
+    log_.log(rt::Severity::info, now_ns,
+             "deadline (auto): {:.3f} ms = burst p99 {:.3f} ms + wake-up p99 {:.3f} ms + 0.2 ms for the estimator and "
+             "the publish, from the first {} cycles",
+             static_cast<double>(d->deadline_ns) * 1e-6, static_cast<double>(d->bus_p99_ns) * 1e-6,
+             static_cast<double>(d->wakeup_p99_ns) * 1e-6, d->cycles);
 }
 
 void Loop::publish_stats(bool window_rolled) noexcept {
@@ -236,7 +309,7 @@ void Loop::log_faults(const lsm9ds0::BurstResult& burst, const rt::CycleVerdict&
              verdict.lost_edges, jitter_.counters().missed_edges);
   } else {
     log_.log(Severity::notice, now_ns, "deadline miss: edge to published {} ns > {} ns (misses so far {})",
-             verdict.value_ns[shm::kTotal], params_.deadline_ns, jitter_.counters().deadline_misses);
+             verdict.value_ns[shm::kTotal], deadline_ns_, jitter_.counters().deadline_misses);
   }
   if (fault_log_limit_.suppressed() > 0)
     log_.log(Severity::info, now_ns, "({} fault lines held back since the last one; the counters have them all)",

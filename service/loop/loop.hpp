@@ -16,7 +16,9 @@
 #include <cubed/shm/writer.hpp>
 
 #include "estimator/estimator.hpp"
+#include "hw/bus_meter.hpp"
 #include "hw/data_ready.hpp"
+#include "loop/auto_deadline.hpp"
 #include "lsm9ds0/driver.hpp"
 #include "pipeline/drive_input.hpp"
 #include "rt/jitter.hpp"
@@ -33,6 +35,8 @@ struct LoopParams {
   // edge after a lost one until the data are read, so the poll must come early).
   double timeout_periods = 1.25;
   uint64_t max_cycles = 0;       // 0 = run until stopped (tests and benchmarks set a count)
+  bool deadline_auto = false;    // learn it (auto_deadline.hpp); deadline_ns is then unused
+  uint32_t bus_clock_hz = 400'000;  // the SCL rate configured (lsm9ds0.bus_clock_hz)
 };
 
 using MotorReportFollower = shm::ChannelFollower<shm::MotorReport>;
@@ -60,6 +64,8 @@ class Loop {
   void publish_stats(bool window_rolled) noexcept;
   void log_faults(const lsm9ds0::BurstResult& burst, const rt::CycleVerdict& verdict, bool edge_missed,
                   int64_t now_ns) noexcept;
+  void measure_bus(int64_t now_ns) noexcept;
+  void learn_deadline(int64_t now_ns) noexcept;
 
   LoopParams params_;
   hw::DataReady& data_ready_;
@@ -70,6 +76,10 @@ class Loop {
   rt::LoopLogQueue& log_;
   MotorReportFollower* motor_report_;
   rt::JitterAccounting jitter_;
+  int64_t deadline_ns_;      // the configured one, or while learning the period, then the learnt
+  AutoDeadline auto_deadline_;
+  hw::BusMeter bus_meter_;
+  hw::BusEstimate logged_bus_{};  // the bus figures the log last told
   pipeline::Drive drive_{};  // the last report; fresh only in the cycle that read a current one
 
   shm::Stats stats_{};       // built up in place, published every cycle

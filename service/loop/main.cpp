@@ -33,6 +33,7 @@
 #include "cli/command_line.hpp"
 #include "cli/journal_priority.hpp"
 #include "config/config.hpp"
+#include "config/timing_advice.hpp"
 #include "loop/hardware.hpp"
 #include "loop/simulation_plugin.hpp"
 #include "loop/loop.hpp"
@@ -210,6 +211,7 @@ int main(int argc, char** argv) {
     rt_options.hold_cpu_dma_latency = cfg.service.cpu_dma_latency;
     rt::RtSetupResult rt_result = rt::setup_realtime(rt_options);
     log_line("real-time set-up: " + rt_result.summary());
+    log_line(rt::describe_loop_cpu(rt_result.scheduler, cfg.service.cpu));
     if (!rt_result.warnings().empty()) log_line("warning: " + rt_result.warnings(), cli::Priority::warning);
     bool rt_degraded = false;
     if (!rt_result.all_ok()) {
@@ -246,7 +248,20 @@ int main(int argc, char** argv) {
     estimator::Estimator estimator(cfg.estimator, cfg.calibration);
 
     // 6. The loop.
-    service::LoopParams loop_params{period_ns, deadline_ns, cfg.data_ready.timeout_periods, max_cycles};
+    service::LoopParams loop_params;
+    loop_params.period_ns = period_ns;
+    loop_params.deadline_ns = deadline_ns;
+    loop_params.deadline_auto = cfg.service.deadline_auto;
+    loop_params.bus_clock_hz = cfg.lsm9ds0.bus_clock_hz;
+    loop_params.timeout_periods = cfg.data_ready.timeout_periods;
+    loop_params.max_cycles = max_cycles;
+    log_line(cfg.service.deadline_auto
+                 ? fmt::format("deadline: \"auto\", learnt from the measured burst over the first {} cycles (until then "
+                               "the period)",
+                               service::AutoDeadline::kLearnCycles)
+                 : fmt::format("deadline: {} ms ([service] deadline_ms)", cfg.service.deadline_ms));
+    if (const std::string advice = config::deadline_advice(cfg); !advice.empty())
+      log_line("warning: " + advice, cli::Priority::warning);
     auto loop = std::make_unique<service::Loop>(loop_params, *hardware.data_ready, sensors, estimator, cfg.calibration,
                                                 segment, *log_queue, &motor_report);
     segment.set_running();

@@ -2,7 +2,10 @@
 // chip axes, their freshness, and whether the sensor may be trusted this cycle.
 #pragma once
 
+#include <array>
 #include <cstdint>
+
+#include "hw/i2c_sequencer.hpp"
 
 namespace cubed::lsm9ds0 {
 
@@ -31,6 +34,10 @@ struct BurstResult {
   bool reconfigured = false;       // this cycle spent extra transfers rewriting a configuration
   uint32_t transfers = 0;          // I2C_RDWR transfers this cycle: the plan's 1 or 4 (+1 on a
                                    //   re-verify cycle), more only when a fault was handled
+  // The burst's own transfers, timed (the fault handling's are not): empty when it failed.
+  static constexpr std::size_t kMaxTimed = 5;
+  std::array<hw::I2cTransferTime, kMaxTimed> transfer_times{};
+  std::size_t timed_transfers = 0;
 };
 
 }  // namespace cubed::lsm9ds0

@@ -1,5 +1,6 @@
 #include "lsm9ds0/driver.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -277,6 +278,11 @@ BurstResult Lsm9ds0Pair::read_burst() noexcept {
   reverify_value_ = kMatchesNoSetting;
   const std::size_t n = kDies + (reverify ? 1 : 0);
   const int r = do_run({burst_.data(), n});
+  if (r >= 0) {
+    const std::span<const hw::I2cTransferTime> times = sequencer_.last_times();
+    result.timed_transfers = std::min(times.size(), result.transfer_times.size());
+    std::copy_n(times.begin(), result.timed_transfers, result.transfer_times.begin());
+  }
   if (r < 0) {
     // Whichever device failed, the recovery probes each before data are trusted again.
     result.error = r;

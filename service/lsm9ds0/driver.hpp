@@ -81,6 +81,15 @@ class Lsm9ds0Pair {
   static constexpr std::size_t kDies = 4;  // order in the burst: s1 accel, s1 gyro, s2 accel, s2 gyro
   static constexpr std::size_t kBurstReadBytes = 7;  // STATUS + 3 × 2 output bytes
 
+  // A steady-state cycle's bytes and START/STOPs on the wire under a plan (the header's table):
+  // per die address+W, sub-address, address+R and 7 data bytes; one START, one repeated START
+  // per die, and one STOP per transfer.
+  static constexpr hw::I2cWireCount cycle_wire_count(hw::I2cTransferPlan plan) noexcept {
+    const uint32_t dies = static_cast<uint32_t>(kDies);
+    const uint32_t bytes = dies * (2 + 1 + static_cast<uint32_t>(kBurstReadBytes));
+    return {bytes, plan == hw::I2cTransferPlan::combined ? 2 * dies + 1 : 3 * dies};
+  }
+
  private:
   static constexpr std::size_t kMaxDieEntries = 5;
 
@@ -141,5 +150,10 @@ class Lsm9ds0Pair {
   uint32_t retry_countdown_ = 0;
   uint32_t cycle_transfers_ = 0;
 };
+
+// The header's table: 930 µs (per transaction) and 922.5 µs (combined) at 400 kHz.
+static_assert(hw::i2c_wire_time_ns(Lsm9ds0Pair::cycle_wire_count(hw::I2cTransferPlan::per_transaction), 400'000) ==
+              930'000);
+static_assert(hw::i2c_wire_time_ns(Lsm9ds0Pair::cycle_wire_count(hw::I2cTransferPlan::combined), 400'000) == 922'500);
 
 }  // namespace cubed::lsm9ds0

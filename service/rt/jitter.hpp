@@ -76,8 +76,17 @@ class JitterAccounting {
  public:
   explicit JitterAccounting(const JitterParams& params) noexcept;
 
-  // Call once per cycle that had an edge (not for timeouts: the next edge's gap counts those).
+  // Call once per cycle that had an edge.
   CycleVerdict record(const CycleTimes& t) noexcept;
+  // A cycle without an edge that still took its conversion (the loop polled it after a lost
+  // edge): conversions skipped before it count as missed, and the next edge's gap counts from
+  // it, so the lost edge itself is counted once, by the caller as a timeout, not again here.
+  void polled(int64_t conversion_ns) noexcept {
+    if (have_previous_edge_)
+      counters_.missed_edges += lost_edges_in_gap(conversion_ns - previous_edge_ns_, params_.nominal_period_ns);
+    previous_edge_ns_ = conversion_ns;
+    have_previous_edge_ = true;
+  }
 
   // Since start: computes the percentiles now (a scan of the bins; call it about once a
   // second, e.g. when window_rolled, not every cycle).
@@ -90,6 +99,8 @@ class JitterAccounting {
   const JitterCounters& counters() const noexcept { return counters_; }
   int64_t last_window_start_ns() const noexcept { return last_window_start_ns_; }
   const JitterParams& params() const noexcept { return params_; }
+  // [service] deadline_ms = "auto": the deadline once it is learnt (service/loop/auto_deadline.hpp).
+  void set_deadline_ns(int64_t deadline_ns) noexcept { params_.deadline_ns = deadline_ns; }
 
   // Copies the summaries, deadline, window start and this class's counters into the segment's
   // Stats block (the loop's other counters are left alone). Computes since_start percentiles.

@@ -47,10 +47,12 @@ void SegmentWriter::publish(const State& state) noexcept {
   publish(state, kNoRaw);
 }
 
-void SegmentWriter::publish(const State& state, const int16_t (&raw)[kSensors][kAxes]) noexcept {
+void SegmentWriter::publish(const State& state, const int16_t (&raw)[kSensors][kAxes],
+                            const CycleTiming& timing) noexcept {
   RingSample r{};
   r.state = state;
   std::memcpy(r.raw, raw, sizeof r.raw);
+  r.timing = timing;
   const std::size_t slot = state.sample_seq % kRingCapacity;
   seg_->ring[slot].store(r, ring_seq_[slot]);
   seg_->state.store(state, state_seq_);

@@ -17,6 +17,7 @@
 
 #include "config/config_file.hpp"
 #include "config/dropin_writer.hpp"
+#include "config/timing_advice.hpp"
 #include "estimator/param_table.hpp"
 #include "sim/plant_params.hpp"
 #include "sim/sensor_model_params.hpp"
@@ -117,6 +118,7 @@ TEST(Defaults, AbsentKeysKeepTheStructsDefaults) {
   const ServiceParams s;
   EXPECT_EQ(c.service.period_ms, s.period_ms);
   EXPECT_EQ(c.service.deadline_ms, s.deadline_ms);
+  EXPECT_EQ(c.service.deadline_auto, s.deadline_auto);
   EXPECT_EQ(c.service.priority, s.priority);
   EXPECT_EQ(c.service.cpu, s.cpu);
   EXPECT_EQ(c.service.allow_non_rt, s.allow_non_rt);
@@ -283,9 +285,49 @@ TEST(Errors, TheSimulatorsLoaderAndValidateRefuseTheSameValues) {
   EXPECT_NO_THROW((void)sim::read_sim_config(parse_config(kMinimal + "[sim.plant]\ngravity_m_s2 = 0\n", "t")));
 }
 
+// A fixed deadline below what the burst needs at the configured clock is told (check-config, the
+// start-up log); "auto" (the default) is learnt from the measured burst and needs no advice.
+TEST(DeadlineAdvice, AFixedDeadlineBelowTheBurstIsToldWithTheBurstsFigures) {
+  const Config by_default = parse_config(kMinimal, "t");
+  EXPECT_TRUE(by_default.service.deadline_auto);
+  EXPECT_EQ(deadline_advice(by_default), "");
+  EXPECT_TRUE(parse_config(kMinimal + "[service]\ndeadline_ms = \"auto\"\n", "t").service.deadline_auto);
+  const Config tight = parse_config(kMinimal + "[service]\ndeadline_ms = 1.0\n", "t");
+  EXPECT_FALSE(tight.service.deadline_auto);
+  const BurstNeed need = burst_need(tight);
+  EXPECT_EQ(need.transfers, 4u) << "the Pi's adapter (bcm2835, the fake's default): one transfer per die";
+  EXPECT_EQ(need.wire_ns, 930'000);
+  EXPECT_EQ(need.overhead_ns, 200'000);
+  EXPECT_EQ(deadline_advice(tight),
+            "[service] deadline_ms = 1 is below the 1.13 ms the burst needs at 400 kHz (4 transfers: 0.930 ms on the wire "
+            "and 50 µs a transfer): every cycle will count as a deadline miss; set deadline_ms = \"auto\" (the measured "
+            "burst) or at least 1.38");
+  EXPECT_EQ(deadline_advice(parse_config(kMinimal + "[service]\ndeadline_ms = 1.5\n", "t")), "");
+  // A slower clock needs more: 1.5 ms is short of 100 kHz's burst.
+  const Config slow = parse_config(kMinimal + "[service]\ndeadline_ms = 1.5\n[lsm9ds0]\nbus_clock_hz = 100000\n", "t");
+  EXPECT_CONTAINS(deadline_advice(slow), "below the 3.92 ms the burst needs at 100 kHz");
+  // One transfer where the adapter takes the whole burst; the real bus uses the plan's estimate.
+  EXPECT_EQ(burst_need(parse_config("[bus]\nkind = \"fake\"\ncontroller = \"generic\"\n[data_ready]\nkind = \"timer\"\n", "t"))
+                .transfers,
+            1u);
+  const Config real = parse_config(
+      "[bus]\nkind = \"linux\"\n[data_ready]\nkind = \"gpio\"\nchip = \"gpiochip0\"\nline = 17\n"
+      "[service]\ndeadline_ms = 1.0\n", "t");
+  EXPECT_CONTAINS(deadline_advice(real), "50 µs a transfer, the bus plan's estimate for a Pi 4");
+  // check-config prints it.
+  const std::filesystem::path path = std::filesystem::temp_directory_path() / ("deadline_advice." + std::to_string(getpid()) + ".toml");
+  std::ofstream(path) << kMinimal << "[service]\ndeadline_ms = 1.0\n";
+  std::ostringstream out;
+  EXPECT_EQ(check_config(path.string(), out), 0);
+  EXPECT_CONTAINS(out.str(), "  warning: [service] deadline_ms = 1 is below the 1.13 ms");
+  std::filesystem::remove(path);
+}
+
 TEST(Errors, InconsistentValues) {
   EXPECT_CONTAINS(error_of(kMinimal + "[service]\nperiod_ms = 5\ndeadline_ms = 6\n"),
-                  "test.toml:7:1: service.deadline_ms = 6: expected a number of milliseconds in (0, period_ms = 5]");
+                  "test.toml:7:1: service.deadline_ms = 6: expected \"auto\" or a number of milliseconds in (0, period_ms = 5]");
+  EXPECT_CONTAINS(error_of(kMinimal + "[service]\ndeadline_ms = \"soon\"\n"),
+                  "test.toml:6:1: service.deadline_ms = \"soon\": expected \"auto\" or a number of milliseconds in (0, period_ms = 5]");
   // Radii less than 1 mm apart: mu = 1 measures nothing. Either sensor may be the inner one.
   EXPECT_CONTAINS(error_of(kMinimal + "[geometry]\nr1_m = 0.1\nr2_m = 0.1005\n"), "test.toml:7:1: geometry.r2_m");
   EXPECT_DOUBLE_EQ(parse_config(kMinimal + "[geometry]\nr1_m = 0.12\nr2_m = 0.05\n", "t").estimator.r1_m, 0.12);
@@ -426,7 +468,7 @@ class DropIns : public ::testing::Test {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     main_ = (dir_ / "cubed.toml").string();
-    write(main_, kMinimal + "[service]\nperiod_ms = 5\ndeadline_ms = 1\npriority = 80\n");
+    write(main_, kMinimal + "[service]\nperiod_ms = 5\ndeadline_ms = 1.5\npriority = 80\n");
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 

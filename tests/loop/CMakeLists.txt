@@ -35,3 +35,13 @@ add_test(NAME loop_missing_plugin_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/missing_plugin.sh $<TARGET_FILE:cubed> ${CUBED_CONFIG_DIR}/sim.toml
                  ${CUBED_CONFIG_DIR}/cubed.toml)
 cubed_tests_spawn(loop_missing_plugin_test)
+
+# The bus's SCL rate and per-transfer cost measured, the deadline learnt: the real cubed, read
+# through cubestat. RUN_SERIAL: the measured figures are times on the wall clock.
+cubed_add_gtest(NAME loop_bus_measured_test SOURCES bus_measured_test.cpp
+                LIBS cubed_test_support nlohmann_json::nlohmann_json TIMEOUT 90)
+target_compile_definitions(loop_bus_measured_test PRIVATE CUBED_EXE="$<TARGET_FILE:cubed>"
+                           CUBESTAT_EXE="$<TARGET_FILE:cubestat>")
+add_dependencies(loop_bus_measured_test cubed cubestat cubed-sim-hardware)
+set_tests_properties(loop_bus_measured_test PROPERTIES RUN_SERIAL TRUE)
+cubed_tests_spawn(loop_bus_measured_test)

@@ -9,3 +9,7 @@ cubed_add_gtest(NAME lsm9ds0_no_allocation_test SOURCES no_allocation_test.cpp L
 # closed-loop tests' SCHED_FIFO processes under ctest -j2 it was once starved into failing.
 cubed_add_gtest(NAME lsm9ds0_realtime_loop_test SOURCES realtime_loop_test.cpp LIBS cubed_lsm9ds0 cubed_sim TIMEOUT 60)
 set_tests_properties(lsm9ds0_realtime_loop_test PROPERTIES RUN_SERIAL TRUE)
+# The bus measured from the burst's own transfer times, against the fake's rate and cost. RUN_SERIAL:
+# it times busy-waits on the wall clock, which a parallel test's load would stretch.
+cubed_add_gtest(NAME lsm9ds0_bus_meter_test SOURCES bus_meter_test.cpp LIBS cubed_lsm9ds0 cubed_sim TIMEOUT 60)
+set_tests_properties(lsm9ds0_bus_meter_test PROPERTIES RUN_SERIAL TRUE)

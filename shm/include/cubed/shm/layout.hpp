@@ -15,8 +15,9 @@ namespace cubed::shm {
 
 inline constexpr uint64_t kMagic = 0x4d48534445425543ULL;  // "CUBEDSHM" in little-endian bytes
 // 2: State and RingSample carry the drive. 3: Stats carries the bus (BusInfo, bus_transfers).
-// 4: RingSample is the State (missed_edges included) and the raw registers.
-inline constexpr uint32_t kAbiVersion = 4;
+// 4: RingSample is the State (missed_edges included) and the raw registers. 5: Stats carries
+// the bus as measured (BusMeasured) and how the deadline was set; RingSample the CycleTiming.
+inline constexpr uint32_t kAbiVersion = 5;
 inline constexpr const char* kDefaultSegmentName = "/cubed.state";
 // The user the service runs as (systemd/cubed.sysusers.conf): a reader trusts a segment owned by
 // it (or by root, or by the reader's own user), nothing else (SegmentReader::open).
@@ -110,6 +111,23 @@ struct BusInfo {
 };
 static_assert(std::is_trivially_copyable_v<BusInfo> && sizeof(BusInfo) == 120);
 
+// The bus as the writer measures it from its own transfers' times, refreshed once a second.
+struct BusMeasured {
+  uint32_t configured_scl_hz;    // the SCL rate the configuration asks for
+  uint32_t scl_hz;               // the rate the adapter runs at, measured; 0 until known
+  int64_t transfer_overhead_ns;  // what one I2C_RDWR costs beyond its wire time; -1 until known
+  uint64_t transfers_timed;      // transfers the two figures come from
+  int64_t cycle_wire_ns;         // a steady-state cycle's bits on the wire at configured_scl_hz
+};
+static_assert(std::is_trivially_copyable_v<BusMeasured> && sizeof(BusMeasured) == 32);
+
+// Stats::deadline_source: where deadline_ns comes from.
+enum DeadlineSource : uint32_t {
+  kDeadlineFixed = 0,     // [service] deadline_ms, a number
+  kDeadlineLearning = 1,  // "auto", still measuring the burst: deadline_ns is the period for now
+  kDeadlineLearnt = 2,    // "auto", set from the measured burst
+};
+
 // Copies `text` into a fixed field, truncated to fit, always NUL-terminated.
 template <std::size_t N>
 constexpr void set_text(char (&field)[N], const char* text) noexcept {
@@ -127,9 +145,12 @@ struct Stats {
   int64_t deadline_ns;                     // configured publish deadline after the edge
   uint64_t window_start_ns;                // CLOCK_MONOTONIC start of the last-second window
   BusInfo bus;
+  BusMeasured bus_measured;
+  uint32_t deadline_source;                // DeadlineSource
+  uint32_t reserved;
 };
 static_assert(std::is_trivially_copyable_v<Stats> && std::is_standard_layout_v<Stats>);
-static_assert(sizeof(Stats) == 144 + 2 * 6 * 56 + 24 + 96 + 8 + 8 + 120);
+static_assert(sizeof(Stats) == 144 + 2 * 6 * 56 + 24 + 96 + 8 + 8 + 120 + 32 + 8);
 
 // ---- The histograms: one per Metric, written in place by the single writer.
 // No seqlock: each bin only ever grows, so every relaxed load is a true count at some moment;
@@ -165,12 +186,21 @@ struct alignas(64) Histograms {
 // ---- The ring: the last kRingCapacity samples, for recorders. Slot = sample_seq % capacity.
 // The published State as it was, and the registers it was estimated from: a recording is every
 // sample's state plus what cube-replay needs to run the estimator again.
+// When the writer's cycle ran, for exact latency figures from a recording (the histograms'
+// bins are 1/16 wide): the wake-up after the edge (for a sample with kEdgeMissed, after the
+// poll's timeout) and the time its I/O took. 0 where a writer does not say.
+struct CycleTiming {
+  int64_t wake_time_ns;  // CLOCK_MONOTONIC
+  int64_t bus_ns;
+};
+
 struct RingSample {
   State state;
   int16_t raw[kSensors][kAxes];
+  CycleTiming timing;
 };
 static_assert(std::is_trivially_copyable_v<RingSample> && std::is_standard_layout_v<RingSample>);
-static_assert(sizeof(RingSample) == 104);
+static_assert(sizeof(RingSample) == 120);
 static_assert(sizeof(Seqlock<RingSample>) == 128);
 
 inline constexpr uint32_t kRingCapacity = 2048;  // 10.24 s at 200 Hz

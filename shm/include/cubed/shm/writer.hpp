@@ -48,7 +48,7 @@ class SegmentWriter {
   // The hot block and the ring slot sample_seq % kRingCapacity (ring first, so a ring
   // cursor never waits for a sample the hot block already shows).
   void publish(const State& state) noexcept;
-  void publish(const State& state, const int16_t (&raw)[kSensors][kAxes]) noexcept;
+  void publish(const State& state, const int16_t (&raw)[kSensors][kAxes], const CycleTiming& timing = {}) noexcept;
   void publish_stats(const Stats& stats) noexcept;
   void add_latency(Metric metric, int64_t ns) noexcept { seg_->histograms.metric[metric].add(ns); }
   [[nodiscard]] Histograms& histograms() noexcept { return seg_->histograms; }
