@@ -1,7 +1,9 @@
 # cube-balancer: safety logic against a test-written segment, closed loop on the simulated
 # cube (the plant and the simulated motor driver cubed runs), the shipped gains vs the LQR design.
 cubed_add_gtest(NAME balancer_safety_test SOURCES safety_test.cpp LIBS cubed_balancer cubed_sim TIMEOUT 60)
-cubed_add_gtest(NAME balancer_closed_loop_test SOURCES closed_loop_test.cpp LIBS cubed_balancer cubed_sim TIMEOUT 120)
+include(${PROJECT_SOURCE_DIR}/bench/latency/probe.cmake)
+cubed_add_gtest(NAME balancer_closed_loop_test SOURCES closed_loop_test.cpp LIBS cubed_balancer cubed_sim
+                cubed_latency_probe TIMEOUT 120)
 # Real time against the wall clock at SCHED_FIFO: alone, so that other tests neither disturb it
 # nor are disturbed by it (the latency test is serial for the same reason).
 set_tests_properties(balancer_closed_loop_test PROPERTIES RUN_SERIAL TRUE)
@@ -27,7 +29,6 @@ target_compile_definitions(balancer_operator_binaries_test PRIVATE CUBE_BALANCER
 add_dependencies(balancer_operator_binaries_test cube-balancer cubed)
 cubed_tests_spawn(balancer_operator_binaries_test)
 # make demo's chain end to end: the real cubed and the real cube-balancer.
-include(${PROJECT_SOURCE_DIR}/bench/latency/probe.cmake)
 cubed_add_gtest(NAME balancer_jump_up_test SOURCES jump_up_test.cpp LIBS cubed_latency_probe cubed::shm TIMEOUT 90)
 target_compile_definitions(balancer_jump_up_test PRIVATE CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>"
                            CUBED_EXE="$<TARGET_FILE:cubed>")

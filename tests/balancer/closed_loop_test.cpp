@@ -20,11 +20,13 @@
 #include "balancer_loop.hpp"
 #include "sim_actuator.hpp"
 #include "sim_cube.hpp"
+#include "stall_probe.hpp"
 
 namespace cubed::test {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr int kProbePriority = 90;  // above the plant thread's 89 and the balancer's 88
 
 balancer::BalancerConfig shipped_config() {
   return balancer::load_balancer_config(std::string(std::getenv("CUBED_SOURCE_DIR")) + "/config/balancer.toml");
@@ -227,6 +229,9 @@ TEST(ClosedLoop, KillMinus9OfTheServiceTurnsTheMotorOffWithinTwoPeriods) {
     while (!done.load()) loop.cycle();
   });
   const uint64_t held_before = loop.status().held_cycles;
+  // The bounds below are the logic's plus what the machine stalled meanwhile (docs/testing.md
+  // "Timing bounds"): the probe runs above the plant's and the balancer's priorities.
+  const latency::StallProbe probe(kProbePriority, 1'000'000);
   ::kill(child, SIGKILL);
   const int64_t killed_ns = shm::monotonic_ns();
   shm::MotorCommand c{};
@@ -244,17 +249,20 @@ TEST(ClosedLoop, KillMinus9OfTheServiceTurnsTheMotorOffWithinTwoPeriods) {
   ASSERT_EQ(reader.read_state(last), shm::ReadResult::ok);
   const double kill_to_off_ms = static_cast<double>(off_ns - killed_ns) * 1e-6;
   const double last_sample_to_off_ms = static_cast<double>(c.time_ns - last.publish_time_ns) * 1e-6;
-  std::printf("kill -9 -> motor off: %.3f ms (last sample -> off command: %.3f ms; 2 periods = 10 ms)\n",
-              kill_to_off_ms, last_sample_to_off_ms);
+  const double stall_ms =
+      static_cast<double>(probe.longest_ending_between(last.publish_time_ns, off_ns + 1'000'000)) * 1e-6;
+  std::printf("kill -9 -> motor off: %.3f ms (last sample -> off command: %.3f ms; 2 periods = 10 ms); the "
+              "machine's longest stall meanwhile %.3f ms (probe %s)\n",
+              kill_to_off_ms, last_sample_to_off_ms, stall_ms, probe.realtime() ? "SCHED_FIFO" : "not real-time");
   EXPECT_EQ(loop.mode(), balancer::Mode::fault);
   EXPECT_EQ(loop.reason(), balancer::FaultReason::writer_lost) << "a killed writer is lost, not late";
   EXPECT_EQ(c.reason, static_cast<uint32_t>(balancer::FaultReason::writer_lost));
   EXPECT_EQ(loop.status().writer_lost, 1u);
   EXPECT_EQ(loop.status().held_cycles, held_before) << "nothing held for a dead writer";
   // The logic's bound: the deadline is 2 periods after the last sample, plus one sleep step
-  // (100 µs) and some scheduling slack on a loaded machine.
-  EXPECT_LT(last_sample_to_off_ms, 10.0 + 5.0);
-  EXPECT_LT(kill_to_off_ms, 50.0);
+  // (100 µs) and some scheduling slack, plus any stall of the machine in between.
+  EXPECT_LT(last_sample_to_off_ms, 10.0 + 5.0 + stall_ms);
+  EXPECT_LT(kill_to_off_ms, 50.0 + stall_ms);
 }
 
 // A writer that is alive but late (stopped by SIGSTOP: a stall, a debugger): a short stall

@@ -11,6 +11,11 @@ namespace cubed::latency {
 
 namespace {
 
+RecordedSample recorded(const shm::RingSample& s, int64_t seen_ns) {
+  return {s.state.sample_seq, s.state.edge_time_ns, s.state.publish_time_ns, seen_ns, s.state.status,
+          s.timing.wake_time_ns, s.timing.bus_ns};
+}
+
 void sleep_ns(int64_t ns) { std::this_thread::sleep_for(std::chrono::nanoseconds(ns)); }
 
 }  // namespace
@@ -44,7 +49,7 @@ Recording record_segment(const RecordOptions& options) {
     if (next.status == shm::RingStatus::sample) {
       if (s.state.sample_seq != expected_seq) ++rec.out_of_order;
       expected_seq = s.state.sample_seq + 1;
-      rec.samples.push_back({s.state.sample_seq, s.state.edge_time_ns, s.state.publish_time_ns, now, s.state.status});
+      rec.samples.push_back(recorded(s, now));
       last_progress = now;
       if (options.expected_samples != 0 && rec.samples.size() >= options.expected_samples) break;
       continue;
@@ -60,8 +65,7 @@ Recording record_segment(const RecordOptions& options) {
       // Dead without marking stopped: take what is left in the ring, then end.
       shm::RingSample rest{};
       while (cursor.next(rest).status == shm::RingStatus::sample)
-        rec.samples.push_back(
-            {rest.state.sample_seq, rest.state.edge_time_ns, rest.state.publish_time_ns, now, rest.state.status});
+        rec.samples.push_back(recorded(rest, now));
       break;
     }
     sleep_ns(options.poll_interval_ns);

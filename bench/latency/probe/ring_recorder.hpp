@@ -20,6 +20,8 @@ struct RecordedSample {
   int64_t publish_time_ns = 0;
   int64_t seen_ns = 0;  // when this reader found it in the ring (CLOCK_MONOTONIC)
   uint32_t status = 0;
+  int64_t wake_time_ns = 0;  // the writer's cycle (shm::CycleTiming)
+  int64_t bus_ns = 0;
 };
 
 struct RecordOptions {

@@ -8,11 +8,12 @@
 #include <array>
 #include <functional>
 #include <cstdio>
+#include <utility>
 
 namespace cubed::latency {
 namespace {
 
-constexpr int64_t kTickNs = 1'000'000;
+constexpr int64_t kTickNs = StallProbe::kTickNs;
 constexpr std::size_t kCapacity = 8192;  // stalls kept per CPU; later ones are counted, not kept
 
 int64_t now_ns() noexcept {
@@ -31,6 +32,9 @@ struct StallProbe::Cpu {
   std::atomic<bool> started{false};
   std::atomic<std::size_t> count{0};
   std::array<Stall, kCapacity> stalls{};
+  // Allocated and touched before the thread starts, so a tick never takes a page fault.
+  std::vector<int64_t> lateness = std::vector<int64_t>(kLatenessCapacity, 0);
+  std::atomic<std::size_t> ticks{0};
 };
 
 StallProbe::StallProbe(int priority, int64_t threshold_ns) {
@@ -69,6 +73,11 @@ void StallProbe::run(Cpu& cpu, int priority, int64_t threshold_ns, const std::at
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
     const int64_t woke = now_ns();
     const int64_t late = woke - due;
+    const std::size_t tick = cpu.ticks.load(std::memory_order_relaxed);
+    if (tick < kLatenessCapacity) {
+      cpu.lateness[tick] = late;
+      cpu.ticks.store(tick + 1, std::memory_order_release);
+    }
     if (late > threshold_ns) {
       const std::size_t n = cpu.count.load(std::memory_order_relaxed);
       if (n < kCapacity) {
@@ -103,6 +112,15 @@ int64_t StallProbe::longest_ending_between(int64_t from_ns, int64_t to_ns) const
   int64_t longest = 0;
   for (const Stall& s : stalls_ending_between(from_ns, to_ns)) longest = std::max(longest, s.length_ns);
   return longest;
+}
+
+ExactSummary StallProbe::lateness() const {
+  std::vector<int64_t> all;
+  for (const auto& cpu : cpus_) {
+    const std::size_t n = cpu->ticks.load(std::memory_order_acquire);
+    all.insert(all.end(), cpu->lateness.begin(), cpu->lateness.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+  return summarize(std::move(all));
 }
 
 std::string StallProbe::describe(int64_t from_ns, int64_t to_ns, int64_t origin_ns) const {
