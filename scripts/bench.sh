@@ -9,11 +9,13 @@
 #   stress  stress-ng --cpu 1 --io 1 --vm 1 --vm-bytes 256M pinned to CPU 0 through both
 #   readers 4 readers on the segment (cubestat --watch if built, else spinning readers), no
 #           cyclictest: compare its wake-up row with the idle run's
+#   side1..N  cubed and cyclictest at the same time, one on each CPU, swapped every run (RUNS,
+#           default 5): each run's exact wake-up ratio, their median and spread
 #   quiet / bridge  no cyclictest; cubed alone, then with cube-bridge serving two Foxglove
 #           clients (scripts/bridge-load.sh; needs node and the npm packages that the bridge's
 #           tests install into BUILD_DIR/node_modules): the wake-up p99 of both is printed
 # Figures: printed, and in BUILD_DIR/bench/latency.json (one object per run). ~2 x DURATION
-# per run with cyclictest: about 3 minutes at the default.
+# per run with cyclictest, DURATION per side-by-side run: about 6 minutes at the default.
 set -eu
 build=${1:?usage: scripts/bench.sh BUILD_DIR}
 duration=${DURATION:-30}
@@ -96,6 +98,28 @@ if [ -x "$bridge" ] && command -v node >/dev/null && [ -d "$build/node_modules/@
 else
   echo "== latency with cube-bridge: skipped (needs $bridge, node, and $build/node_modules from its tests) =="
 fi
+
+echo
+# Side by side: cubed and cyclictest in the same seconds, one per CPU, the CPUs swapped from run
+# to run (RUNS, default 5), so each ratio compares the same machine time and neither CPU is
+# favoured; then each run's ratio, their median and their spread.
+runs=${RUNS:-5}
+[ "$runs" -gt 0 ] 2>/dev/null || runs=5
+config0="$out/latency_sim_cpu0.toml"
+sed -e 's/^cpu = 1$/cpu = 0/' "$config" >"$config0"
+echo "== latency: side by side, $runs x ${duration} s (cubed and cyclictest at once, FIFO 80, CPUs swapped each run) =="
+i=1
+while [ "$i" -le "$runs" ]; do
+  if [ $((i % 2)) -eq 1 ]; then
+    "$latency_bench" --cubed "$cubed" --config "$config" --duration "$duration" --cpu 1 --priority 80 \
+      --side-by-side 0 --json "$json" --log-dir "$logs" --label "side$i"
+  else
+    "$latency_bench" --cubed "$cubed" --config "$config0" --duration "$duration" --cpu 0 --priority 80 \
+      --side-by-side 1 --json "$json" --log-dir "$logs" --label "side$i"
+  fi
+  i=$((i + 1))
+done
+"$latency_bench" --summarize "$json" --prefix side
 
 echo
 echo "bench: figures in $json, logs in $logs"

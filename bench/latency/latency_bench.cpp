@@ -1,20 +1,24 @@
 // latency_bench: one latency run of the real cubed, with cyclictest as the platform's floor.
 //
 //   latency_bench --cubed PATH --config FILE [--duration S] [--label NAME] [--json FILE]
-//                 [--cyclictest EXE|""] [--cpu N] [--priority P]
+//                 [--cyclictest EXE|""] [--cpu N] [--priority P] [--side-by-side CPU]
 //                 [--readers N [--reader-cmd "cubestat --watch --shm {shm}"]]
+//   latency_bench --summarize FILE --prefix NAME   the side-by-side runs' ratios: each, median, spread
 //   latency_bench --spin-reader SHM      a reader process that spins on the hot block
 //
-// cyclictest runs first, for the same duration at the same period, priority and CPU, then
-// cubed: one after the other on the same CPU, not concurrently, because two SCHED_FIFO 80
-// threads on one CPU would delay each other and neither figure would be the floor; whatever
-// load the caller puts on the other CPU (scripts/bench.sh: stress-ng) runs through both.
-// Prints the jitter table and cubed's wake-up latency as a ratio to cyclictest's; appends the
-// run to the JSON file under its label.
+// By default cyclictest runs first, for the same duration at the same period, priority and CPU,
+// then cubed: one after the other on the same CPU, because two SCHED_FIFO 80 threads on one CPU
+// would delay each other and neither figure would be the floor. --side-by-side CPU runs them at
+// the same time instead, cyclictest on that other CPU: the same seconds of the machine for both
+// (scripts/bench.sh swaps the CPUs from run to run). Whatever load the caller puts on the machine
+// runs through both. cubed's wake-up is exact, from each ring slot's cycle timing (wake-up time
+// minus the edge, for the samples with an edge), as cyclictest's is to the microsecond. Prints the
+// jitter table and the ratios; appends the run to the JSON file under its label.
 #include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -93,13 +97,50 @@ std::vector<std::string> split_words(const std::string& command) {
 
 double ratio(double a, double b) { return b > 0 ? a / b : 0.0; }
 
+// The side-by-side runs of a JSON file whose labels start with `prefix`: each run's p99 and max
+// ratios, then their median and spread (min to max).
+int summarize_side_by_side(const std::string& path, const std::string& prefix) {
+  nlohmann::json all;
+  try {
+    std::ifstream(path) >> all;
+  } catch (const nlohmann::json::exception& e) {
+    std::fprintf(stderr, "latency_bench: %s: not a benchmark file: %s\n", path.c_str(), e.what());
+    return 1;
+  }
+  std::vector<double> p99, p50;
+  std::printf("%-14s %9s %9s %9s %9s %8s %8s\n", "run", "cubed p50", "ct p50", "cubed p99", "ct p99", "p50 x", "p99 x");
+  for (const auto& [label, run] : all.items()) {
+    if (label.rfind(prefix, 0) != 0 || !run.contains("wakeup_exact_ratio_to_cyclictest")) continue;
+    const nlohmann::json& r = run["wakeup_exact_ratio_to_cyclictest"];
+    p99.push_back(r["p99"].get<double>());
+    p50.push_back(r["p50"].get<double>());
+    std::printf("%-14s %9.1f %9lld %9.1f %9lld %7.2fx %7.2fx  (cubed on CPU %d)\n", label.c_str(),
+                run["wakeup_exact_ns"]["p50_ns"].get<double>() / 1e3, run["cyclictest"]["p50_us"].get<long long>(),
+                run["wakeup_exact_ns"]["p99_ns"].get<double>() / 1e3, run["cyclictest"]["p99_us"].get<long long>(),
+                p50.back(), p99.back(), run.value("cubed_cpu", -1));
+  }
+  if (p99.empty()) {
+    std::fprintf(stderr, "latency_bench: no side-by-side runs labelled %s* in %s\n", prefix.c_str(), path.c_str());
+    return 1;
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  std::printf("wake-up / cyclictest over %zu runs: p99 median %.2fx (spread %.2fx .. %.2fx), p50 median %.2fx "
+              "(%.2fx .. %.2fx)\n",
+              p99.size(), median(p99), *std::min_element(p99.begin(), p99.end()), *std::max_element(p99.begin(), p99.end()),
+              median(p50), *std::min_element(p50.begin(), p50.end()), *std::max_element(p50.begin(), p50.end()));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"latency_bench: cubed's loop latency on the simulated cube against cyclictest", "latency_bench"};
   std::string cubed_exe, config, label = "run", json_path, cyclictest_exe = "cyclictest", reader_cmd, spin_shm;
-  std::string log_dir = ".";
-  int duration_s = 30, cpu = 1, priority = 80, readers = 0;
+  std::string log_dir = ".", summarize_path, summarize_prefix = "side";
+  int duration_s = 30, cpu = 1, priority = 80, readers = 0, side_cpu = -2;
   double period_ms = 5.0;
   app.add_option("--cubed", cubed_exe, "The cubed executable");
   app.add_option("--config", config, "cubed's configuration (a copy of sim.toml with [service] cpu set)");
@@ -114,8 +155,13 @@ int main(int argc, char** argv) {
   app.add_option("--reader-cmd", reader_cmd, "Reader command, {shm} = segment name (default: --spin-reader)");
   app.add_option("--log-dir", log_dir, "Directory for the children's logs");
   app.add_option("--spin-reader", spin_shm, "Run as a spinning reader of segment SHM");
+  app.add_option("--side-by-side", side_cpu, "Run cyclictest at the same time as cubed, on this other CPU");
+  app.add_option("--summarize", summarize_path, "Print the side-by-side runs of FILE: ratios, median, spread");
+  app.add_option("--prefix", summarize_prefix, "With --summarize: the runs whose labels start so");
   CLI11_PARSE(app, argc, argv);
   if (!spin_shm.empty()) return spin_reader(spin_shm);
+  if (!summarize_path.empty()) return summarize_side_by_side(summarize_path, summarize_prefix);
+  const bool side_by_side = side_cpu != -2;
   if (cubed_exe.empty() || config.empty()) {
     std::fprintf(stderr, "latency_bench: --cubed and --config are required\n");
     return 2;
@@ -128,18 +174,12 @@ int main(int argc, char** argv) {
     std::vector<RtProcess> competitors = rt_user_processes_at_or_above(priority, getpid());
     const uint64_t steal_before = steal_ticks();
 
-    // 1. The floor: cyclictest alone on the CPU, same period and priority.
+    // 1. The floor: cyclictest at the same period and priority, alone on the CPU first, or
+    // (side by side) on the other CPU while cubed runs.
     std::optional<CyclictestResult> ct;
-    if (!cyclictest_exe.empty()) {
-      CyclictestOptions o;
-      o.exe = cyclictest_exe;
-      o.interval_us = period_ns / 1000;
-      o.priority = priority;
-      o.cpu = cpu;
-      o.duration_s = duration_s;
-      const std::string hist = log_dir + "/cyclictest_" + label + ".hist";
-      ChildProcess p = ChildProcess::spawn(cyclictest_argv(o, hist), log_dir + "/cyclictest_" + label + ".log");
-      const int status = p.wait(static_cast<int64_t>(duration_s + 20) * shm::kNsPerSecond);
+    std::optional<ChildProcess> ct_proc;
+    const std::string hist = log_dir + "/cyclictest_" + label + ".hist";
+    const auto read_cyclictest = [&](int status) {
       std::ifstream in(hist);
       std::stringstream text;
       text << in.rdbuf();
@@ -147,6 +187,19 @@ int main(int argc, char** argv) {
       if (status != 0 || !ct->ok)
         std::fprintf(stderr, "latency_bench: cyclictest exit %d: %s (see %s/cyclictest_%s.log)\n", status,
                      ct->error.c_str(), log_dir.c_str(), label.c_str());
+    };
+    if (!cyclictest_exe.empty()) {
+      CyclictestOptions o;
+      o.exe = cyclictest_exe;
+      o.interval_us = period_ns / 1000;
+      o.priority = priority;
+      o.cpu = side_by_side ? side_cpu : cpu;
+      o.duration_s = duration_s;
+      ct_proc = ChildProcess::spawn(cyclictest_argv(o, hist), log_dir + "/cyclictest_" + label + ".log");
+      if (!side_by_side) {
+        read_cyclictest(ct_proc->wait(static_cast<int64_t>(duration_s + 20) * shm::kNsPerSecond));
+        ct_proc.reset();
+      }
     }
 
     // 2. cubed for the same duration, recorded from this process, with the readers attached.
@@ -170,6 +223,7 @@ int main(int argc, char** argv) {
     ro.writer_alive = [&cubed_proc] { return !cubed_proc.poll().has_value(); };
     const Recording rec = record_segment(ro);
     const int cubed_status = cubed_proc.wait(10 * shm::kNsPerSecond);
+    if (ct_proc) read_cyclictest(ct_proc->wait(static_cast<int64_t>(duration_s + 20) * shm::kNsPerSecond));
     for (ChildProcess& r : reader_procs) r.signal(SIGTERM);
     for (ChildProcess& r : reader_procs) r.wait(5 * shm::kNsPerSecond);
     if (!rec.opened || !rec.stats_read) {
@@ -198,7 +252,20 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
     const shm::LatencySummary& wake = rec.stats.since_start[shm::kWakeup];
+    std::vector<int64_t> wakeups;
+    for (const RecordedSample& s : rec.samples)
+      if ((s.status & shm::kEdgeMissed) == 0 && s.wake_time_ns != 0) wakeups.push_back(s.wake_time_ns - s.edge_time_ns);
+    const ExactSummary exact = summarize(wakeups);
+    std::printf("wake-up, exact from the ring: %llu samples, p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n",
+                static_cast<unsigned long long>(exact.count), static_cast<double>(exact.p50_ns) / 1e3,
+                static_cast<double>(exact.p99_ns) / 1e3, static_cast<double>(exact.p999_ns) / 1e3,
+                static_cast<double>(exact.max_ns) / 1e3);
     nlohmann::json run;
+    run["side_by_side"] = side_by_side;
+    run["cubed_cpu"] = cpu;
+    run["cyclictest_cpu"] = side_by_side ? side_cpu : cpu;
+    run["wakeup_exact_ns"] = {{"count", exact.count}, {"p50_ns", exact.p50_ns}, {"p99_ns", exact.p99_ns},
+                              {"p999_ns", exact.p999_ns}, {"max_ns", exact.max_ns}, {"mean_ns", exact.mean_ns}};
     run["duration_s"] = duration_s;
     run["sched_fifo"] = realtime;
     run["readers"] = readers;
@@ -229,6 +296,13 @@ int main(int argc, char** argv) {
                            {"max_us", ct->max_us}, {"overflows", ct->overflows},
                            {"p50_binned_ns", ct_p50_binned}, {"p99_binned_ns", ct_p99_binned}};
       run["wakeup_ratio_to_cyclictest"] = {{"p50", r50}, {"p99", r99}, {"max", rmax}};
+      // Exact against exact: cyclictest's 1 us buckets are the upper end of each value's microsecond.
+      const double e50 = ratio(static_cast<double>(exact.p50_ns), static_cast<double>(ct->p50_us) * 1000.0);
+      const double e99 = ratio(static_cast<double>(exact.p99_ns), static_cast<double>(ct->p99_us) * 1000.0);
+      const double emax = ratio(static_cast<double>(exact.max_ns), static_cast<double>(ct->max_us) * 1000.0);
+      std::printf("exact wake-up / cyclictest%s: p50 %.2fx  p99 %.2fx  max %.2fx\n",
+                  side_by_side ? " (the same seconds, the other CPU)" : "", e50, e99, emax);
+      run["wakeup_exact_ratio_to_cyclictest"] = {{"p50", e50}, {"p99", e99}, {"max", emax}};
     }
     if (!json_path.empty()) {
       nlohmann::json all = nlohmann::json::object();
