@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include <cubed/shm/clock.hpp>
 
@@ -64,8 +65,11 @@ void expect_recovered(const Case& c, const hw::BusEstimate& e, double scl_fracti
               100.0 * (static_cast<double>(e.overhead_ns) / static_cast<double>(c.overhead_ns) - 1.0),
               static_cast<unsigned long long>(e.transfers));
   EXPECT_NEAR(e.scl_hz, scl, 0.05 * scl) << name_of(c);
-  EXPECT_NEAR(static_cast<double>(e.overhead_ns), static_cast<double>(c.overhead_ns), 0.05 * c.overhead_ns)
-      << name_of(c);
+  // Under an emulator the code between the sequencer's clock reads and the fake's own (a few
+  // calls, translated) is slow enough to count: it is part of the transfer's real cost there.
+  const double extra = std::getenv("CUBED_TEST_EMULATOR") != nullptr ? 30'000.0 : 0.0;
+  EXPECT_GE(static_cast<double>(e.overhead_ns), 0.95 * c.overhead_ns) << name_of(c);
+  EXPECT_LE(static_cast<double>(e.overhead_ns), 1.05 * c.overhead_ns + extra) << name_of(c);
 }
 
 TEST(BusMeter, RecoversTheSclRateAndTheTransferCostInEachControllerProfile) {
