@@ -4,6 +4,7 @@
 // fake's SCL rate and per-transfer cost within 5 % in each controller profile, with the core
 // clock pinned and scaled as a Pi 3's and a Pi 4's are.
 #include <gtest/gtest.h>
+#include <sched.h>
 
 #include <array>
 #include <cmath>
@@ -32,8 +33,28 @@ std::string name_of(const Case& c) {
          std::to_string(c.overhead_ns / 1000) + "us";
 }
 
+// SCHED_FIFO for the calling thread while it lives, as the loop runs (where permitted): a normal
+// thread's busy-waiting transfers are preempted by any other load, which the loop's are not.
+class Fifo {
+ public:
+  Fifo() {
+    const sched_param p{80};
+    on_ = ::sched_setscheduler(0, SCHED_FIFO, &p) == 0;
+  }
+  ~Fifo() {
+    const sched_param p{0};
+    if (on_) ::sched_setscheduler(0, SCHED_OTHER, &p);
+  }
+  Fifo(const Fifo&) = delete;
+  Fifo& operator=(const Fifo&) = delete;
+
+ private:
+  bool on_ = false;
+};
+
 // Runs bursts for at least `run_ns` and `bursts`, as the loop would (the meter fed each burst).
 hw::BusEstimate measure(const Case& c, int64_t run_ns, int bursts) {
+  const Fifo fifo;
   TestSource source;
   MonotonicClock clock;
   Params params;  // 400 kHz
