@@ -34,10 +34,10 @@ Loop::Loop(const LoopParams& params, hw::DataReady& data_ready, lsm9ds0::Lsm9ds0
       segment_(segment),
       log_(log),
       motor_report_(motor_report),
+      // While "auto" learns, the deadline is the period (auto_deadline.hpp).
       jitter_(rt::JitterParams{params.period_ns, params.deadline_auto ? params.period_ns : params.deadline_ns,
-                               shm::kNsPerSecond}),
-      deadline_ns_(params.deadline_auto ? params.period_ns : params.deadline_ns) {
-  stats_.deadline_ns = deadline_ns_;
+                               shm::kNsPerSecond}) {
+  stats_.deadline_ns = jitter_.params().deadline_ns;
   stats_.deadline_source = params.deadline_auto ? shm::kDeadlineLearning : shm::kDeadlineFixed;
   shm::BusMeasured& measured = stats_.bus_measured;
   measured.configured_scl_hz = params.bus_clock_hz;
@@ -146,7 +146,7 @@ void Loop::cycle() noexcept {
       .phi_dot = estimate.phi_dot,
       .phi_ddot = estimate.phi_ddot,
       .theta = estimate.theta,
-      .status = pipeline::state_status(estimate, burst, {edge_missed, publish_ns - edge_time_ns > deadline_ns_}) |
+      .status = pipeline::state_status(estimate, burst, {edge_missed, publish_ns - edge_time_ns > jitter_.params().deadline_ns}) |
                 pipeline::drive_status(drive_),
       .missed_edges = static_cast<uint32_t>(jitter_.counters().missed_edges + edge_timeouts_),
       .wheel_speed_rad_s = drive_.wheel_speed_rad_s,
@@ -239,9 +239,8 @@ void Loop::measure_bus(int64_t now_ns) noexcept {
 void Loop::learn_deadline(int64_t now_ns) noexcept {
   const std::optional<LearntDeadline> d = auto_deadline_.after_cycle(jitter_);
   if (!d) return;
-  deadline_ns_ = d->deadline_ns;
-  jitter_.set_deadline_ns(deadline_ns_);
-  stats_.deadline_ns = deadline_ns_;
+  jitter_.set_deadline_ns(d->deadline_ns);
+  stats_.deadline_ns = d->deadline_ns;
   stats_.deadline_source = shm::kDeadlineLearnt;
   // The margin is AutoDeadline::kComputeMarginNs (the log takes at most four numbers).
   static_assert(AutoDeadline::kComputeMarginNs == 200'000);
@@ -309,7 +308,7 @@ void Loop::log_faults(const lsm9ds0::BurstResult& burst, const rt::CycleVerdict&
              verdict.lost_edges, jitter_.counters().missed_edges);
   } else {
     log_.log(Severity::notice, now_ns, "deadline miss: edge to published {} ns > {} ns (misses so far {})",
-             verdict.value_ns[shm::kTotal], deadline_ns_, jitter_.counters().deadline_misses);
+             verdict.value_ns[shm::kTotal], jitter_.params().deadline_ns, jitter_.counters().deadline_misses);
   }
   if (fault_log_limit_.suppressed() > 0)
     log_.log(Severity::info, now_ns, "({} fault lines held back since the last one; the counters have them all)",

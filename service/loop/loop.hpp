@@ -76,7 +76,6 @@ class Loop {
   rt::LoopLogQueue& log_;
   MotorReportFollower* motor_report_;
   rt::JitterAccounting jitter_;
-  int64_t deadline_ns_;      // the configured one, or while learning the period, then the learnt
   AutoDeadline auto_deadline_;
   hw::BusMeter bus_meter_;
   hw::BusEstimate logged_bus_{};  // the bus figures the log last told
