@@ -255,8 +255,8 @@ void print_side_by_side(const char* title, const LatencyRun& r) {
     std::printf("  %-36s %12lld %12lld %12lld %s\n", b.what, static_cast<long long>(b.cubed_ns),
                 static_cast<long long>(b.probe_ns), static_cast<long long>(b.bound_ns), b.met() ? "" : "OVER");
   std::printf("  all exact, from the ring, from the second sample on (the first sample's edge is the start-up's: "
-              "edge->published %lld ns)\n  bus p99 %lld ns; cycles over the period %llu; missed edges %llu; the platform %s\n",
-              static_cast<long long>(r.first_total_ns()),
+              "edge->published %lld ns); the p99s over the %llu cycles no stall touched\n  bus p99 %lld ns; cycles over the period %llu; missed edges %llu; the platform %s\n",
+              static_cast<long long>(r.first_total_ns()), static_cast<unsigned long long>(r.clean_cycles),
               static_cast<long long>(r.bus.p99_ns), static_cast<unsigned long long>(r.rec.stats.counters.over_period),
               static_cast<unsigned long long>(r.rec.stats.counters.missed_edges),
               r.platform_left_room() ? "left room for every cycle within the period (asserted)"
@@ -284,6 +284,7 @@ nlohmann::json report_of(const LatencyRun& r) {
   j["samples_seen"] = r.rec.samples.size();
   j["lost"] = r.rec.lost;
   j["edges_off_schedule"] = r.off_schedule;
+  j["cycles_no_stall_touched"] = r.clean_cycles;
   j["counters"] = {{"cycles", c.cycles},         {"missed_edges", c.missed_edges},
                    {"edge_timeouts", c.edge_timeouts}, {"overruns", c.overruns},
                    {"deadline_misses", c.deadline_misses}, {"over_period", c.over_period}};
