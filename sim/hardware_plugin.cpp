@@ -7,6 +7,7 @@
 
 #include <cubed/shm/clock.hpp>
 
+#include "hw/timerfd_data_ready.hpp"
 #include "loop/simulation_plugin.hpp"
 #include "lsm9ds0/clock.hpp"
 #include "sim/commanded_plant.hpp"
@@ -35,10 +36,9 @@ void open(const config::Config& config, service::SimulatedBus& out) {
   const Plant plant(sim.plant);  // the scenario reads the plant's geometry
   cube->simulator = std::make_unique<CubeSimulator>(sim.plant, sim.sensors,
                                                     parse_scenario(sim.sim.scenario, plant, sim.sensors.seed));
-  // Scenario t = 0 on a multiple of the period: sensor 1's simulated accelerometer then
-  // converts exactly at the timerfd's edges (k·period), as the real one drives DRDY.
-  const int64_t now = shm::monotonic_ns();
-  cube->simulator->anchor(now - now % period_ns);
+  // Scenario t = 0 on the fake data-ready's grid: sensor 1's simulated accelerometer then
+  // converts exactly at the timerfd's edges, as the real one drives DRDY.
+  cube->simulator->anchor(hw::TimerfdDataReady::grid_point_at_or_before(shm::monotonic_ns(), period_ns));
   CommandedPlantParams driver;
   driver.command_channel = sim.command_channel;
   driver.motor_channel = config.shm.motor_channel_name();

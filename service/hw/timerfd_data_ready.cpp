@@ -51,9 +51,8 @@ TimerfdDataReady::TimerfdDataReady(int64_t period_ns, TimerfdDataReadyOptions op
   if (fd_ < 0) {
     throw std::runtime_error(fmt::format("timerfd_create(CLOCK_MONOTONIC): {}", std::strerror(errno)));
   }
-  // First expiry at the next integer multiple of the period: edges at k·period exactly.
-  const int64_t now = shm::monotonic_ns();
-  first_edge_ns_ = (now / period_ns_ + 1) * period_ns_;
+  // First expiry at the next grid point: edges at k·period + phase exactly.
+  first_edge_ns_ = grid_point_at_or_before(shm::monotonic_ns(), period_ns_) + period_ns_;
   itimerspec spec{};
   spec.it_value = to_timespec(first_edge_ns_);
   spec.it_interval = to_timespec(period_ns_);

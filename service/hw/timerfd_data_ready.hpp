@@ -1,6 +1,12 @@
-// The fake data-ready line: a timerfd on CLOCK_MONOTONIC whose expiries fall exactly on
-// k·period, the instants at which the simulated sensor-1 accelerometer converts, so the fake
-// chip always has a fresh sample at the edge, like the real DRDY.
+// The fake data-ready line: a timerfd on CLOCK_MONOTONIC whose expiries fall exactly on the
+// grid k·period + grid_phase_ns, the instants at which the simulated sensor-1 accelerometer
+// converts, so the fake chip always has a fresh sample at the edge, like the real DRDY.
+//
+// The grid is off whole periods on purpose. The kernel's tick fires on whole multiples of
+// 1/HZ of CLOCK_MONOTONIC, so edges on whole multiples of 5 ms would share their timer
+// interrupt with every fourth tick (HZ = 250) or with every tick (HZ = 1000), and wake the
+// loop late by the tick's work each time; a real LSM9DS0 runs on its own oscillator, with no
+// relation to the tick (docs/timing.md "The simulated data-ready").
 //
 // The LSM9DS0's data-ready (INT1_XM with P1_DRDYA, CTRL_REG3_XM bit 2) is a level: it rises
 // when a conversion completes and falls when the host reads the output registers. The GPIO
@@ -38,6 +44,16 @@ struct TimerfdDataReadyOptions {
 
 class TimerfdDataReady final : public DataReady {
  public:
+  // Half a millisecond: at least half a tick from every tick at HZ = 100, 250, 300 and 1000
+  // with a 5 ms period (less for a period shorter than that).
+  static constexpr int64_t kGridPhaseNs = 500'000;
+  static constexpr int64_t grid_phase_ns(int64_t period_ns) noexcept { return kGridPhaseNs % period_ns; }
+  // The grid point at or before t_ns: where the simulated chip's clock starts (sim's anchor).
+  static constexpr int64_t grid_point_at_or_before(int64_t t_ns, int64_t period_ns) noexcept {
+    const int64_t since = t_ns - grid_phase_ns(period_ns);
+    return since - since % period_ns + grid_phase_ns(period_ns);
+  }
+
   // period_ns > 0. Throws std::invalid_argument for a bad period, drop_fraction outside
   // [0, 1] or a delay outside (0, period), std::runtime_error if the timer cannot be created.
   explicit TimerfdDataReady(int64_t period_ns, TimerfdDataReadyOptions options = {});

@@ -31,14 +31,22 @@ TimerfdDataReadyOptions level(const int64_t& read_ns, uint32_t every_nth = 0) {
   return o;
 }
 
-TEST(TimerfdDataReady, EdgesFallOnMultiplesOfThePeriodFromTheSchedule) {
+TEST(TimerfdDataReady, TheGridIsHalfAMillisecondOffWholePeriods) {
+  EXPECT_EQ(TimerfdDataReady::grid_phase_ns(kPeriod), 500'000);
+  EXPECT_EQ(TimerfdDataReady::grid_point_at_or_before(10'500'000, kPeriod), 10'500'000);
+  EXPECT_EQ(TimerfdDataReady::grid_point_at_or_before(10'499'999, kPeriod), 5'500'000);
+  EXPECT_EQ(TimerfdDataReady::grid_point_at_or_before(15'499'999, kPeriod), 10'500'000);
+  EXPECT_EQ(TimerfdDataReady::grid_phase_ns(400'000), 100'000) << "a period shorter than the phase";
+}
+
+TEST(TimerfdDataReady, EdgesFallOnTheGridFromTheSchedule) {
   TimerfdDataReady dr(kPeriod);
   EXPECT_STREQ(dr.name(), "timerfd 5000 us");
   int64_t previous = 0;
   for (int i = 0; i < 20; ++i) {
     const Edge e = dr.wait(kLongWait);
     ASSERT_EQ(e.kind, Edge::Kind::edge);
-    EXPECT_EQ(e.edge_time_ns % kPeriod, 0) << "edge " << i << " at " << e.edge_time_ns;
+    EXPECT_EQ((e.edge_time_ns - TimerfdDataReady::kGridPhaseNs) % kPeriod, 0) << "edge " << i << " at " << e.edge_time_ns;
     EXPECT_LE(e.edge_time_ns, shm::monotonic_ns()) << "stamped with the schedule, not a future time";
     if (previous != 0) {
       // The next edge is exactly (skipped + 1) periods later: no drift, whatever the wake-up.

@@ -17,7 +17,8 @@ namespace {
 
 TEST(RealtimeLoop, EveryEdgeGivesOneBurstWithFreshDataFromSensorOnesAccelerometer) {
   constexpr int64_t kPeriod = 5'000'000;
-  TestSource source;  // phase 0: sensor 1's accelerometer converts at k·5 ms
+  TestSource source;  // sensor 1's accelerometer converts on the data-ready's grid
+  source.state(0, Die::accel).phase_ns = hw::TimerfdDataReady::grid_phase_ns(kPeriod);
   source.state(1, Die::accel).phase_ns = 1'111'111;
   MonotonicClock clock;
   Params params;
@@ -43,7 +44,7 @@ TEST(RealtimeLoop, EveryEdgeGivesOneBurstWithFreshDataFromSensorOnesAcceleromete
     all_fresh += r.sensor[0].accel_fresh && r.sensor[0].gyro_fresh && r.sensor[1].accel_fresh &&
                  r.sensor[1].gyro_fresh;
     // An edge is never before the data it announces: the index at the edge time is that edge's.
-    EXPECT_EQ(e.edge_time_ns % kPeriod, 0);
+    EXPECT_EQ((e.edge_time_ns - hw::TimerfdDataReady::grid_phase_ns(kPeriod)) % kPeriod, 0);
   }
   EXPECT_GT(cycles, 150);
   EXPECT_EQ(clock_die_fresh, cycles) << "the edge announces sensor 1's accelerometer conversion";
