@@ -11,11 +11,12 @@
 #           cyclictest: compare its wake-up row with the idle run's
 #   side1..N  cubed and cyclictest at the same time, one on each CPU, swapped every run (RUNS,
 #           default 5): each run's exact wake-up ratio, their median and spread
+#   timerfd1..N, nanosleep1..N, tick1..N  in the same runs, each wait alone in cubed's place
 #   quiet / bridge  no cyclictest; cubed alone, then with cube-bridge serving two Foxglove
 #           clients (scripts/bridge-load.sh; needs node and the npm packages that the bridge's
 #           tests install into BUILD_DIR/node_modules): the wake-up p99 of both is printed
 # Figures: printed, and in BUILD_DIR/bench/latency.json (one object per run). ~2 x DURATION
-# per run with cyclictest, DURATION per side-by-side run: about 6 minutes at the default.
+# per run with cyclictest, 4 x DURATION per side-by-side run: about 14 minutes at the default.
 set -eu
 build=${1:?usage: scripts/bench.sh BUILD_DIR}
 duration=${DURATION:-30}
@@ -108,18 +109,31 @@ runs=${RUNS:-5}
 config0="$out/latency_sim_cpu0.toml"
 sed -e 's/^cpu = 1$/cpu = 0/' "$config" >"$config0"
 echo "== latency: side by side, $runs x ${duration} s (cubed and cyclictest at once, FIFO 80, CPUs swapped each run) =="
+# Each run also times the wait mechanisms alone in cubed's place (latency_bench --wake-path), on
+# the simulated data-ready's grid (500 us past whole periods, hw/timerfd_data_ready.hpp):
+#   timerfd    ppoll + read on a timerfd, as cubed waits for the simulated edge
+#   nanosleep  clock_nanosleep, as cyclictest waits: the benchmark's own floor (a thread that is
+#              not cyclictest doing what cyclictest does)
+#   tick       nanosleep on whole periods, where every 4th wake-up (HZ = 250) shares the tick's
+#              interrupt: why the simulated grid is off whole periods
 i=1
 while [ "$i" -le "$runs" ]; do
-  if [ $((i % 2)) -eq 1 ]; then
-    "$latency_bench" --cubed "$cubed" --config "$config" --duration "$duration" --cpu 1 --priority 80 \
-      --side-by-side 0 --json "$json" --log-dir "$logs" --label "side$i"
-  else
-    "$latency_bench" --cubed "$cubed" --config "$config0" --duration "$duration" --cpu 0 --priority 80 \
-      --side-by-side 1 --json "$json" --log-dir "$logs" --label "side$i"
-  fi
+  if [ $((i % 2)) -eq 1 ]; then mine=1 other=0 cfg=$config; else mine=0 other=1 cfg=$config0; fi
+  "$latency_bench" --cubed "$cubed" --config "$cfg" --duration "$duration" --cpu "$mine" --priority 80 \
+    --side-by-side "$other" --json "$json" --log-dir "$logs" --label "side$i"
+  for probe in timerfd:500 nanosleep:500 tick:0; do
+    path=${probe%%:*}
+    [ "$path" = tick ] && path=nanosleep
+    "$latency_bench" --wake-path "$path" --phase-us "${probe#*:}" --duration "$duration" --cpu "$mine" \
+      --priority 80 --side-by-side "$other" --json "$json" --log-dir "$logs" --label "${probe%%:*}$i"
+  done
   i=$((i + 1))
 done
-"$latency_bench" --summarize "$json" --prefix side
+echo
+echo "== wake-up against cyclictest in the same seconds: cubed, then each wait alone =="
+for prefix in side timerfd nanosleep tick; do
+  "$latency_bench" --summarize "$json" --prefix "$prefix"
+done
 
 echo
 echo "bench: figures in $json, logs in $logs"

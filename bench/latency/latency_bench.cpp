@@ -3,6 +3,8 @@
 //   latency_bench --cubed PATH --config FILE [--duration S] [--label NAME] [--json FILE]
 //                 [--cyclictest EXE|""] [--cpu N] [--priority P] [--side-by-side CPU]
 //                 [--readers N [--reader-cmd "cubestat --watch --shm {shm}"]]
+//   latency_bench --wake-path nanosleep|timerfd --side-by-side CPU [--cpu N] [--duration S] ...
+//                 the wait mechanism alone (probe/wake_path.hpp) in cubed's place, beside cyclictest
 //   latency_bench --summarize FILE --prefix NAME   the side-by-side runs' ratios: each, median, spread
 //   latency_bench --spin-reader SHM      a reader process that spins on the hot block
 //
@@ -38,6 +40,7 @@
 #include "exact_stats.hpp"
 #include "jitter_table.hpp"
 #include "ring_recorder.hpp"
+#include "wake_path.hpp"
 
 using namespace cubed;
 using namespace cubed::latency;
@@ -97,6 +100,10 @@ std::vector<std::string> split_words(const std::string& command) {
 
 double ratio(double a, double b) { return b > 0 ? a / b : 0.0; }
 
+// cyclictest truncates each latency to whole microseconds (rt-tests' calcdiff divides the ns
+// difference by 1000), so its N µs stands for [N, N+1) µs: an exact figure compares with the middle.
+double cyclictest_ns(int64_t us) { return (static_cast<double>(us) + 0.5) * 1000.0; }
+
 // The side-by-side runs of a JSON file whose labels start with `prefix`: each run's p99 and max
 // ratios, then their median and spread (min to max).
 int summarize_side_by_side(const std::string& path, const std::string& prefix) {
@@ -108,16 +115,19 @@ int summarize_side_by_side(const std::string& path, const std::string& prefix) {
     return 1;
   }
   std::vector<double> p99, p50;
-  std::printf("%-14s %9s %9s %9s %9s %8s %8s\n", "run", "cubed p50", "ct p50", "cubed p99", "ct p99", "p50 x", "p99 x");
+  std::printf("%-14s %9s %9s %9s %9s %8s %8s\n", "run", "p50 us", "ct p50", "p99 us", "ct p99", "p50 x", "p99 x");
   for (const auto& [label, run] : all.items()) {
     if (label.rfind(prefix, 0) != 0 || !run.contains("wakeup_exact_ratio_to_cyclictest")) continue;
     const nlohmann::json& r = run["wakeup_exact_ratio_to_cyclictest"];
     p99.push_back(r["p99"].get<double>());
     p50.push_back(r["p50"].get<double>());
-    std::printf("%-14s %9.1f %9lld %9.1f %9lld %7.2fx %7.2fx  (cubed on CPU %d)\n", label.c_str(),
+    const std::string what = run.contains("wake_path") ? run["wake_path"].get<std::string>() + " alone, grid +" +
+                                                             std::to_string(run.value("phase_ns", 0) / 1000) + " us"
+                                                       : "cubed";
+    std::printf("%-14s %9.1f %9lld %9.1f %9lld %7.2fx %7.2fx  (%s on CPU %d)\n", label.c_str(),
                 run["wakeup_exact_ns"]["p50_ns"].get<double>() / 1e3, run["cyclictest"]["p50_us"].get<long long>(),
                 run["wakeup_exact_ns"]["p99_ns"].get<double>() / 1e3, run["cyclictest"]["p99_us"].get<long long>(),
-                p50.back(), p99.back(), run.value("cubed_cpu", -1));
+                p50.back(), p99.back(), what.c_str(), run.value("cubed_cpu", -1));
   }
   if (p99.empty()) {
     std::fprintf(stderr, "latency_bench: no side-by-side runs labelled %s* in %s\n", prefix.c_str(), path.c_str());
@@ -127,10 +137,86 @@ int summarize_side_by_side(const std::string& path, const std::string& prefix) {
     std::sort(v.begin(), v.end());
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   };
-  std::printf("wake-up / cyclictest over %zu runs: p99 median %.2fx (spread %.2fx .. %.2fx), p50 median %.2fx "
+  std::printf("%s* / cyclictest over %zu runs: p99 median %.2fx (spread %.2fx .. %.2fx), p50 median %.2fx "
               "(%.2fx .. %.2fx)\n",
-              p99.size(), median(p99), *std::min_element(p99.begin(), p99.end()), *std::max_element(p99.begin(), p99.end()),
+              prefix.c_str(), p99.size(), median(p99), *std::min_element(p99.begin(), p99.end()), *std::max_element(p99.begin(), p99.end()),
               median(p50), *std::min_element(p50.begin(), p50.end()), *std::max_element(p50.begin(), p50.end()));
+  return 0;
+}
+
+void add_run(const std::string& json_path, const std::string& label, const nlohmann::json& run) {
+  if (json_path.empty()) return;
+  nlohmann::json all = nlohmann::json::object();
+  if (std::ifstream in(json_path); in) {
+    try {
+      in >> all;
+    } catch (const nlohmann::json::exception&) {
+      all = nlohmann::json::object();
+    }
+  }
+  all[label] = run;
+  std::ofstream(json_path) << all.dump(2) << '\n';
+}
+
+nlohmann::json exact_json(const ExactSummary& e) {
+  return {{"count", e.count}, {"p50_ns", e.p50_ns}, {"p99_ns", e.p99_ns}, {"p999_ns", e.p999_ns},
+          {"max_ns", e.max_ns}, {"mean_ns", e.mean_ns}};
+}
+
+// The wait mechanism alone on `cpu` while cyclictest runs on `side_cpu`, in the same seconds:
+// the same figures and JSON keys as a side-by-side run of cubed, so --summarize reads both.
+int wake_path_beside_cyclictest(WakePath path, int cpu, int side_cpu, int priority, int64_t period_ns,
+                                int64_t phase_ns, int duration_s, const std::string& cyclictest_exe, const std::string& label,
+                                const std::string& log_dir, const std::string& json_path) {
+  CyclictestOptions o;
+  o.exe = cyclictest_exe;
+  o.interval_us = period_ns / 1000;
+  o.priority = priority;
+  o.cpu = side_cpu;
+  o.duration_s = duration_s;
+  const std::string hist = log_dir + "/cyclictest_" + label + ".hist";
+  ChildProcess ct_proc = ChildProcess::spawn(cyclictest_argv(o, hist), log_dir + "/cyclictest_" + label + ".log");
+  const WakePathResult w = run_wake_path({path, cpu, priority, period_ns, duration_s, phase_ns});
+  const int status = ct_proc.wait(static_cast<int64_t>(duration_s + 20) * shm::kNsPerSecond);
+  std::ifstream in(hist);
+  std::stringstream text;
+  text << in.rdbuf();
+  const CyclictestResult ct = parse_cyclictest_histogram(text.str());
+  if (!w.error.empty() || !w.realtime) {
+    std::fprintf(stderr, "latency_bench: %s wait on CPU %d: %s\n", to_string(path), cpu, w.error.c_str());
+    return 1;
+  }
+  if (status != 0 || !ct.ok) {
+    std::fprintf(stderr, "latency_bench: cyclictest exit %d: %s\n", status, ct.error.c_str());
+    return 1;
+  }
+  const ExactSummary& e = w.after_read;
+  std::printf("%s: %s wait alone on CPU %d (%.0f us past whole periods), cyclictest on CPU %d, %d s, FIFO %d\n",
+              label.c_str(), to_string(path), cpu, phase_ns / 1e3, side_cpu, duration_s, priority);
+  std::printf("  woken        p50 %.1f us  p99 %.1f us  max %.1f us\n", w.woken.p50_ns / 1e3, w.woken.p99_ns / 1e3,
+              w.woken.max_ns / 1e3);
+  if (path == WakePath::timerfd)
+    std::printf("  after read   p50 %.1f us  p99 %.1f us  max %.1f us  (where cubed stamps its wake-up)\n",
+                e.p50_ns / 1e3, e.p99_ns / 1e3, e.max_ns / 1e3);
+  std::printf("  cyclictest   p50 %lld us  p99 %lld us  max %lld us\n", static_cast<long long>(ct.p50_us),
+              static_cast<long long>(ct.p99_us), static_cast<long long>(ct.max_us));
+  const double e50 = ratio(static_cast<double>(e.p50_ns), cyclictest_ns(ct.p50_us));
+  const double e99 = ratio(static_cast<double>(e.p99_ns), cyclictest_ns(ct.p99_us));
+  const double emax = ratio(static_cast<double>(e.max_ns), cyclictest_ns(ct.max_us));
+  std::printf("  / cyclictest p50 %.2fx  p99 %.2fx  max %.2fx\n", e50, e99, emax);
+  nlohmann::json run;
+  run["side_by_side"] = true;
+  run["wake_path"] = to_string(path);
+  run["phase_ns"] = phase_ns;
+  run["cubed_cpu"] = cpu;
+  run["cyclictest_cpu"] = side_cpu;
+  run["duration_s"] = duration_s;
+  run["wakeup_exact_ns"] = exact_json(e);
+  run["woken_exact_ns"] = exact_json(w.woken);
+  run["cyclictest"] = {{"samples", ct.samples}, {"p50_us", ct.p50_us}, {"p99_us", ct.p99_us},
+                       {"p999_us", ct.p999_us}, {"max_us", ct.max_us}, {"overflows", ct.overflows}};
+  run["wakeup_exact_ratio_to_cyclictest"] = {{"p50", e50}, {"p99", e99}, {"max", emax}};
+  add_run(json_path, label, run);
   return 0;
 }
 
@@ -158,10 +244,25 @@ int main(int argc, char** argv) {
   app.add_option("--side-by-side", side_cpu, "Run cyclictest at the same time as cubed, on this other CPU");
   app.add_option("--summarize", summarize_path, "Print the side-by-side runs of FILE: ratios, median, spread");
   app.add_option("--prefix", summarize_prefix, "With --summarize: the runs whose labels start so");
+  std::string wake_path;
+  double phase_us = 0;
+  app.add_option("--phase-us", phase_us, "With --wake-path: its schedule this far off whole periods (default 0)");
+  app.add_option("--wake-path", wake_path, "Instead of cubed, time this wait alone on --cpu (with --side-by-side)")
+      ->check(CLI::IsMember({"nanosleep", "timerfd"}));
   CLI11_PARSE(app, argc, argv);
   if (!spin_shm.empty()) return spin_reader(spin_shm);
   if (!summarize_path.empty()) return summarize_side_by_side(summarize_path, summarize_prefix);
   const bool side_by_side = side_cpu != -2;
+  if (!wake_path.empty()) {
+    if (!side_by_side || cyclictest_exe.empty()) {
+      std::fprintf(stderr, "latency_bench: --wake-path runs beside cyclictest: give --side-by-side CPU\n");
+      return 2;
+    }
+    return wake_path_beside_cyclictest(wake_path == "timerfd" ? WakePath::timerfd : WakePath::nanosleep, cpu,
+                                       side_cpu, priority, static_cast<int64_t>(period_ms * 1e6),
+                                       static_cast<int64_t>(phase_us * 1e3), duration_s,
+                                       cyclictest_exe, label, log_dir, json_path);
+  }
   if (cubed_exe.empty() || config.empty()) {
     std::fprintf(stderr, "latency_bench: --cubed and --config are required\n");
     return 2;
@@ -264,8 +365,7 @@ int main(int argc, char** argv) {
     run["side_by_side"] = side_by_side;
     run["cubed_cpu"] = cpu;
     run["cyclictest_cpu"] = side_by_side ? side_cpu : cpu;
-    run["wakeup_exact_ns"] = {{"count", exact.count}, {"p50_ns", exact.p50_ns}, {"p99_ns", exact.p99_ns},
-                              {"p999_ns", exact.p999_ns}, {"max_ns", exact.max_ns}, {"mean_ns", exact.mean_ns}};
+    run["wakeup_exact_ns"] = exact_json(exact);
     run["duration_s"] = duration_s;
     run["sched_fifo"] = realtime;
     run["readers"] = readers;
@@ -296,26 +396,14 @@ int main(int argc, char** argv) {
                            {"max_us", ct->max_us}, {"overflows", ct->overflows},
                            {"p50_binned_ns", ct_p50_binned}, {"p99_binned_ns", ct_p99_binned}};
       run["wakeup_ratio_to_cyclictest"] = {{"p50", r50}, {"p99", r99}, {"max", rmax}};
-      // Exact against exact: cyclictest's 1 us buckets are the upper end of each value's microsecond.
-      const double e50 = ratio(static_cast<double>(exact.p50_ns), static_cast<double>(ct->p50_us) * 1000.0);
-      const double e99 = ratio(static_cast<double>(exact.p99_ns), static_cast<double>(ct->p99_us) * 1000.0);
-      const double emax = ratio(static_cast<double>(exact.max_ns), static_cast<double>(ct->max_us) * 1000.0);
+      const double e50 = ratio(static_cast<double>(exact.p50_ns), cyclictest_ns(ct->p50_us));
+      const double e99 = ratio(static_cast<double>(exact.p99_ns), cyclictest_ns(ct->p99_us));
+      const double emax = ratio(static_cast<double>(exact.max_ns), cyclictest_ns(ct->max_us));
       std::printf("exact wake-up / cyclictest%s: p50 %.2fx  p99 %.2fx  max %.2fx\n",
                   side_by_side ? " (the same seconds, the other CPU)" : "", e50, e99, emax);
       run["wakeup_exact_ratio_to_cyclictest"] = {{"p50", e50}, {"p99", e99}, {"max", emax}};
     }
-    if (!json_path.empty()) {
-      nlohmann::json all = nlohmann::json::object();
-      if (std::ifstream in(json_path); in) {
-        try {
-          in >> all;
-        } catch (const nlohmann::json::exception&) {
-          all = nlohmann::json::object();
-        }
-      }
-      all[label] = run;
-      std::ofstream(json_path) << all.dump(2) << '\n';
-    }
+    add_run(json_path, label, run);
     return cubed_status == 0 ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "latency_bench: %s\n", e.what());

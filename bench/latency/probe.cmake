@@ -4,7 +4,8 @@
 if(NOT TARGET cubed_latency_probe)
   set(_probe ${PROJECT_SOURCE_DIR}/bench/latency/probe)
   add_library(cubed_latency_probe STATIC ${_probe}/child_process.cpp ${_probe}/ring_recorder.cpp
-              ${_probe}/exact_stats.cpp ${_probe}/stall_probe.cpp)
+              ${_probe}/exact_stats.cpp ${_probe}/stall_probe.cpp
+              ${_probe}/wake_path.cpp)
   target_include_directories(cubed_latency_probe PUBLIC ${_probe})
   target_link_libraries(cubed_latency_probe PUBLIC cubed::shm Threads::Threads)
 endif()
