@@ -297,12 +297,26 @@ TEST(ClosedLoop, ALateServiceIsRiddenThroughAndAHungOneTurnsTheMotorOff) {
   } join{done, balancer_thread};
 
   // 14 ms stopped: the gap is 14..19 ms, over the 10 ms deadline, inside the 25 ms allowance.
+  // The machine's own stalls add to both gaps (docs/testing.md "Timing bounds"): the probe runs
+  // above the plant's and the balancer's priorities.
+  const latency::StallProbe probe(kProbePriority, 1'000'000);
   const uint64_t late_before = loop.status().late_samples;
+  const int64_t first_stop_ns = shm::monotonic_ns();
   ::kill(child, SIGSTOP);
   std::this_thread::sleep_for(std::chrono::milliseconds(14));
   ::kill(child, SIGCONT);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  EXPECT_EQ(fault_ns.load(), 0) << "a 14 ms stall faulted: " << balancer::to_string(loop.reason());
+  if (fault_ns.load() != 0) {
+    // A fault is right if the machine stalled long enough to carry the gap past the allowance
+    // (19 ms at most of it is the stop and a period); then nothing after it can be checked.
+    const int64_t allowance_ns = SimCube::kPeriodNs * (2 + cfg.limits.max_late_periods);
+    const int64_t stall_ns = probe.longest_ending_between(first_stop_ns, fault_ns.load());
+    ASSERT_GE(stall_ns, allowance_ns - 19'000'000)
+        << "a 14 ms stall faulted: " << balancer::to_string(loop.reason()) << "; the machine's longest stall "
+        << stall_ns << " ns explains no fault";
+    GTEST_SKIP() << "the machine stalled " << stall_ns * 1e-6 << " ms beside the 14 ms stop: "
+                 << probe.describe(first_stop_ns, fault_ns.load(), first_stop_ns);
+  }
   EXPECT_GT(loop.status().late_samples, late_before) << "the stall did not make a sample late";
   std::printf("a 14 ms stall of the writer: late samples %llu, output held %llu cycles, longest gap %.2f ms\n",
               static_cast<unsigned long long>(loop.status().late_samples),
@@ -320,12 +334,16 @@ TEST(ClosedLoop, ALateServiceIsRiddenThroughAndAHungOneTurnsTheMotorOff) {
   ::kill(child, SIGCONT);
   ASSERT_NE(fault_ns.load(), 0) << "the motor stayed on for 1 s with the writer stopped";
   const double off_after_ms = static_cast<double>(fault_ns.load() - last.publish_time_ns) * 1e-6;
-  std::printf("writer stopped: motor off %.2f ms after its last sample (2 + %u periods = %d ms)\n", off_after_ms,
-              cfg.limits.max_late_periods, 5 * (2 + static_cast<int>(cfg.limits.max_late_periods)));
+  const double stall_ms =
+      static_cast<double>(probe.longest_ending_between(last.publish_time_ns, fault_ns.load() + 1'000'000)) * 1e-6;
+  std::printf("writer stopped: motor off %.2f ms after its last sample (2 + %u periods = %d ms); the machine's "
+              "longest stall meanwhile %.3f ms\n",
+              off_after_ms, cfg.limits.max_late_periods, 5 * (2 + static_cast<int>(cfg.limits.max_late_periods)),
+              stall_ms);
   EXPECT_EQ(loop.reason(), balancer::FaultReason::stale_state) << "a stopped writer is late, not lost";
   EXPECT_EQ(loop.status().writer_lost, 0u);
   EXPECT_GE(off_after_ms, 5.0 * (2 + cfg.limits.max_late_periods) - 5.0);
-  EXPECT_LT(off_after_ms, 5.0 * (2 + cfg.limits.max_late_periods) + 15.0);
+  EXPECT_LT(off_after_ms, 5.0 * (2 + cfg.limits.max_late_periods) + 15.0 + stall_ms);
 }
 
 }  // namespace

@@ -17,7 +17,9 @@ add_dependencies(loop_watchdog_key_test cubed cubed-sim-hardware)
 cubed_tests_spawn(loop_watchdog_key_test)
 
 # A lost data-ready edge polled a quarter period late, the fake line's level kept high meanwhile.
-cubed_add_gtest(NAME loop_lost_edge_test SOURCES lost_edge_test.cpp LIBS cubed_service cubed_test_support TIMEOUT 60)
+include(${PROJECT_SOURCE_DIR}/bench/latency/probe.cmake)
+cubed_add_gtest(NAME loop_lost_edge_test SOURCES lost_edge_test.cpp LIBS cubed_service cubed_test_support
+                cubed_latency_probe TIMEOUT 60)
 
 # The production binaries contain no simulator; cube-sim (which does) is the check's control.
 add_test(NAME loop_no_simulator_in_production_test

@@ -30,12 +30,14 @@
 #include "loop/loop.hpp"
 #include "lsm9ds0/driver.hpp"
 #include "rt/log_queue.hpp"
+#include "stall_probe.hpp"
 
 namespace cubed::test {
 namespace {
 
 constexpr uint64_t kCycles = 700;  // 3.5 s: 100 lost (or late) edges
 constexpr int64_t kPeriodNs = 5'000'000;
+constexpr int kProbePriority = 90;  // above the loop's 80: it sees the machine's stalls, not the loop's
 
 // The data-ready as the loop sees it, with each wait's outcome, the edge's time and the time
 // it returned; and, to make the loop late, every n-th edge handed over only 1.3 periods after
@@ -76,6 +78,12 @@ struct LoopRun {
   shm::Counters counters{};
   int64_t took_ns = 0;
   bool rt = false;
+  // What the machine took meanwhile (docs/testing.md "Timing bounds"): the stalls the probe saw
+  // during the run, summed over its CPUs (an upper bound), and its own median wake-up lateness.
+  int64_t stalled_ns = 0;
+  int64_t probe_p50_ns = 0;
+  // The bound on the run's length: one sample a period, plus slack, plus the machine's stalls.
+  int64_t took_bound_ns() const { return static_cast<int64_t>(kCycles) * kPeriodNs + 300'000'000 + stalled_ns; }
 };
 
 // kCycles cycles of the loop on sim.toml with these [data_ready] keys replaced.
@@ -104,9 +112,13 @@ LoopRun run_loop(const std::string& label, const std::map<std::string, std::stri
     service::LoopParams params{kPeriodNs, kPeriodNs, cfg.data_ready.timeout_periods, kCycles};
     service::Loop loop(params, recording, sensors, estimator, cfg.calibration, segment, *log_queue);
     segment.set_running();
+    const latency::StallProbe probe(kProbePriority, 1'000'000);
     const int64_t start_ns = shm::monotonic_ns();
     for (uint64_t c = 0; c < kCycles; ++c) loop.cycle();
-    run.took_ns = shm::monotonic_ns() - start_ns;
+    const int64_t end_ns = shm::monotonic_ns();
+    run.took_ns = end_ns - start_ns;
+    for (const latency::Stall& stall : probe.stalls_ending_between(start_ns, end_ns)) run.stalled_ns += stall.length_ns;
+    run.probe_p50_ns = probe.lateness().p50_ns;
     const sched_param other{0};
     ::sched_setscheduler(0, SCHED_OTHER, &other);
 
@@ -165,7 +177,7 @@ TEST(LostEdge, EveryLostEdgeIsPolledAQuarterPeriodLateStampedAtItsConversionAndN
   EXPECT_GE(polls, 95u);
   EXPECT_LE(polls, 130u);
   // One sample per period, polled or not: 700 samples take 700 periods (not 800 or more).
-  EXPECT_LT(run.took_ns, static_cast<int64_t>(kCycles) * kPeriodNs + 300'000'000);
+  EXPECT_LT(run.took_ns, run.took_bound_ns()) << "the machine stalled " << run.stalled_ns << " ns of it";
   for (const shm::State& s : run.samples) {
     if (s.status & shm::kEdgeMissed) {
       EXPECT_NE(s.status & shm::kSensor1Ok, 0u) << "sample " << s.sample_seq;
@@ -187,10 +199,12 @@ TEST(LostEdge, EveryLostEdgeIsPolledAQuarterPeriodLateStampedAtItsConversionAndN
   ASSERT_FALSE(poll_delays.empty());
   std::sort(poll_delays.begin(), poll_delays.end());
   const int64_t median = poll_delays[poll_delays.size() / 2];
-  std::printf("poll after the edge before it: min %.3f ms, median %.3f ms\n",
-              static_cast<double>(poll_delays.front()) * 1e-6, static_cast<double>(median) * 1e-6);
+  std::printf("poll after the edge before it: min %.3f ms, median %.3f ms (the probe's median lateness %.3f ms, "
+              "its stalls %.3f ms in all)\n",
+              static_cast<double>(poll_delays.front()) * 1e-6, static_cast<double>(median) * 1e-6,
+              static_cast<double>(run.probe_p50_ns) * 1e-6, static_cast<double>(run.stalled_ns) * 1e-6);
   EXPECT_GE(poll_delays.front(), kPeriodNs + kPeriodNs / 4 - 100'000) << "a poll came before its quarter period";
-  EXPECT_LT(median, kPeriodNs + kPeriodNs / 4 + 2'000'000) << "the polls came late";
+  EXPECT_LT(median, kPeriodNs + kPeriodNs / 4 + 2'000'000 + run.probe_p50_ns) << "the polls came late";
 }
 
 // Every 7th interrupt half a period late (a late interrupt thread): the loop polls that
@@ -212,7 +226,7 @@ TEST(LostEdge, ALateEdgeOfAConversionAlreadyPolledIsNotASecondSample) {
   // not taken, per poll (less the polls a loaded machine made for edges it swallowed itself).
   EXPECT_GE(run.counters.overruns, polls * 9 / 10);
   EXPECT_GE(run.waits.size(), kCycles + polls * 9 / 10);
-  EXPECT_LT(run.took_ns, static_cast<int64_t>(kCycles) * kPeriodNs + 300'000'000);
+  EXPECT_LT(run.took_ns, run.took_bound_ns()) << "the machine stalled " << run.stalled_ns << " ns of it";
 }
 
 // Every 50th edge taken 1.3 periods late (the loop woken late): its read gets the conversion
