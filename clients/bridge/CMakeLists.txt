@@ -2,14 +2,12 @@
 # header-only, nlohmann-json). cubed_bridge is everything but main, so tests drive the same code.
 add_library(cubed_bridge STATIC
   protocol.cpp
-  channels.cpp
-  segment_source.cpp
   session.cpp
   server.cpp
   bridge_config.cpp)
 target_include_directories(cubed_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# cubestat_core: the controller's status, the counters' and liveness's names, as cubestat --json has them.
-target_link_libraries(cubed_bridge PUBLIC cubed::shm cubed_config cubestat_core Boost::headers nlohmann_json::nlohmann_json
+# cube_topics: what is served (clients/topics), the same messages cubestat --record writes.
+target_link_libraries(cubed_bridge PUBLIC cubed::shm cubed_config cube_topics Boost::headers nlohmann_json::nlohmann_json
                       Threads::Threads)
 
 add_executable(cube-bridge main.cpp)

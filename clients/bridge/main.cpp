@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
   ensure_sched_other();
   try {
     boost::asio::io_context io(1);
-    bridge::SegmentSource source({cfg.state, cfg.command_channel(), cfg.motor_channel(), cfg.controller_channel()}, say);
+    topics::SegmentSource source({cfg.state, cfg.command_channel(), cfg.motor_channel(), cfg.controller_channel()}, say);
     bridge::ServerOptions options;
     options.max_clients = cfg.max_clients;
     options.queue_messages = cfg.queue_messages;

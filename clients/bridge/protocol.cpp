@@ -17,9 +17,9 @@ std::string server_info_json(std::string_view name, std::string_view session_id)
   return j.dump();
 }
 
-std::string advertise_json(const std::vector<ChannelInfo>& channels) {
+std::string advertise_json(const std::vector<topics::ChannelInfo>& channels) {
   json list = json::array();
-  for (const ChannelInfo& c : channels)
+  for (const topics::ChannelInfo& c : channels)
     list.push_back({{"id", c.id},
                     {"topic", c.topic},
                     {"encoding", "json"},

@@ -10,17 +10,14 @@
 #include <variant>
 #include <vector>
 
+#include "topics.hpp"
+
 namespace cubed::bridge {
 
 inline constexpr std::string_view kSubprotocol = "foxglove.websocket.v1";
 
-// One advertised channel (encoding "json", schema a JSON Schema document).
-struct ChannelInfo {
-  uint32_t id;
-  std::string topic;
-  std::string schema_name;
-  std::string schema;  // the JSON Schema, as text
-};
+// One advertised channel: cubed's topics (topics.hpp).
+using topics::ChannelInfo;
 
 [[nodiscard]] std::string server_info_json(std::string_view name, std::string_view session_id);
 [[nodiscard]] std::string advertise_json(const std::vector<ChannelInfo>& channels);

@@ -11,7 +11,7 @@ namespace cubed::bridge {
 
 using boost::asio::ip::tcp;
 
-Server::Server(boost::asio::io_context& io, const tcp::endpoint& listen, ServerOptions options, SegmentSource& source,
+Server::Server(boost::asio::io_context& io, const tcp::endpoint& listen, ServerOptions options, topics::SegmentSource& source,
                std::function<void(const std::string&)> on_log)
     : acceptor_(io), timer_(io), accept_timer_(io), options_(options), source_(source), on_log_(std::move(on_log)) {
   acceptor_.open(listen.protocol());
@@ -78,7 +78,7 @@ void Server::accept() {
 }
 
 void Server::tick() {
-  BridgeCounters c;
+  topics::BridgeCounters c;
   c.clients = open_sessions();
   c.messages_dropped = counters_->messages_dropped;
   c.requests_refused = counters_->requests_refused;
@@ -88,7 +88,7 @@ void Server::tick() {
   source_.poll(shm::monotonic_ns(), c, messages_);
   for (const std::weak_ptr<Session>& w : sessions_)
     if (const auto s = w.lock())
-      for (const Message& m : messages_) s->offer(m);
+      for (const topics::Message& m : messages_) s->offer(m);
   messages_.clear();  // the payloads now live only in the queues that hold them
   timer_.expires_after(options_.poll);
   timer_.async_wait([this](boost::system::error_code ec) {

@@ -37,7 +37,7 @@ class Server {
 
   // Binds and listens at once (throws boost::system::system_error: address in use, ...).
   Server(boost::asio::io_context& io, const boost::asio::ip::tcp::endpoint& listen, ServerOptions options,
-         SegmentSource& source, std::function<void(const std::string&)> on_log);
+         topics::SegmentSource& source, std::function<void(const std::string&)> on_log);
 
   void start();
   [[nodiscard]] boost::asio::ip::tcp::endpoint local_endpoint() const { return acceptor_.local_endpoint(); }
@@ -52,12 +52,12 @@ class Server {
   boost::asio::steady_timer timer_;
   boost::asio::steady_timer accept_timer_;
   ServerOptions options_;
-  SegmentSource& source_;
+  topics::SegmentSource& source_;
   std::function<void(const std::string&)> on_log_;
   std::vector<std::weak_ptr<Session>> sessions_;
   std::shared_ptr<ClientCounters> counters_ = std::make_shared<ClientCounters>();
   std::string last_accept_error_;  // told once, not on every retry
-  std::vector<Message> messages_;
+  std::vector<topics::Message> messages_;
   uint64_t next_session_ = 1;
 };
 

@@ -14,7 +14,7 @@
 
 #include <cubed/shm/clock.hpp>
 
-#include "channels.hpp"
+#include "topics.hpp"
 
 namespace cubed::bridge {
 
@@ -40,7 +40,7 @@ bool offers_subprotocol(std::string_view list) {
 }
 
 bool known_channel(uint32_t id) {
-  for (const ChannelInfo& c : channel_infos())
+  for (const topics::ChannelInfo& c : topics::channel_infos())
     if (c.id == id) return true;
   return false;
 }
@@ -118,7 +118,7 @@ void Session::on_accept(beast::error_code ec) {
   open_ = true;
   on_log_("client " + peer_ + " connected");
   send_control(server_info_json(options_.server_name, options_.session_id));
-  send_control(advertise_json(channel_infos()));
+  send_control(advertise_json(topics::channel_infos()));
   read();
 }
 
@@ -198,7 +198,7 @@ void Session::drop_oldest() {
   ++counters_->messages_dropped;
 }
 
-void Session::offer(const Message& m) {
+void Session::offer(const topics::Message& m) {
   if (!open_ || closed_) return;
   for (const auto& [id, channel] : subscriptions_) {  // at most kMaxSubscriptions
     if (channel != m.channel) continue;

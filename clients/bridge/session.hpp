@@ -80,7 +80,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void start();  // reads the HTTP request
   // Queues `m` if this client subscribed to its channel (never blocks).
-  void offer(const Message& m);
+  void offer(const topics::Message& m);
 
   [[nodiscard]] bool open() const noexcept { return open_; }
   [[nodiscard]] uint64_t dropped() const noexcept { return dropped_; }

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bridge_config.hpp"
-#include "channels.hpp"
+#include "topics.hpp"
 #include "config/config_error.hpp"
 #include "protocol.hpp"
 #include "session.hpp"
@@ -21,6 +21,7 @@ namespace cubed::bridge {
 namespace {
 
 using nlohmann::json;
+using namespace topics;  // the payloads the bridge serves
 
 TEST(Protocol, MessageDataHeaderIsOpcodeThenLittleEndianIdAndTimestamp) {
   const MessageDataHeader h = message_data_header(0x01020304U, 0x1122334455667788ULL);

@@ -23,7 +23,7 @@
 #include "fixed_segment.hpp"
 #include "segment_source.hpp"
 
-namespace cubed::bridge {
+namespace cubed::topics {
 namespace {
 
 using nlohmann::json;
@@ -165,4 +165,4 @@ TEST(SegmentSource, CubedsWriterIsLateByTheSameRuleAsTheChannels) {
 }
 
 }  // namespace
-}  // namespace cubed::bridge
+}  // namespace cubed::topics

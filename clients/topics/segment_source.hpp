@@ -1,9 +1,9 @@
 #pragma once
-// The reading side of the bridge: cubed's state segment and the controller's channels, all
+// The reading side of cube-bridge and of cubestat's MCAP recorder: cubed's state segment and the controller's channels, all
 // mapped read-only through cubed::shm, turned into channel messages. Every sample comes from
 // the segment's ring through a RingCursor, so none is skipped however the polls fall (the ring
 // holds ~10 s); a sample the ring overwrote first is counted, never invented. Nothing here
-// blocks: the server calls poll() from its timer, at SCHED_OTHER, and the writer never waits
+// blocks: the bridge's server calls poll() from its timer, at SCHED_OTHER, and the writer never waits
 // for a reader. A segment that is absent is looked for again once a second, and a restarted
 // cubed's new segment is mapped (the cursor starts at its sample 1). Every writer (cubed's and the
 // controller's channels') is seen by the monitors' one rule (shm/writer_view.hpp), each channel
@@ -23,15 +23,16 @@
 #include <cubed/shm/ring_cursor.hpp>
 #include <cubed/shm/writer_view.hpp>
 
-#include "channels.hpp"
+#include "topics.hpp"
 
-namespace cubed::bridge {
+namespace cubed::topics {
 
 // One message for every client subscribed to `channel`: the payload is shared, not copied.
 struct Message {
   ChannelId channel;
   uint64_t timestamp_ns;  // the sample's own time (CLOCK_MONOTONIC), as Foxglove's receive time
   std::shared_ptr<const std::string> payload;
+  uint64_t sample_seq = 0;  // /cube/state: the sample's number (a recording's message sequence)
 };
 
 struct SourceNames {
@@ -55,6 +56,8 @@ class SegmentSource {
 
   [[nodiscard]] bool mapped() const noexcept { return reader_.has_value(); }
   [[nodiscard]] const SourceNames& names() const noexcept { return names_; }
+  // What it read and lost so far (samples_read, ring_lost, segment_reopens).
+  [[nodiscard]] const BridgeCounters& counters() const noexcept { return counters_; }
 
  private:
   void open_or_reopen(int64_t now_ns);
@@ -84,4 +87,4 @@ class SegmentSource {
   shm::ChannelWatch<shm::MotorReport> report_;
 };
 
-}  // namespace cubed::bridge
+}  // namespace cubed::topics

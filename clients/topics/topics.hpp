@@ -1,10 +1,12 @@
 #pragma once
-// The channels cube-bridge advertises: their ids, topics, JSON Schemas, and the JSON payload of
-// each, built from what the segment and the controller's channels hold. Names carry their unit
+// cubed's topics, as cube-bridge serves them live and cubestat --record writes them to MCAP:
+// their ids, topics, JSON Schemas, and the JSON payload of each, built from what the segment
+// and the controller's channels hold. Names carry their unit
 // (phi_rad, wheel_speed_rad_s, p99_ns) so a plot's legend says what it shows; the names of
 // /cube/state are cubestat --json's.
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -16,9 +18,15 @@
 #include <cubed/shm/reader.hpp>
 #include <cubed/shm/writer_view.hpp>
 
-#include "protocol.hpp"
+namespace cubed::topics {
 
-namespace cubed::bridge {
+// One channel (encoding "json", schema a JSON Schema document).
+struct ChannelInfo {
+  uint32_t id;
+  std::string topic;
+  std::string schema_name;
+  std::string schema;  // the JSON Schema, as text
+};
 
 enum ChannelId : uint32_t {
   kStateChannel = 1,       // /cube/state: every sample of the ring, ~200 Hz
@@ -35,7 +43,7 @@ enum ChannelId : uint32_t {
 [[nodiscard]] nlohmann::ordered_json state_payload(const shm::RingSample& s, uint32_t missed_edges);
 [[nodiscard]] nlohmann::ordered_json jitter_payload(const shm::Stats& stats);
 
-// How the bridge sees a writer: the monitors' one rule (shm/writer_view.hpp), its word
+// How a monitor sees a writer: the monitors' one rule (shm/writer_view.hpp), its word
 // (shm::to_string) in the payloads' "writer" fields. Only a live writer's values are shown as
 // current; a dead controller's last status ("motor on") is never repeated as if it were.
 using shm::ChannelView;
@@ -52,7 +60,7 @@ struct ControllerInputs {
 // speed null (unknown), and the reason says what the last status was and how old it is.
 [[nodiscard]] nlohmann::ordered_json controller_payload(const ControllerInputs& in);
 
-// What the bridge itself counts, for /cube/status.
+// What the reader itself counts (cube-bridge, or cubestat's recorder), for /cube/status.
 struct BridgeCounters {
   uint64_t clients = 0;
   uint64_t samples_read = 0;     // ring samples read since start
@@ -68,4 +76,4 @@ struct BridgeCounters {
                                                     WriterView writer, uint64_t writer_flags,
                                                     const BridgeCounters& bridge);
 
-}  // namespace cubed::bridge
+}  // namespace cubed::topics

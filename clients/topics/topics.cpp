@@ -1,4 +1,4 @@
-#include "channels.hpp"
+#include "topics.hpp"
 
 #include <cstdio>
 #include <string>
@@ -8,7 +8,7 @@
 #include "counters.hpp"
 #include "snapshot.hpp"
 
-namespace cubed::bridge {
+namespace cubed::topics {
 namespace {
 
 using nlohmann::json;
@@ -51,6 +51,11 @@ constexpr StatusBit kStatusBits[] = {
     {"brake_holding", shm::kBrakeHolding, "the driver reported the wheel brake engaged"},
 };
 
+// The raw registers' names, in the ring's order (ax ay az gx gy gz per sensor): the raw-log
+// CSV's column names (logfmt::kRawColumns).
+constexpr const char* kRawNames[12] = {"s1_ax", "s1_ay", "s1_az", "s1_gx", "s1_gy", "s1_gz",
+                                       "s2_ax", "s2_ay", "s2_az", "s2_gx", "s2_gy", "s2_gz"};
+
 json state_schema() {
   json p = {
       {"sample_seq", integer("1, 2, 3, ... one per published sample")},
@@ -68,6 +73,10 @@ json state_schema() {
       {"missed_edges", integer("data-ready edges missed since cubed started")},
   };
   for (const StatusBit& b : kStatusBits) p[b.name] = boolean(b.description);
+  json raw = json::object();
+  for (const char* name : kRawNames) raw[name] = integer("raw register value (LSB), as the sensor reported it");
+  p["raw"] = object("the cycle's raw registers: s1/s2 = sensor 1/2, a = accelerometer, g = gyro (as cube-replay reads them)",
+                    std::move(raw));
   return object("one estimator sample of cubed", std::move(p));
 }
 
@@ -148,7 +157,7 @@ json status_schema() {
                  {"rt_degraded", boolean("cubed runs without real-time priority or locked memory")},
                  {"simulated", boolean("the sensors are the simulated cube's")},
                  {"counters", object("cubed's counters since start", std::move(counters))},
-                 {"bridge", object("cube-bridge's own counters",
+                 {"bridge", object("the reader's own counters: cube-bridge's, or in a recording cubestat's (no clients)",
                                    {{"clients", integer("connected clients")},
                                     {"samples_read", integer("ring samples read")},
                                     {"ring_lost", integer("samples overwritten before the bridge read them")},
@@ -234,6 +243,10 @@ ordered_json state_payload(const shm::RingSample& s, uint32_t missed_edges) {
   j["status"] = s.state.status;
   j["missed_edges"] = missed_edges;
   for (const StatusBit& b : kStatusBits) j[b.name] = (s.state.status & b.bit) != 0;
+  ordered_json raw;
+  for (int k = 0; k < 2; ++k)
+    for (int a = 0; a < 6; ++a) raw[kRawNames[6 * k + a]] = s.raw[k][a];
+  j["raw"] = std::move(raw);
   return j;
 }
 
@@ -312,4 +325,4 @@ ordered_json status_payload(const shm::Stats& stats, const shm::LivenessReport& 
   return j;
 }
 
-}  // namespace cubed::bridge
+}  // namespace cubed::topics

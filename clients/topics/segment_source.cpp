@@ -4,7 +4,7 @@
 
 #include <cubed/shm/segment_error.hpp>
 
-namespace cubed::bridge {
+namespace cubed::topics {
 namespace {
 
 std::shared_ptr<const std::string> dump(const nlohmann::ordered_json& j) {
@@ -58,7 +58,8 @@ void SegmentSource::read_ring(std::vector<Message>& out) {
       continue;
     }
     ++counters_.samples_read;
-    out.push_back({kStateChannel, static_cast<uint64_t>(s.state.edge_time_ns), dump(state_payload(s, missed_edges_))});
+    out.push_back({kStateChannel, static_cast<uint64_t>(s.state.edge_time_ns), dump(state_payload(s, missed_edges_)),
+                   s.state.sample_seq});
   }
 }
 
@@ -125,4 +126,4 @@ void SegmentSource::poll(int64_t now_ns, const BridgeCounters& server, std::vect
   }
 }
 
-}  // namespace cubed::bridge
+}  // namespace cubed::topics
