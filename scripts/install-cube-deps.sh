@@ -11,7 +11,7 @@ set -eu
 # Arch-independent headers (Eigen, CLI11, nlohmann-json) come from install-deps.sh.
 PACKAGES="crossbuild-essential-arm64 qemu-user-static lintian file dpkg-dev help2man mmdebstrap \
   libgpiod-dev:arm64 libboost-dev:arm64 libtomlplusplus-dev:arm64 libfmt-dev:arm64 \
-  libsystemd-dev:arm64 libgtest-dev:arm64 libgmock-dev:arm64"
+  libsystemd-dev:arm64 libgtest-dev:arm64 libgmock-dev:arm64 libzstd-dev:arm64 liblz4-dev:arm64 zlib1g-dev:arm64"
 
 need_arch=0
 dpkg --print-foreign-architectures | grep -qx arm64 || need_arch=1

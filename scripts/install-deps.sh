@@ -7,7 +7,7 @@ set -eu
 # build, libraries, and the tools the tests and benchmarks use
 PACKAGES="cmake ninja-build g++ pkg-config make \
   libgpiod-dev gpiod libeigen3-dev libboost-dev libtomlplusplus-dev \
-  libcli11-dev nlohmann-json3-dev libfmt-dev libsystemd-dev \
+  libcli11-dev nlohmann-json3-dev libfmt-dev libsystemd-dev libzstd-dev liblz4-dev zlib1g-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   systemd rt-tests stress-ng strace help2man bash-completion nodejs"
 # npm: its own Debian package, unless the nodejs installed already brings it (other builds of

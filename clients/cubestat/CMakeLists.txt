@@ -12,7 +12,6 @@ add_library(cubestat_core STATIC
   sparkline.cpp
   terminal.cpp
   stop_signal.cpp
-  recorder.cpp
   watch.cpp
   table_mode.cpp
   options.cpp
@@ -21,7 +20,11 @@ add_library(cubestat_core STATIC
 target_include_directories(cubestat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cubestat_core PUBLIC cubed::shm cubed_logfmt fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus cubed_config_files cubed_cli)
 
+# --record: CSV, or MCAP on cube-bridge's topics (clients/topics, clients/mcap).
+add_library(cubestat_record STATIC recorder.cpp mcap_recorder.cpp)
+target_link_libraries(cubestat_record PUBLIC cubestat_core cube_topics cubed_mcap)
+
 add_executable(cubestat main.cpp)
-target_link_libraries(cubestat PRIVATE cubestat_core)
+target_link_libraries(cubestat PRIVATE cubestat_core cubestat_record)
 install(TARGETS cubestat RUNTIME)
 cubed_add_manpage(cubestat "monitor the cubed state segment")

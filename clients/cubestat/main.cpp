@@ -40,7 +40,10 @@ int main(int argc, char** argv) {
     }
     cubed::shm::SegmentReader reader = cubed::shm::SegmentReader::open(name, opt->writer);
     if (opt->record) {
-      return cs::run_record(reader, {*opt->record, opt->duration_s, opt->samples, opt->poll_s});
+      cs::RecordOptions ro{*opt->record, opt->duration_s, opt->samples, opt->poll_s};
+      ro.mcap = opt->record_mcap;
+      ro.compression = cubed::mcap::parse_compression(opt->compression);
+      return cs::run_record(reader, ro);
     }
     if (opt->watch) {
       cs::WatchOptions w;

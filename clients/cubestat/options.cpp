@@ -111,6 +111,16 @@ RECORDING (--record FILE)
   Ctrl-C / SIGTERM, after --duration S or --samples N, or when the writer stops; the
   file is flushed after every poll.
 
+  FILE.mcap (or --format mcap) writes MCAP instead, the recording format Foxglove,
+  PlotJuggler and Python's mcap open: every sample likewise, on the topics and JSON
+  Schemas cube-bridge serves live (/cube/state with log time = the edge time, /cube/jitter,
+  /cube/controller, /cube/status), so docs/foxglove-layout.json shows a recording as it
+  shows the cube. Chunks of a second, compressed by --compression (zstd, lz4 or none),
+  indexed for seeking; the summary is written when the recording ends (a recording cut
+  short keeps every chunk written before: `mcap recover` mends it). A Metadata record
+  "cubed" gives the segment and unix_minus_monotonic_ns, the offset from the log times'
+  CLOCK_MONOTONIC to Unix time at the start.
+
 WATCH (--watch)
   A full-screen view redrawn at 10 Hz: the latest sample, status, rate over --window,
   every latency summary, every counter, the controller's status line (below), and a
@@ -178,6 +188,7 @@ EXAMPLES
   cubestat --watch                full-screen view
   cubestat --channels --once      who writes what, how often, how fresh
   cubestat --record run.csv --duration 60
+  cubestat --record run.mcap --duration 60 --compression lz4
   cubestat --shm /cubed.test 1 5  another segment
 )";
   return m;
@@ -211,7 +222,14 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
   auto* channels = app.add_flag("--channels", o.channels,
                                 "Every channel beside the state: its writer, rate and age, every INTERVAL (--once: one table)");
   app.add_flag("--wide", o.wide, "The table with every column (theta, status mask, maxima, counters); default: 80 columns");
-  auto* record = app.add_option("--record", o.record, "Record every published sample to FILE (CSV)")->type_name("FILE");
+  auto* record = app.add_option("--record", o.record, "Record every published sample to FILE (CSV, or MCAP for FILE.mcap)")
+                     ->type_name("FILE");
+  std::string format;
+  app.add_option("--format", format, "With --record: csv or mcap (default: mcap for FILE.mcap, else csv)")
+      ->type_name("FORMAT")->check(CLI::IsMember({"csv", "mcap"}))->needs(record);
+  auto* compression = app.add_option("--compression", o.compression,
+                                     "With an MCAP recording: none, zstd or lz4 for its chunks (default zstd)")
+                          ->type_name("C")->check(CLI::IsMember({"none", "zstd", "lz4"}))->needs(record);
   app.add_option("--duration", o.duration_s, "With --record: stop after S seconds")
       ->type_name("S")->check(seconds())->needs(record);
   app.add_option("--samples", o.samples, "With --record: stop after N samples")
@@ -230,6 +248,16 @@ std::optional<Options> parse_options(int argc, char** argv, int& exit_status) {
     return std::nullopt;
   }
   o.window_given = window->count() > 0;
+  if (o.record) {
+    const std::string& f = *o.record;
+    o.record_mcap = format.empty() ? f.size() > 5 && f.compare(f.size() - 5, 5, ".mcap") == 0 : format == "mcap";
+    if (!o.record_mcap && compression->count() > 0) {
+      fmt::print(stderr, "cubestat: --compression applies to an MCAP recording (--record FILE.mcap or --format mcap), "
+                         "not to the CSV {}\n", f);
+      exit_status = kExitUsage;
+      return std::nullopt;
+    }
+  }
   o.shm_given = shm_opt->count() > 0;
   const bool positional = app.count("interval") > 0;
   if (positional && (o.once || o.hist || o.watch || o.record)) {

@@ -20,6 +20,8 @@ struct Options {
   bool channels = false;            // every channel's writer, rate and age (like uorb top)
   bool wide = false;                // every column of the table, not just the 80 that fit
   std::optional<std::string> record;
+  bool record_mcap = false;         // --format mcap, or FILE ends in .mcap: MCAP, else CSV
+  std::string compression = "zstd";  // --compression none|zstd|lz4 (MCAP chunks)
   std::optional<double> duration_s;
   std::optional<uint64_t> samples;
   double poll_s = 0.2;

@@ -16,6 +16,7 @@
 #include "logfmt/csv_row.hpp"
 #include "logfmt/drive_columns.hpp"
 #include "logfmt/raw_log.hpp"
+#include "mcap_recorder.hpp"
 #include "stop_signal.hpp"
 
 namespace cubed::cubestat {
@@ -75,6 +76,7 @@ class RecordFile {
 }  // namespace
 
 int run_record(const shm::SegmentReader& reader, const RecordOptions& opt) {
+  if (opt.mcap) return run_mcap_record(reader, opt);
   std::optional<RecordFile> file;
   try {
     file.emplace(opt.path);

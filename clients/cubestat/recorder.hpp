@@ -1,5 +1,5 @@
 #pragma once
-// --record FILE: every published sample, in order, exactly once, through the segment's ring
+// --record FILE (CSV; FILE.mcap: mcap_recorder.hpp): every published sample, in order, exactly once, through the segment's ring
 // cursor (RingCursor), written in the raw-log CSV format of service/logfmt (t_ns = edge
 // time, the twelve raw register values) with the estimate as extra columns
 // phi,phi_dot,phi_ddot,theta,status,seq and then the motor driver's report as the estimator
@@ -14,6 +14,8 @@
 
 #include <cubed/shm/reader.hpp>
 
+#include "writer.hpp"
+
 namespace cubed::cubestat {
 
 struct RecordOptions {
@@ -21,6 +23,8 @@ struct RecordOptions {
   std::optional<double> duration_s;  // stop after this long
   std::optional<uint64_t> samples;   // stop after this many recorded samples
   double poll_s = 0.2;               // sleep between drains of the ring
+  bool mcap = false;                 // MCAP (mcap_recorder.hpp) instead of CSV
+  mcap::Compression compression = mcap::Compression::zstd;
 };
 
 inline constexpr std::array<const char*, 6> kRecordExtraColumns = {"phi", "phi_dot", "phi_ddot", "theta", "status",
