@@ -16,7 +16,8 @@ add_library(cubestat_core STATIC
   table_mode.cpp
   options.cpp
   controller_view.cpp
-  channel_table.cpp)
+  channel_table.cpp
+  record_csv.cpp)
 target_include_directories(cubestat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cubestat_core PUBLIC cubed::shm cubed_logfmt fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus cubed_config_files cubed_cli)
 

@@ -13,10 +13,8 @@
 
 #include <cubed/shm/clock.hpp>
 
-#include "logfmt/csv_row.hpp"
-#include "logfmt/drive_columns.hpp"
-#include "logfmt/raw_log.hpp"
 #include "mcap_recorder.hpp"
+#include "record_csv.hpp"
 #include "stop_signal.hpp"
 
 namespace cubed::cubestat {
@@ -24,42 +22,15 @@ namespace {
 
 int64_t seconds_to_ns(double s) { return static_cast<int64_t>(std::llround(s * 1e9)); }
 
-// The raw columns come from logfmt's own RawLogWriter (into a scratch line) so the format
-// exists once; the estimate columns are appended to each line.
+// The CSV recording (record_csv.hpp) into the file, which it names in its errors.
 class RecordFile {
  public:
   explicit RecordFile(const std::string& path) : path_(path), out_(path, std::ios::out | std::ios::trunc) {
     if (!out_) throw std::runtime_error(fmt::format("cannot create {}: {}", path_, std::strerror(errno)));
-    std::vector<std::string_view> columns(logfmt::kRawColumns.begin(), logfmt::kRawColumns.end());
-    columns.insert(columns.end(), kRecordExtraColumns.begin(), kRecordExtraColumns.end());
-    columns.insert(columns.end(), logfmt::kDriveColumns.begin(), logfmt::kDriveColumns.end());
-    columns.emplace_back(kRecordSecondsColumn);
-    logfmt::write_header(out_, columns);
+    csv_.emplace(out_);
   }
 
-  void write(const shm::RingSample& s) {
-    logfmt::RawRow row;
-    row.t_ns = s.state.edge_time_ns;
-    for (std::size_t k = 0; k < 2; ++k)
-      for (std::size_t a = 0; a < 3; ++a) {
-        row.accel[k][a] = s.raw[k][a];     // RingSample::raw axes: ax ay az gx gy gz
-        row.gyro[k][a] = s.raw[k][3 + a];
-      }
-    scratch_.str({});
-    raw_writer_.write(row);
-    std::string line = scratch_.str();
-    if (!line.empty() && line.back() == '\n') line.pop_back();
-    // {} is fmt's shortest representation that reads back to the same double.
-    const shm::State& st = s.state;
-    fmt::format_to(std::back_inserter(line), ",{},{},{},{},{},{}", st.phi, st.phi_dot, st.phi_ddot, st.theta, st.status,
-                   st.sample_seq);
-    line += logfmt::format_drive({st.wheel_speed_rad_s, st.motor_torque_nm, (st.status & shm::kBrakeHolding) != 0,
-                                  (st.status & shm::kDriveFresh) != 0});
-    const int64_t whole = st.edge_time_ns / shm::kNsPerSecond, frac = st.edge_time_ns % shm::kNsPerSecond;
-    fmt::format_to(std::back_inserter(line), ",{}{}.{:09d}", st.edge_time_ns < 0 ? "-" : "", std::abs(whole), std::abs(frac));
-    line.push_back('\n');
-    out_.write(line.data(), static_cast<std::streamsize>(line.size()));
-  }
+  void write(const shm::RingSample& s) { csv_->write(s); }
 
   void flush() {
     out_.flush();
@@ -69,8 +40,7 @@ class RecordFile {
  private:
   std::string path_;
   std::ofstream out_;
-  std::ostringstream scratch_;
-  logfmt::RawLogWriter raw_writer_{scratch_, /*with_fresh_flags=*/false};
+  std::optional<RecordCsvWriter> csv_;
 };
 
 }  // namespace

@@ -1,12 +1,9 @@
 #pragma once
-// --record FILE (CSV; FILE.mcap: mcap_recorder.hpp): every published sample, in order, exactly once, through the segment's ring
-// cursor (RingCursor), written in the raw-log CSV format of service/logfmt (t_ns = edge
-// time, the twelve raw register values) with the estimate as extra columns
-// phi,phi_dot,phi_ddot,theta,status,seq and then the motor driver's report as the estimator
-// took it, wheel_speed,motor_torque_nm,brake,drive_fresh (logfmt/drive_columns.hpp): a
-// recording replays through cube-replay and identifies through cubeid fit as it is. The ring holds kRingCapacity samples (10.24 s at
-// 200 Hz): a recorder that polls less often than that loses samples, and says exactly
-// how many, per event and at the end.
+// --record FILE: every published sample, in order, exactly once, through the segment's ring
+// cursor (RingCursor), in the CSV recording format (record_csv.hpp), or for FILE.mcap in MCAP
+// (mcap_recorder.hpp). The ring holds kRingCapacity samples (10.24 s at 200 Hz): a recorder
+// that polls less often than that loses samples, and says exactly how many, per event and at
+// the end.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -26,12 +23,6 @@ struct RecordOptions {
   bool mcap = false;                 // MCAP (mcap_recorder.hpp) instead of CSV
   mcap::Compression compression = mcap::Compression::zstd;
 };
-
-inline constexpr std::array<const char*, 6> kRecordExtraColumns = {"phi", "phi_dot", "phi_ddot", "theta", "status",
-                                                                   "seq"};
-// The last column: t_ns again, in seconds (exact, 9 decimals), for tools that take the time axis
-// in seconds (PlotJuggler: pick t_s as the time column; it would read t_ns as seconds too).
-inline constexpr const char* kRecordSecondsColumn = "t_s";
 
 // Records until Ctrl-C / SIGTERM, the duration, the sample count, or the writer stopping.
 // Returns the exit status: 0 nothing lost, 1 samples lost, 2 the file could not be written.
