@@ -18,6 +18,6 @@ target_include_directories(cubed_offline PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_
 target_link_libraries(cubed_offline PUBLIC cubed_pipeline cubed_estimator cubed_logfmt Eigen3::Eigen PRIVATE fmt::fmt)
 
 add_executable(cube-replay cube_replay_main.cpp)
-target_link_libraries(cube-replay PRIVATE cubed_offline cubed_config cubed_cli fmt::fmt)
+target_link_libraries(cube-replay PRIVATE cubed_offline cubed_config cubed_cli cubed_recording_input fmt::fmt)
 install(TARGETS cube-replay RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 cubed_add_manpage(cube-replay "run the cubed estimator offline over a raw IMU log")

@@ -4,6 +4,7 @@
 
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -11,6 +12,7 @@
 #include "config/config.hpp"
 #include "logfmt/format_error.hpp"
 #include "offline/replay_log.hpp"
+#include "recording_input.hpp"
 
 namespace {
 
@@ -40,6 +42,8 @@ int main(int argc, char** argv) {
       "  ending at the row, 0/1, 0/1). Only --mode model uses them, as its inputs on rows with\n"
       "  drive_fresh = 1 (under the brake, its unmeasured torque is the model's disturbance); without\n"
       "  them the model mode has no inputs and publishes no valid sample. Baseline and fused ignore them.\n"
+      "  An MCAP recording (cubestat --record FILE.mcap) is read as the CSV recording of the same\n"
+      "  samples: its /cube/state messages, with their raw registers and drive columns.\n"
       "Output (--out):\n"
       "  t_ns,phi,phi_dot,phi_ddot,theta,status   (rad, rad/s, rad/s^2, rad; status = the shared\n"
       "  segment's status bits, bit 0 = valid; see shm/include/cubed/shm/layout.hpp)\n\n"
@@ -58,7 +62,7 @@ int main(int argc, char** argv) {
   auto* config_opt = app.add_option("--config", config_path,
                                     "cubed TOML configuration, with its drop-ins FILE.d/*.toml (e.g. config/sim.toml)")
                          ->capture_default_str();
-  app.add_option("--in", in_path, "Raw log CSV to read")->required();
+  app.add_option("--in", in_path, "Raw log CSV, or a cubestat recording (CSV or MCAP), to read")->required();
   app.add_option("--out", out_path, "Estimate CSV to write (replaced)")->required();
   app.add_option("--mode", mode, "Estimator mode: fused (Kalman filter), baseline (the commissioning report's "
                                  "formulas) or model (EKF on [estimator.model]'s dynamics, needs the drive "
@@ -80,7 +84,13 @@ int main(int argc, char** argv) {
   if (mode == "fused") cfg.estimator.mode = estimator::Mode::fused;
   if (mode == "model") cfg.estimator.mode = estimator::Mode::model;
 
-  std::ifstream in(in_path, std::ios::binary);
+  std::unique_ptr<std::istream> in;
+  try {
+    in = mcap::open_recording(in_path);  // a raw log or a cubestat recording, CSV or MCAP
+  } catch (const std::exception& e) {
+    std::cerr << "cube-replay: " << e.what() << '\n';
+    return kRuntimeErrorExitStatus;
+  }
   if (!in) {
     std::cerr << fmt::format("cube-replay: {}: cannot open the raw log for reading\n", in_path);
     return kRuntimeErrorExitStatus;
@@ -91,7 +101,7 @@ int main(int argc, char** argv) {
     return kRuntimeErrorExitStatus;
   }
   try {
-    const replay::ReplaySummary summary = replay::replay_log(in, in_path, out, cfg.estimator, cfg.calibration);
+    const replay::ReplaySummary summary = replay::replay_log(*in, in_path, out, cfg.estimator, cfg.calibration);
     out.flush();
     if (!out) throw std::runtime_error(fmt::format("{}: writing failed", out_path));
     std::cerr << fmt::format("cube-replay: {} samples, {} valid{}{}\n", summary.rows, summary.valid,

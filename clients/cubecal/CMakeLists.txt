@@ -16,7 +16,7 @@ add_library(cubecal_core STATIC
 )
 target_include_directories(cubecal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/service)
 target_link_libraries(cubecal_core PUBLIC cubed_offline cubed_pipeline cubed_estimator cubed_logfmt cubed_config cubed::shm
-                                          Eigen3::Eigen fmt::fmt)
+                                          Eigen3::Eigen fmt::fmt PRIVATE cubed_recording_input)
 
 add_executable(cubecal main.cpp)
 target_link_libraries(cubecal PRIVATE cubecal_core cubed_cli)

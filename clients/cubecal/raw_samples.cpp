@@ -3,17 +3,19 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 
 #include "logfmt/raw_log.hpp"
 #include "pipeline/estimator_input.hpp"
+#include "recording_input.hpp"
 
 namespace cubed::cubecal {
 
 std::vector<estimator::Input> read_raw_samples(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  const std::unique_ptr<std::istream> in = mcap::open_recording(path);  // CSV, or MCAP as its CSV rows
   if (!in) throw std::runtime_error(fmt::format("{}: cannot open the raw log for reading", path));
-  logfmt::RawLogReader reader(in, path);
+  logfmt::RawLogReader reader(*in, path);
   std::vector<estimator::Input> samples;
   logfmt::RawRow row;
   while (reader.next(row)) {

@@ -5,12 +5,14 @@
 #include <cubed/shm/layout.hpp>
 
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "logfmt/drive_columns.hpp"
 #include "logfmt/raw_log.hpp"
 #include "logfmt/state_log.hpp"
+#include "recording_input.hpp"
 
 namespace cubed::cubeid {
 namespace {
@@ -58,14 +60,14 @@ std::vector<IdSample> read_state_log(std::istream& in, const std::string& path) 
 }  // namespace
 
 std::vector<IdSample> read_id_log(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  const std::unique_ptr<std::istream> in = mcap::open_recording(path);  // CSV, or MCAP as its CSV rows
   if (!in) throw std::runtime_error(fmt::format("{}: cannot open the log for reading", path));
   // The header says which of the two formats it is.
   std::string header;
-  std::getline(in, header);
-  in.seekg(0);
+  std::getline(*in, header);
+  in->seekg(0);
   const bool recording = header.rfind("t_ns,s1_ax,", 0) == 0;
-  std::vector<IdSample> samples = recording ? read_recording(in, path) : read_state_log(in, path);
+  std::vector<IdSample> samples = recording ? read_recording(*in, path) : read_state_log(*in, path);
   if (samples.empty()) throw std::runtime_error(fmt::format("{}: the log holds no row", path));
   return samples;
 }

@@ -119,7 +119,8 @@ RECORDING (--record FILE)
   indexed for seeking; the summary is written when the recording ends (a recording cut
   short keeps every chunk written before: `mcap recover` mends it). A Metadata record
   "cubed" gives the segment and unix_minus_monotonic_ns, the offset from the log times'
-  CLOCK_MONOTONIC to Unix time at the start.
+  CLOCK_MONOTONIC to Unix time at the start. cube-replay --in, cubecal fit and cubeid fit
+  --in read it as the CSV recording of the same samples (the same rows, the same results).
 
 WATCH (--watch)
   A full-screen view redrawn at 10 Hz: the latest sample, status, rate over --window,

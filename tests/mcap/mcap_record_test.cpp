@@ -2,6 +2,8 @@
 // by Foxglove's own MCAP reader (@mcap/core, tests/mcap/mcap_read.js): every message, no gap in
 // the sample numbers, the summary's counts equal to what was read, every schema a valid JSON
 // Schema that every message passes, the CRCs right, seeking by the index; for each compression.
+// The offline tools read an MCAP recording as the CSV rows of the same samples: byte for byte
+// the CSV recording, so cube-replay and cubeid give the same output on either.
 #include <time.h>
 
 #include <array>
@@ -19,12 +21,29 @@
 #include <nlohmann/json.hpp>
 
 #include "fixed_segment.hpp"
+#include "recording_input.hpp"
 #include "subprocess.hpp"
 
 namespace cubed::cubestat::test {
 namespace {
 
 using nlohmann::json;
+
+Output run_tool(const std::string& binary, const std::vector<std::string>& args) {
+  Child c(binary, args);
+  return c.finish(60'000);
+}
+
+std::string text_of(std::istream& in) {
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return text_of(in);
+}
 
 std::string temp_path(const std::string& what, const std::string& ext) {
   const char* bin = std::getenv("CUBED_BINARY_DIR");
@@ -156,8 +175,43 @@ TEST(CubestatMcapRecord, EveryCompressionReadsBackWholeWithFoxglovesReader) {
       }
     }
   }
+
+  // The same samples for the offline tools, from either file.
+  const std::string csv_text = file_text(csv);
+  for (const std::string& p : paths) {
+    const std::unique_ptr<std::istream> in = mcap::open_recording(p);
+    ASSERT_TRUE(in);
+    EXPECT_EQ(text_of(*in), csv_text) << p << ": its rows are not the CSV recording's";
+  }
+  const std::string est_csv = temp_path("est_csv", ".csv"), est_mcap = temp_path("est_mcap", ".csv");
+  const Output replay_csv = run_tool(CUBE_REPLAY, {"--config", CUBED_SIM_CONFIG, "--in", csv, "--out", est_csv});
+  const Output replay_mcap = run_tool(CUBE_REPLAY, {"--config", CUBED_SIM_CONFIG, "--in", paths[0], "--out", est_mcap});
+  EXPECT_EQ(replay_csv.exit_status, 0) << replay_csv.err;
+  EXPECT_EQ(replay_mcap.exit_status, 0) << replay_mcap.err;
+  EXPECT_NE(replay_mcap.err.find("1200 samples"), std::string::npos) << replay_mcap.err;
+  EXPECT_EQ(replay_mcap.err, replay_csv.err);
+  EXPECT_EQ(file_text(est_mcap), file_text(est_csv)) << "cube-replay's estimates differ between the two files";
+  EXPECT_GT(file_text(est_csv).size(), 1200U * 20);
+  const Output id_csv = run_tool(CUBEID, {"fit", "--config", CUBED_SIM_CONFIG, "--no-write", "--in", csv});
+  const Output id_mcap = run_tool(CUBEID, {"fit", "--config", CUBED_SIM_CONFIG, "--no-write", "--in", paths[0]});
+  EXPECT_EQ(id_mcap.exit_status, id_csv.exit_status);
+  EXPECT_EQ(id_mcap.out + id_mcap.err, id_csv.out + id_csv.err);
+  // The fit's verdict on these (unphysical) samples, the same for both, not a complaint about the file.
+  EXPECT_EQ(id_mcap.err.find(paths[0]), std::string::npos) << id_mcap.err;
+
+  // Cut short (the machine lost power): the tools say so and name the file, never a silent half.
+  const std::string cut = temp_path("mcap_cut", ".mcap");
+  const std::string whole = file_text(paths[0]);
+  std::ofstream(cut, std::ios::binary) << whole.substr(0, whole.size() / 2);
+  try {
+    (void)mcap::open_recording(cut);
+    ADD_FAILURE() << "a truncated recording read without an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(cut), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
   for (const std::string& p : paths) std::remove(p.c_str());
-  std::remove(csv.c_str());
+  for (const std::string& p : {csv, est_csv, est_mcap, cut}) std::remove(p.c_str());
 }
 
 TEST(CubestatMcapRecord, CompressionIsForMcapOnlyAndSaysSo) {
