@@ -8,7 +8,8 @@ endif()
 add_test(NAME mcap_npm_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/npm_install.sh ${PROJECT_BINARY_DIR}/mcap_node)
 set_tests_properties(mcap_npm_install PROPERTIES TIMEOUT 300 FIXTURES_SETUP mcap_node)
 cubed_add_gtest(NAME mcap_record_test SOURCES mcap_record_test.cpp
-                LIBS cubestat_test_support cubed_recording_input nlohmann_json::nlohmann_json TIMEOUT 120)
+                LIBS cubestat_test_support cubed_recording_input cube_topics nlohmann_json::nlohmann_json
+                TIMEOUT 120)
 add_dependencies(mcap_record_test cube-replay cubeid)
 target_include_directories(mcap_record_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/cubestat)
 target_compile_definitions(mcap_record_test PRIVATE CUBED_NODE="${CUBED_NODE_EXECUTABLE}"

@@ -34,13 +34,15 @@ async function main() {
   for (const [id, channel] of reader.channelsById) {
     const schema = reader.schemasById.get(channel.schemaId);
     let ok = false, error = null;
+    const text = new TextDecoder().decode(schema.data);
     try {
-      validators.set(id, ajv.compile(JSON.parse(new TextDecoder().decode(schema.data))));
+      validators.set(id, ajv.compile(JSON.parse(text)));
       ok = true;
     } catch (e) {
       error = String(e);
     }
-    out.schemas[channel.topic] = { name: schema.name, encoding: schema.encoding, message_encoding: channel.messageEncoding, ok, error };
+    out.schemas[channel.topic] = { name: schema.name, encoding: schema.encoding, message_encoding: channel.messageEncoding,
+      ok, error, text };
     out.topics[channel.topic] = { count: 0, first_log_time: null, last_log_time: null, seqs: [] };
   }
   const stats = reader.statistics;

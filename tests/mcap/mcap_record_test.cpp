@@ -23,6 +23,7 @@
 #include "fixed_segment.hpp"
 #include "recording_input.hpp"
 #include "subprocess.hpp"
+#include "topics.hpp"
 
 namespace cubed::cubestat::test {
 namespace {
@@ -137,9 +138,15 @@ TEST(CubestatMcapRecord, EveryCompressionReadsBackWholeWithFoxglovesReader) {
     EXPECT_EQ((*r)["stream"]["messages"], read_in_all);
     EXPECT_TRUE((*r)["stream"]["done"].get<bool>()) << "the stream reader reached the footer, every CRC right";
     EXPECT_GT((*r)["topics"]["/cube/status"]["count"].get<uint64_t>(), 0U) << "the 1 Hz status topic";
-    // Every topic cube-bridge serves, each schema valid, every message valid against it.
-    for (const char* topic : {"/cube/state", "/cube/jitter", "/cube/controller", "/cube/status"}) {
+    // Every topic cube-bridge serves, with its very schema (so docs/foxglove-layout.json, whose
+    // paths bridge_protocol_test checks against those schemas, shows a recording as the live
+    // cube), each schema valid, every message valid against it.
+    ASSERT_EQ((*r)["schemas"].size(), topics::channel_infos().size());
+    for (const topics::ChannelInfo& c : topics::channel_infos()) {
+      const std::string& topic = c.topic;
       ASSERT_TRUE((*r)["schemas"].contains(topic)) << topic;
+      EXPECT_EQ((*r)["schemas"][topic]["text"], c.schema) << topic;
+      EXPECT_EQ((*r)["schemas"][topic]["name"], c.schema_name) << topic;
       EXPECT_TRUE((*r)["schemas"][topic]["ok"].get<bool>()) << topic << ": " << (*r)["schemas"][topic].dump();
       EXPECT_EQ((*r)["schemas"][topic]["encoding"], "jsonschema");
       EXPECT_EQ((*r)["schemas"][topic]["message_encoding"], "json");
