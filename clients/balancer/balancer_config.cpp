@@ -329,18 +329,14 @@ void check_channel_names(const BalancerConfig& c) {
                                    use("controller", c.channels.controller, c.controller_channel(), ".controller")});
 }
 
-SafeOffConfig parse_safe_off_config(std::string_view text, const std::string& name) {
-  SafeOffConfig out;
+namespace {
+
+// The safe-off's keys from a document (one file, or the main file and its drop-ins merged);
+// `whole`: every file of it was read as TOML without a line dropped.
+void read_safe_off_document(const toml::table& doc, bool whole, const std::string& name, SafeOffConfig& out) {
   std::vector<std::string>& problems = out.problems;
   try {
-    const size_t before = problems.size();
-    const std::optional<toml::table> doc = parse_dropping_bad_lines(std::string(text), name, problems);
-    bool whole = problems.size() == before;
-    if (!doc) {
-      problems.push_back(name + ": every key at its default, [actuator] kind taken as \"hardware\"");
-      return out;
-    }
-    TableReader root(name, &*doc, "", {1, 1});
+    TableReader root(name, &doc, "", {1, 1});
     bool actuator_unreadable = false;
     TableReader actuator = lenient_table(root, "actuator", problems, &actuator_unreadable);
     whole = whole && !actuator_unreadable;
@@ -357,7 +353,7 @@ SafeOffConfig parse_safe_off_config(std::string_view text, const std::string& na
       problems.push_back(name + ": actuator.kind not found in what could be read: taken as \"hardware\"");
     }
     out.hardware = kind == BalancerConfig::ActuatorKind::hardware;
-    if (!out.hardware) return out;
+    if (!out.hardware) return;
     TableReader hardware = lenient_table(actuator, "hardware", problems);
     read_safe_off_hardware(hardware, out.params, problems);
   } catch (const std::exception& e) {
@@ -365,19 +361,60 @@ SafeOffConfig parse_safe_off_config(std::string_view text, const std::string& na
     problems.push_back(name + ": " + e.what() + "; the keys not yet read at their defaults");
     out.hardware = true;
   }
+}
+
+}  // namespace
+
+SafeOffConfig parse_safe_off_config(std::string_view text, const std::string& name) {
+  SafeOffConfig out;
+  const std::optional<toml::table> doc = parse_dropping_bad_lines(std::string(text), name, out.problems);
+  if (!doc) {
+    out.problems.push_back(name + ": every key at its default, [actuator] kind taken as \"hardware\"");
+    return out;
+  }
+  read_safe_off_document(*doc, out.problems.empty(), name, out);
   return out;
 }
 
 SafeOffConfig read_safe_off_config(const std::string& path) {
-  std::string text;
+  // The main file and its drop-ins, as the balancer reads them (a drop-in may move the pins),
+  // each file as leniently as one alone: what cannot be read is a problem, never a reason to stop.
+  SafeOffConfig out;
+  std::vector<std::string> files = {path};
+  bool whole = true;
   try {
-    text = config::read_config_file(path);
+    for (std::string& f : config::dropin_files(path)) files.push_back(std::move(f));
   } catch (const std::exception& e) {
-    SafeOffConfig out;
-    out.problems.push_back(std::string(e.what()) + "; every key at its default, [actuator] kind taken as \"hardware\"");
+    out.problems.push_back(std::string(e.what()) + "; no drop-in read");
+    whole = false;
+  }
+  std::optional<toml::table> doc;
+  for (const std::string& file : files) {
+    std::string text;
+    try {
+      text = config::read_config_file(file);
+    } catch (const std::exception& e) {
+      if (files.size() == 1) {  // nothing else to read
+        out.problems.push_back(std::string(e.what()) + "; every key at its default, [actuator] kind taken as \"hardware\"");
+        return out;
+      }
+      out.problems.push_back(std::string(e.what()) + "; nothing read from it");
+      whole = false;
+      continue;
+    }
+    const size_t before = out.problems.size();
+    std::optional<toml::table> layer = parse_dropping_bad_lines(std::move(text), file, out.problems);
+    whole = whole && out.problems.size() == before;
+    if (!layer) continue;
+    if (!doc) doc = std::move(*layer);
+    else config::merge_into(*doc, std::move(*layer));
+  }
+  if (!doc) {
+    out.problems.push_back(path + ": every key at its default, [actuator] kind taken as \"hardware\"");
     return out;
   }
-  return parse_safe_off_config(text, path);
+  read_safe_off_document(*doc, whole, path, out);
+  return out;
 }
 
 BalancerConfig parse_balancer_config(std::string_view text, const std::string& name) {
@@ -385,7 +422,9 @@ BalancerConfig parse_balancer_config(std::string_view text, const std::string& n
 }
 
 BalancerConfig load_balancer_config(const std::string& path) {
-  return parse_balancer_config(config::read_config_file(path), path);
+  // The main file and its drop-ins (balancer.toml.d/*.toml, e.g. the designed gains), merged:
+  // an error names the file and line that set the key.
+  return read(config::read_layered_toml(path).document, path);
 }
 
 }  // namespace cubed::balancer

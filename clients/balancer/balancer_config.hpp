@@ -125,12 +125,13 @@ struct BalancerConfig {
   }
 };
 
-// What `cube-balancer --safe-off` reads (safe_off.hpp): [actuator] kind and the keys of
-// [actuator.hardware] its steps use, each on its own: a key that is missing keeps its default,
-// one that cannot be read (wrong type, out of range) gets its default and a problem line. Lines
-// of the file that are not TOML are dropped one by one (each named) and the rest is read; a
-// file that cannot be read at all leaves every default. kind is "hardware" unless the file,
-// read whole, says "simulator" or leaves it out: a safe-off that drives absent pins fails
+// What `cube-balancer --safe-off` reads (safe_off.hpp), from the file and its drop-ins merged
+// as the balancer reads them (read_safe_off_config; parse_safe_off_config: one file's text):
+// [actuator] kind and the keys of [actuator.hardware] its steps use, each on its own: a key
+// that is missing keeps its default, one that cannot be read (wrong type, out of range) gets
+// its default and a problem line. Lines of a file that are not TOML are dropped one by one
+// (each named) and the rest is read; a file that cannot be read at all adds nothing. kind is
+// "hardware" unless the files, read whole, say "simulator" or leave it out: a safe-off that drives absent pins fails
 // harmlessly, one that skips the cube's motor does not. A bias that would pull its line away
 // from its safe level (or cannot be read) becomes the pull towards it. Never throws a
 // ConfigError; nothing else of the file (gains, limits, the other hardware keys) is looked at.

@@ -67,9 +67,8 @@ BridgeConfig parse_bridge_config(std::string_view text, const std::string& name)
   return read(config::parse_toml(text, name), name);
 }
 
-// As cubed's and cube-balancer's: a regular file below the size limit, never a FIFO or /dev/zero.
-BridgeConfig load_bridge_config(const std::string& path) {
-  return parse_bridge_config(config::read_config_file(path), path);
-}
+// As cubed's and cube-balancer's: the file and its drop-ins (bridge.toml.d/*.toml), each a
+// regular file below the size limit, never a FIFO or /dev/zero.
+BridgeConfig load_bridge_config(const std::string& path) { return read(config::read_layered_toml(path).document, path); }
 
 }  // namespace cubed::bridge

@@ -8,6 +8,7 @@ cubed_add_gtest(NAME balancer_closed_loop_test SOURCES closed_loop_test.cpp LIBS
 # nor are disturbed by it (the latency test is serial for the same reason).
 set_tests_properties(balancer_closed_loop_test PROPERTIES RUN_SERIAL TRUE)
 cubed_add_gtest(NAME balancer_gains_test SOURCES gains_test.cpp LIBS cubed_balancer cubed_sim TIMEOUT 60)
+cubed_add_gtest(NAME balancer_dropins_test SOURCES dropins_test.cpp LIBS cubed_balancer)
 cubed_add_gtest(NAME balancer_hardware_actuator_test SOURCES hardware_actuator_test.cpp LIBS cubed_balancer
                 LABELS gpiod TIMEOUT 30)
 # GpioOutput's own sources against the double of the libgpiod API the build found (tests/hw).

@@ -2,6 +2,7 @@
 // it understands, the channels' payloads against their own schemas, and the configuration.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -9,6 +10,7 @@
 #include <variant>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "bridge_config.hpp"
@@ -235,6 +237,27 @@ TEST(Config, ShippedFileLoadsWithTheDefaults) {
   EXPECT_EQ(c.poll_ms, d.poll_ms);
   EXPECT_EQ(c.state, "/cubed.state");
   EXPECT_EQ(c.controller_channel(), "/cubed.state.controller");
+}
+
+// bridge.toml.d/*.toml after bridge.toml, as cubed.toml's drop-ins: the lab network's listen
+// address kept in a file of its own, an error in it named there.
+TEST(Config, DropInsOverrideAndAreNamedInErrors) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("bridge_dropins." + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "bridge.toml.d");
+  std::ofstream(dir / "bridge.toml") << "[server]\nlisten = \"127.0.0.1:8765\"\nmax_clients = 4\n";
+  std::ofstream(dir / "bridge.toml.d" / "50-listen.toml") << "[server]\nlisten = \"0.0.0.0:8765\"\n";
+  const BridgeConfig c = load_bridge_config((dir / "bridge.toml").string());
+  EXPECT_EQ(c.listen, "0.0.0.0:8765");
+  EXPECT_EQ(c.max_clients, 4U);
+  std::ofstream(dir / "bridge.toml.d" / "60-bad.toml") << "[server]\nmax_clients = 0\n";
+  try {
+    (void)load_bridge_config((dir / "bridge.toml").string());
+    ADD_FAILURE() << "max_clients = 0 in a drop-in was accepted";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("60-bad.toml:2:"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Config, ErrorsNameTheKey) {
