@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
     if (opt->record) {
       cs::RecordOptions ro{*opt->record, opt->duration_s, opt->samples, opt->poll_s};
       ro.mcap = opt->record_mcap;
+      ro.writer_user = opt->writer;
       ro.compression = cubed::mcap::parse_compression(opt->compression);
       return cs::run_record(reader, ro);
     }

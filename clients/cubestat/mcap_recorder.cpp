@@ -50,7 +50,7 @@ int run_mcap_record(const shm::SegmentReader& reader, const RecordOptions& opt) 
     return 2;
   }
   const std::string& name = reader.name();
-  topics::SegmentSource source({name, name + ".command", name + ".motor", name + ".controller"},
+  topics::SegmentSource source({name, name + ".command", name + ".motor", name + ".controller", opt.writer_user},
                                [](const std::string& line) { fmt::print(stderr, "cubestat: {}\n", line); });
   const int64_t poll_ns = seconds_to_ns(opt.poll_s);
   const int64_t start_ns = shm::monotonic_ns();

@@ -21,6 +21,7 @@ struct RecordOptions {
   std::optional<uint64_t> samples;   // stop after this many recorded samples
   double poll_s = 0.2;               // sleep between drains of the ring
   bool mcap = false;                 // MCAP (mcap_recorder.hpp) instead of CSV
+  std::string writer_user = shm::kServiceUser;  // --writer: whose segment the MCAP reader trusts
   mcap::Compression compression = mcap::Compression::zstd;
 };
 

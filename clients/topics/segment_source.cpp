@@ -25,7 +25,7 @@ void SegmentSource::open_or_reopen(int64_t now_ns) {
   next_look_ns_ = now_ns + shm::kNsPerSecond;
   try {
     if (!reader_) {
-      reader_.emplace(shm::SegmentReader::open(names_.state));
+      reader_.emplace(shm::SegmentReader::open(names_.state, names_.writer_user));
       cursor_.emplace(reader_->ring_cursor());  // from the next sample on
       said_waiting_ = false;
       on_event_("state segment " + names_.state + " mapped read-only (writer pid " +

@@ -40,6 +40,7 @@ struct SourceNames {
   std::string command;     // the motor command channel (read-only here)
   std::string motor;       // the motor driver's report channel
   std::string controller;  // the controller's status channel
+  std::string writer_user = shm::kServiceUser;  // the user cubed runs as: a segment of anyone else is refused
 };
 
 class SegmentSource {
