@@ -65,10 +65,16 @@ int run_mcap_record(const shm::SegmentReader& reader, const RecordOptions& opt) 
     fmt::print(stderr, "cubestat: recording {} to {} (MCAP, {} chunks; the ring holds {} samples; polling every {} s)\n",
                name, opt.path, mcap::to_string(opt.compression), shm::kRingCapacity, opt.poll_s);
     std::fflush(stderr);
+    uint64_t lost_said = 0;
     for (bool last_round = false, first = true;; first = false) {
       if (!first) {
         out.clear();
         source.poll(shm::monotonic_ns(), topics::BridgeCounters{}, out);
+      }
+      if (const uint64_t lost = source.counters().ring_lost; lost > lost_said) {
+        fmt::print(stderr, "cubestat: lost {} samples: the writer overwrote them in the ring before they were read; "
+                           "poll more often (--poll)\n", lost - lost_said);
+        lost_said = lost;
       }
       bool limit = false;
       for (const topics::Message& m : out) {

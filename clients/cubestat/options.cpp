@@ -112,7 +112,8 @@ RECORDING (--record FILE)
   file is flushed after every poll.
 
   FILE.mcap (or --format mcap) writes MCAP instead, the recording format Foxglove,
-  PlotJuggler and Python's mcap open: every sample likewise, on the topics and JSON
+  PlotJuggler and Python's mcap open: every sample likewise (a loss reported when it
+  happens, by count), on the topics and JSON
   Schemas cube-bridge serves live (/cube/state with log time = the edge time, /cube/jitter,
   /cube/controller, /cube/status), so docs/foxglove-layout.json shows a recording as it
   shows the cube. Chunks of a second, compressed by --compression (zstd, lz4 or none),
