@@ -98,7 +98,8 @@ TEST(ClosedLoop, JumpsUpFromAFaceBalancesAndRecoversFromATap) {
 
   std::printf("simulated cube's longest publish gap %.3f ms (SCHED_FIFO: cube %s, balancer %s)\n",
               static_cast<double>(cube.max_gap_ns()) * 1e-6, plant_rt ? "yes" : "no", loop_rt ? "yes" : "no");
-  const std::string missed = cube.missed_its_period(first_fault == balancer::FaultReason::stale_state);
+  const std::string missed = cube.missed_its_period(first_fault == balancer::FaultReason::stale_state ||
+                                                        first_fault == balancer::FaultReason::wheel_report_stale);
   if (!missed.empty()) GTEST_SKIP() << missed;
   ASSERT_GE(balanced_at, 0) << "never came within 2° of upright; mode " << balancer::to_string(loop.mode())
                             << ", reason " << balancer::to_string(loop.reason());

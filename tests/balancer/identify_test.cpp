@@ -113,7 +113,8 @@ TEST(Identify, TheBalancerRunsTheExperimentAndCubeidRecoversThePlant) {
 
   std::printf("simulated cube's longest publish gap %.3f ms (SCHED_FIFO: cube %s, balancer %s)\n",
               static_cast<double>(cube.max_gap_ns()) * 1e-6, plant_rt ? "yes" : "no", loop_rt ? "yes" : "no");
-  const std::string missed = cube.missed_its_period(first_fault == balancer::FaultReason::stale_state);
+  const std::string missed = cube.missed_its_period(first_fault == balancer::FaultReason::stale_state ||
+                                                        first_fault == balancer::FaultReason::wheel_report_stale);
   if (!missed.empty()) GTEST_SKIP() << missed;
   ASSERT_EQ(first_fault, balancer::FaultReason::none) << "the balancer faulted: " << balancer::to_string(first_fault)
                                                       << " in phase " << balancer::to_string(phase);

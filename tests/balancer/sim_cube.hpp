@@ -79,9 +79,10 @@ class SimCube {
   // faults (stale), and a run on a machine that cannot keep up says nothing about the controller.
   int64_t max_gap_ns() const { return max_gap_ns_; }
   // Why a run says nothing about the controller, or "" if it does: the balancer's first fault
-  // was a stale state and the cube itself had missed its period (the test then skips).
-  std::string missed_its_period(bool first_fault_was_stale) const {
-    if (!first_fault_was_stale || max_gap_ns_ <= 2 * kPeriodNs) return {};
+  // was a late writer's, the state's (stale_state) or the wheel report's (wheel_report_stale:
+  // this one thread writes both), and the cube itself had missed its period (the test then skips).
+  std::string missed_its_period(bool first_fault_was_late) const {
+    if (!first_fault_was_late || max_gap_ns_ <= 2 * kPeriodNs) return {};
     return "the simulated cube missed its period (gap " + std::to_string(static_cast<double>(max_gap_ns_) * 1e-6) +
            " ms > 10 ms) and the balancer rightly faulted: this machine cannot run the closed loop in real time "
            "(grant SCHED_FIFO)";
