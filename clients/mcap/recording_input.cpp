@@ -9,15 +9,12 @@
 
 #include <cubed/shm/layout.hpp>
 
+#include "logfmt/raw_log.hpp"
 #include "reader.hpp"
 #include "record_csv.hpp"
 
 namespace cubed::mcap {
 namespace {
-
-// The raw registers' names in the ring's order (clients/topics/topics.cpp, the /cube/state schema).
-constexpr const char* kRawNames[2][6] = {{"s1_ax", "s1_ay", "s1_az", "s1_gx", "s1_gy", "s1_gz"},
-                                         {"s2_ax", "s2_ay", "s2_az", "s2_gx", "s2_gy", "s2_gz"}};
 
 shm::RingSample sample_of(const nlohmann::json& j) {
   shm::RingSample s{};
@@ -35,7 +32,8 @@ shm::RingSample sample_of(const nlohmann::json& j) {
   st.motor_torque_nm = j.at("motor_torque_nm").get<double>();
   const nlohmann::json& raw = j.at("raw");
   for (int k = 0; k < 2; ++k)
-    for (int a = 0; a < 6; ++a) s.raw[k][a] = raw.at(kRawNames[k][a]).get<int16_t>();
+    for (int a = 0; a < 6; ++a)  // the raw-log CSV's column names, /cube/state's raw keys (clients/topics)
+      s.raw[k][a] = raw.at(std::string(logfmt::kRawColumns[1 + 6 * k + a])).get<int16_t>();
   return s;
 }
 

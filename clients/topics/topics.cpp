@@ -6,6 +6,7 @@
 
 #include "controller_view.hpp"
 #include "counters.hpp"
+#include "logfmt/raw_log.hpp"
 #include "snapshot.hpp"
 
 namespace cubed::topics {
@@ -51,10 +52,9 @@ constexpr StatusBit kStatusBits[] = {
     {"brake_holding", shm::kBrakeHolding, "the driver reported the wheel brake engaged"},
 };
 
-// The raw registers' names, in the ring's order (ax ay az gx gy gz per sensor): the raw-log
-// CSV's column names (logfmt::kRawColumns).
-constexpr const char* kRawNames[12] = {"s1_ax", "s1_ay", "s1_az", "s1_gx", "s1_gy", "s1_gz",
-                                       "s2_ax", "s2_ay", "s2_az", "s2_gx", "s2_gy", "s2_gz"};
+// The raw registers' names: the raw-log CSV's columns after t_ns, in the ring's order (ax ay az
+// gx gy gz per sensor).
+std::string raw_name(int sensor, int axis) { return std::string(logfmt::kRawColumns[1 + 6 * sensor + axis]); }
 
 json state_schema() {
   json p = {
@@ -74,7 +74,8 @@ json state_schema() {
   };
   for (const StatusBit& b : kStatusBits) p[b.name] = boolean(b.description);
   json raw = json::object();
-  for (const char* name : kRawNames) raw[name] = integer("raw register value (LSB), as the sensor reported it");
+  for (int k = 0; k < 2; ++k)
+    for (int a = 0; a < 6; ++a) raw[raw_name(k, a)] = integer("raw register value (LSB), as the sensor reported it");
   p["raw"] = object("the cycle's raw registers: s1/s2 = sensor 1/2, a = accelerometer, g = gyro (as cube-replay reads them)",
                     std::move(raw));
   return object("one estimator sample of cubed", std::move(p));
@@ -245,7 +246,7 @@ ordered_json state_payload(const shm::RingSample& s, uint32_t missed_edges) {
   for (const StatusBit& b : kStatusBits) j[b.name] = (s.state.status & b.bit) != 0;
   ordered_json raw;
   for (int k = 0; k < 2; ++k)
-    for (int a = 0; a < 6; ++a) raw[kRawNames[6 * k + a]] = s.raw[k][a];
+    for (int a = 0; a < 6; ++a) raw[raw_name(k, a)] = s.raw[k][a];
   j["raw"] = std::move(raw);
   return j;
 }
