@@ -105,7 +105,7 @@ KernelLine::KernelLine(std::string chip_path, unsigned offset, bool edges)
   if (pin_ >= 0) g_pins[pin_].holder = ::getpid();
   // Blocking, as the anon inode of a request is (O_RDONLY | O_CLOEXEC): the backend sets O_NONBLOCK.
   fd_ = ::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC);
-  if (!edges) return;
+  if (!edges || !g_options.line_toggles) return;
   timespec now{};
   ::clock_gettime(CLOCK_MONOTONIC, &now);
   const int64_t p = g_options.period_ns;

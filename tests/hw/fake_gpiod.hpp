@@ -25,6 +25,7 @@ struct Options {
   int64_t period_ns = 5'000'000;  // edges at k * period (CLOCK_MONOTONIC), from the request on
   uint32_t drop_every_nth = 0;    // edge k with k % n == 0 never reaches the queue (0: none)
   int request_errno = 0;          // non-zero: the request fails with it (EBUSY: line in use)
+  bool line_toggles = true;       // false: no edge ever comes (a broken wire, the wrong line)
 };
 
 // Which event a full kernel queue loses (drivers/gpio/gpiolib-cdev.c): uAPI v1's

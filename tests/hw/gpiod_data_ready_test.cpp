@@ -200,7 +200,7 @@ TEST(GpiodDataReady, AFullKernelQueueDropsEdgesAndTheGapCountsThem) {
 
 TEST(GpiodDataReady, NoEdgeWithinTheTimeoutIsATimeout) {
   fake::Options o;
-  o.period_ns = 10'000'000'000;  // 10 s: nothing arrives during the test
+  o.line_toggles = false;  // nothing arrives during the test
   fake::reset(kPi4Chips, o);
   GpiodDataReady dr({"gpiochip0", 17, "cubed", kPeriodNs});
   const int64_t t0 = shm::monotonic_ns();
@@ -213,7 +213,7 @@ extern "C" void ignore_signal(int) {}
 
 TEST(GpiodDataReady, AStopSignalEndsTheWaitAtOnce) {
   fake::Options o;
-  o.period_ns = 10'000'000'000;
+  o.line_toggles = false;
   fake::reset(kPi4Chips, o);
   struct sigaction sa {};
   sa.sa_handler = ignore_signal;
