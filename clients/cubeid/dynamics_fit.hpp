@@ -9,21 +9,25 @@
 // the opposite of the report's −C_K·φ̇_w. A friction coefficient must be ≥ 0 (it dissipates), so
 // fitting the report's form would return a negative C_K. The pivot's own friction C_b·φ̇ (body
 // against floor), which the report leaves out, is the one that does enter with a minus sign.
-// Fitted in regression form, one row per sample:
+// In regression form
 //   φ̈ = a·sin φ − b_pivot·φ̇ + b_wheel·ψ̇ − c·T_M
 //   a = m l·g/J,  b_pivot = C_b/J,  b_wheel = C_w/J,  c = 1/J
-// and mapped back: J = 1/c, m l = a/(c·g), C_b = b_pivot/c, C_w = b_wheel/c, each with its
-// standard error from the residual covariance (first-order propagation through the map).
-// Rows on or near the floor (|φ| > max_phi), with the brake engaged, or not usable (an invalid
-// estimate or a stale motor report) are left out: the floor spring and the brake are not in the
-// model. So are the rows for `settle` after a torque step:
-// an estimated φ̈ (the fused filter's white-snap model) takes ~50–100 ms to follow a step, and
-// in that window its error is correlated with the torque regressor, which biases 1/J low (the
-// cubeid test measures it: J +1.1 % with no settling, +0.1 % with 80 ms).
-// Standard errors: an estimator's φ̈ error is not white (the filter smooths it), so the plain
-// least-squares errors would be too small. They are inflated by the AR(1) factor
-// √((1 + ρ)/(1 − ρ)), ρ the lag-1 autocorrelation of the residuals in time order (an effective
-// sample size n·(1 − ρ)/(1 + ρ)); for white residuals (ρ ≈ 0) this changes nothing.
+// and mapped back: J = 1/c, m l = a/(c·g), C_b = b_pivot/c, C_w = b_wheel/c.
+// It is fitted integrated over short windows, one row per window, not sample by sample:
+//   φ̇(t₁) − φ̇(t₀) = a·∫sin φ dt − b_pivot·(φ(t₁) − φ(t₀)) + b_wheel·∫ψ̇ dt − c·∫T_M dt
+// φ̇ comes from the gyros with little lag; an estimated φ̈ lags every change of the torque by
+// ~50–100 ms (the fused filter's white-snap model), and in closed loop the balancer's torque
+// changes all the time, in answer to the estimate's own errors: fitted sample by sample on φ̈,
+// J came out 6.5–11 % high on the simulated cube (docs/calibration.md §2, "What to expect").
+// ∫T_M is exact (the torque is held over each interval), sin φ and ψ̇ are integrated by the
+// trapezoid rule. Windows of `window_ns` tile each run of consecutive usable samples.
+// Samples on or near the floor (|φ| > max_phi), with the brake engaged, or not usable (an
+// invalid estimate or a stale motor report) end a run: the floor spring and the brake are not
+// in the model.
+// Standard errors: by a block jackknife over 10 consecutive blocks of windows (Efron & Tibshirani,
+// "An Introduction to the Bootstrap", §11.5), so that errors correlated across windows or
+// slowly varying over the recording count; the least-squares ones alone came out about half as
+// large, and left the simulator's truth up to 4 of them away (docs/calibration.md §2).
 // Offline only.
 #pragma once
 
@@ -51,22 +55,21 @@ struct DynamicsFit {
   Estimate mass_distance_kg_m;    // m l = m_K l_K + m_w l
   Estimate pivot_friction_nm_s;   // C_b
   Estimate wheel_friction_nm_s;   // C_w (the report's C_K is −C_w, docs/physics.md §5)
-  double residual_rms_rad_s2 = 0;
-  double residual_lag1_correlation = 0;  // ρ
-  double standard_error_inflation = 1;   // √((1 + ρ)/(1 − ρ)), applied to every standard error
-  double phi_ddot_rms_rad_s2 = 0;  // of the data, to judge the residual against
-  std::size_t rows_used = 0, rows_excluded = 0;
+  double residual_rms_rad_s = 0;         // of the windows' φ̇ change
+  double delta_phi_dot_rms_rad_s = 0;     // the windows' φ̇ change, to judge the residual against
+  double residual_lag1_correlation = 0;   // between consecutive windows
+  std::size_t windows = 0, samples_used = 0, samples_excluded = 0;
 };
 
 struct FitOptions {
   double g_mps2 = 9.80665;
   double max_phi_rad = 0.6981317007977318;  // 40°: clear of the floor at 45°
-  int64_t settle_ns = 0;                     // rows left out after a torque step
-  double step_threshold_nm = 0.02;           // |ΔT_M| between rows that counts as a step
+  int64_t window_ns = 100'000'000;           // length of one integration window
 };
 
-// Throws std::invalid_argument when too few rows remain or the data cannot separate the
-// coefficients (e.g. no torque was ever applied: say which experiment is missing).
+// Throws std::invalid_argument when fewer than kMinWindows windows remain or the data cannot
+// separate the coefficients (e.g. no torque was ever applied: say which experiment is missing).
+inline constexpr std::size_t kMinWindows = 40;
 DynamicsFit fit_dynamics(const std::vector<IdSample>& samples, const FitOptions& options);
 
 }  // namespace cubed::cubeid

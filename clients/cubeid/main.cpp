@@ -24,11 +24,12 @@ std::string estimate_text(std::string_view label, const cubed::cubeid::Estimate&
   return fmt::format("  {} = {:.{}g} +- {:.3g}", label, e.value, digits, e.standard_error);
 }
 
-void print_report(std::ostream& out, const cubed::cubeid::DynamicsFit& f) {
-  out << fmt::format("cubeid fit: {} rows used, {} left out (|phi| above the limit, brake, settling after a torque "
-                     "step, not published as valid, no fresh motor report, not finite)\n",
-                     f.rows_used, f.rows_excluded);
-  out << "Model (sim/plant.hpp): phi_ddot = a sin(phi) - b_pivot phi_dot + b_wheel wheel_speed - c T_M\n";
+void print_report(std::ostream& out, const cubed::cubeid::DynamicsFit& f, double window_ms) {
+  out << fmt::format("cubeid fit: {} windows of {:g} ms, {} samples in them, {} left out (|phi| above the limit, "
+                     "brake, not published as valid, no fresh motor report, not finite, or too short a run)\n",
+                     f.windows, window_ms, f.samples_used, f.samples_excluded);
+  out << "Model (sim/plant.hpp): phi_ddot = a sin(phi) - b_pivot phi_dot + b_wheel wheel_speed - c T_M,\n"
+         "integrated over each window (the change of phi_dot); +- a block jackknife's standard error\n";
   out << estimate_text("a      ", f.a_rad_s2) << " 1/s^2   (m l g / J)\n";
   out << estimate_text("b_pivot", f.b_pivot_per_s) << " 1/s     (C_b / J)\n";
   out << estimate_text("b_wheel", f.b_wheel_per_s) << " 1/s     (C_w / J)\n";
@@ -41,11 +42,11 @@ void print_report(std::ostream& out, const cubed::cubeid::DynamicsFit& f) {
       << fmt::format(" N m s/rad; in the commissioning report's form '- C_K phi_dot_w' (docs/physics.md section 5) "
                      "this is C_K = {:.4g}\n",
                      -f.wheel_friction_nm_s.value);
-  out << fmt::format("Standard errors inflated by {:.2f} for the residuals' lag-1 correlation {:.2f}\n",
-                     f.standard_error_inflation, f.residual_lag1_correlation);
-  out << fmt::format("Residual rms {:.4g} rad/s^2 against a phi_ddot rms of {:.4g} rad/s^2 ({:.1f} %)\n",
-                     f.residual_rms_rad_s2, f.phi_ddot_rms_rad_s2,
-                     f.phi_ddot_rms_rad_s2 > 0 ? 100 * f.residual_rms_rad_s2 / f.phi_ddot_rms_rad_s2 : 0.0);
+  out << fmt::format("Residual rms {:.4g} rad/s against the windows' phi_dot change of {:.4g} rad/s rms ({:.1f} %); "
+                     "lag-1 correlation {:.2f}\n",
+                     f.residual_rms_rad_s, f.delta_phi_dot_rms_rad_s,
+                     f.delta_phi_dot_rms_rad_s > 0 ? 100 * f.residual_rms_rad_s / f.delta_phi_dot_rms_rad_s : 0.0,
+                     f.residual_lag1_correlation);
 }
 
 }  // namespace
@@ -53,7 +54,8 @@ void print_report(std::ostream& out, const cubed::cubeid::DynamicsFit& f) {
 int main(int argc, char** argv) {
   using namespace cubed;
   CLI::App app{
-      "cubeid - identify the cube's dynamics (docs/physics.md section 5) by linear least squares\n\n"
+      "cubeid - identify the cube's dynamics (docs/physics.md section 5) by linear least squares on\n"
+      "the equation integrated over short windows (phi_dot's change, not the estimated phi_ddot)\n\n"
       "Input, either of:\n"
       "  a recording of the running service, `cubestat --record FILE` (each sample's estimate and\n"
       "  the motor driver's wheel speed and torque; rows not published as valid, or without a fresh\n"
@@ -70,8 +72,7 @@ int main(int argc, char** argv) {
   std::string config_path, out_path;
   std::vector<std::string> inputs;
   double max_phi_deg = 40.0;
-  double settle_ms = 100.0;
-  double step_nm = 0.02;
+  double window_ms = 100.0;
   CLI::App* fit_cmd = app.add_subcommand("fit", "Fit J, m l, C_b, C_w from logs");
   config_path = config::kDefaultConfigPath;
   auto* config_opt = fit_cmd->add_option("--config", config_path,
@@ -86,11 +87,10 @@ int main(int argc, char** argv) {
   fit_cmd->add_flag("--no-write", no_write, "Print the fit only; write no table")->excludes(out_opt);
   fit_cmd->add_option("--max-phi-deg", max_phi_deg, "Leave out rows with |phi| above this (the floor is at 45 deg)")
       ->check(CLI::Range(1.0, 44.0));
-  fit_cmd->add_option("--settle-ms", settle_ms, "Leave out rows this long after a torque step (an estimated phi_ddot "
-                                                "lags a step; 0 for truth logs)")
-      ->check(CLI::Range(0.0, 2000.0));
-  fit_cmd->add_option("--step,--step-nm", step_nm, "A torque change between rows above this counts as a step (N m)")
-      ->check(CLI::Range(0.0, 5.0));
+  fit_cmd->add_option("--window-ms", window_ms, "Integrate the equation over windows this long (the fit compares the "
+                                                "change of phi_dot in each)")
+      ->capture_default_str()
+      ->check(CLI::Range(10.0, 2000.0));
   cubed::cli::add_version_flag(app);
   if (const auto status = cubed::cli::parse(app, argc, argv)) return *status;
   if (const auto status = cli::check_default_config(app, config_opt->count() > 0, config_path)) return *status;
@@ -104,10 +104,9 @@ int main(int argc, char** argv) {
     cubeid::FitOptions options;
     options.g_mps2 = cfg.estimator.g_mps2;
     options.max_phi_rad = max_phi_deg * std::numbers::pi / 180.0;
-    options.settle_ns = static_cast<int64_t>(settle_ms * 1e6);
-    options.step_threshold_nm = step_nm;
+    options.window_ns = static_cast<int64_t>(window_ms * 1e6);
     const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, options);
-    print_report(std::cout, fit);
+    print_report(std::cout, fit, window_ms);
     if (!no_write) {
       const std::string dropin = config::dropin_directory(config_path) + "/" + config::kModelDropIn;
       std::string header = fmt::format("Written by cubeid fit (config {}) from:\n", config_path);

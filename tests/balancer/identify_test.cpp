@@ -160,15 +160,14 @@ TEST(Identify, TheBalancerRunsTheExperimentAndCubeidRecoversThePlant) {
   EXPECT_GE(e.steps(), 20U);
   EXPECT_GT(max_phi_in_falls * kRadToDeg, 0.8 * cfg.identify.fall_deg) << "the falls did not fall";
 
-  // The fit cubeid runs: true phi_ddot, so no rows need leaving out after a step (--settle-ms 0).
-  // From the plant's own phi_ddot the fit is exact to ~1e-4 (tests/cubeid): 1 % is room for
-  // a row whose torque and phi_ddot straddle a command.
-  const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, {plant.gravity_m_s2, 0.7, 0, 0.02});
-  std::printf("cubeid fit of %zu rows: J %.6f kg m^2 (plant %.6f, %+.2f %%), m l %.5f kg m (plant %.5f, %+.2f %%), "
-              "C_b %.2e, C_w %.2e N m s; residual RMS %.4f rad/s^2\n",
-              fit.rows_used, fit.inertia_kg_m2.value, J, 100 * (fit.inertia_kg_m2.value / J - 1),
+  // The fit cubeid runs, on the plant's true state: exact to ~1e-4 (tests/cubeid); 1 % is room
+  // for an interval whose torque straddles a command.
+  const cubeid::DynamicsFit fit = cubeid::fit_dynamics(samples, {plant.gravity_m_s2, 0.7});
+  std::printf("cubeid fit of %zu windows: J %.6f kg m^2 (plant %.6f, %+.2f %%), m l %.5f kg m (plant %.5f, %+.2f %%), "
+              "C_b %.2e, C_w %.2e N m s; residual RMS %.4f rad/s\n",
+              fit.windows, fit.inertia_kg_m2.value, J, 100 * (fit.inertia_kg_m2.value / J - 1),
               fit.mass_distance_kg_m.value, ml, 100 * (fit.mass_distance_kg_m.value / ml - 1),
-              fit.pivot_friction_nm_s.value, fit.wheel_friction_nm_s.value, fit.residual_rms_rad_s2);
+              fit.pivot_friction_nm_s.value, fit.wheel_friction_nm_s.value, fit.residual_rms_rad_s);
   EXPECT_NEAR(fit.inertia_kg_m2.value / J, 1.0, 0.01);
   EXPECT_NEAR(fit.mass_distance_kg_m.value / ml, 1.0, 0.01);
 }

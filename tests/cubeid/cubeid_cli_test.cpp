@@ -62,10 +62,11 @@ class CubeidCli : public ::testing::Test {
 TEST_F(CubeidCli, FitsATruthLogAndWritesTheModelTable) {
   const std::string log = write_log("run.csv", 1);
   const CommandRun r = run(cubeid_ + " fit --config " + source_ + "/config/sim.toml --in " + log +
-                           " --settle-ms 0 --out " + (dir_ / "model.toml").string());
+                           " --out " + (dir_ / "model.toml").string());
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("J = Theta_K + m_w l^2 = 0.014247"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("C_K = -5e-05"), std::string::npos) << r.output;
+  // Exact but for the trapezoid rule's error over 5 ms (tests/cubeid/cubeid_test.cpp).
+  EXPECT_NE(r.output.find("J = Theta_K + m_w l^2 = 0.01425"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("C_K = -5"), std::string::npos) << r.output;
   // The table loads with the service's own loader, next to mode = "model".
   const config::Config fitted = config::parse_config(
       "[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"timer\"\n[estimator]\nmode = \"model\"\n" +
@@ -73,11 +74,11 @@ TEST_F(CubeidCli, FitsATruthLogAndWritesTheModelTable) {
       "model.toml");
   const sim::PlantParams& p = sim_.plant;
   EXPECT_NEAR(fitted.estimator.model.inertia_kg_m2,
-              p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m, 1e-7);
+              p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m, 1e-5);
   EXPECT_NEAR(fitted.estimator.model.mass_distance_kg_m,
-              p.body_mass_kg * p.body_com_distance_m + p.wheel_mass_kg * p.wheel_distance_m, 1e-6);
-  EXPECT_NEAR(fitted.estimator.model.pivot_friction_nm_s, p.pivot_friction_nm_s, 1e-7);
-  EXPECT_NEAR(fitted.estimator.model.wheel_friction_nm_s, p.wheel_friction_nm_s, 1e-7);
+              p.body_mass_kg * p.body_com_distance_m + p.wheel_mass_kg * p.wheel_distance_m, 1e-4);
+  EXPECT_NEAR(fitted.estimator.model.pivot_friction_nm_s, p.pivot_friction_nm_s, 2e-5);
+  EXPECT_NEAR(fitted.estimator.model.wheel_friction_nm_s, p.wheel_friction_nm_s, 1e-6);
 }
 
 // Without --out the table becomes the drop-in CONFIG.d/60-model.toml, which the service's loader
@@ -86,7 +87,7 @@ TEST_F(CubeidCli, WithoutOutWritesTheModelDropInBesideTheConfig) {
   const std::string log = write_log("run_dropin.csv", 1);
   const std::string main = (dir_ / "cubed.toml").string();
   fs::copy_file(source_ + "/config/sim.toml", main, fs::copy_options::overwrite_existing);
-  const CommandRun r = run(cubeid_ + " fit --config " + main + " --in " + log + " --settle-ms 0");
+  const CommandRun r = run(cubeid_ + " fit --config " + main + " --in " + log + "");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string dropin = main + ".d/60-model.toml";
   EXPECT_NE(r.output.find("Wrote " + dropin), std::string::npos) << r.output;
@@ -94,12 +95,12 @@ TEST_F(CubeidCli, WithoutOutWritesTheModelDropInBesideTheConfig) {
   ASSERT_EQ(loaded.files, (std::vector<std::string>{main, dropin}));
   const sim::PlantParams& p = sim_.plant;
   EXPECT_NEAR(loaded.estimator.model.inertia_kg_m2,
-              p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m, 1e-7);
+              p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m, 1e-5);
   EXPECT_EQ(loaded.estimator.mode, cfg_.estimator.mode);
   EXPECT_EQ(loaded.estimator.model.max_torque_nm, cfg_.estimator.model.max_torque_nm);  // the main file's
   // --no-write prints the fit and leaves the drop-in alone.
   fs::remove(dropin);
-  const CommandRun dry = run(cubeid_ + " fit --config " + main + " --in " + log + " --settle-ms 0 --no-write");
+  const CommandRun dry = run(cubeid_ + " fit --config " + main + " --in " + log + " --no-write");
   ASSERT_EQ(dry.status, 0) << dry.output;
   EXPECT_FALSE(fs::exists(dropin));
 }
@@ -122,8 +123,8 @@ TEST_F(CubeidCli, RefusesALogWithoutTheMotorColumnsNamingTheColumn) {
 
 // A recording as `cubestat --record` writes it (raw registers, estimate, status, seq, drive
 // columns): fitted as it is, with the rows the service did not publish as valid, or whose
-// motor report was stale, left out — here every tenth row is such a row and carries a garbage
-// phi_ddot that would ruin the fit if it were used.
+// motor report was stale, left out — here every 200th row is such a row and carries a garbage
+// phi_dot that would ruin the fit if it were used (each ends a window).
 TEST_F(CubeidCli, FitsACubestatRecordingAndLeavesOutInvalidAndStaleRows) {
   const auto rows = cubeid::testing::run_experiment(sim_.plant, sim_.sensors, 5'000'000, 30.0, 3);
   const std::string path = (dir_ / "recording.csv").string();
@@ -134,19 +135,20 @@ TEST_F(CubeidCli, FitsACubestatRecordingAndLeavesOutInvalidAndStaleRows) {
     uint64_t seq = 0;
     for (const auto& r : rows) {
       ++seq;
-      const bool bad = seq % 10 == 0;
-      const uint32_t status = (bad && seq % 20 == 0) ? 0x0006U : 0x1007U;  // not valid / valid, M
-      const bool fresh = !(bad && seq % 20 == 10);
-      out << r.truth.t_ns << ",0,0,0,0,0,0,0,0,0,0,0,0," << r.truth.phi << ',' << r.truth.phi_dot << ','
-          << (bad ? 1e3 : r.truth.phi_ddot) << ',' << r.truth.theta << ',' << status << ',' << seq << ','
+      const bool bad = seq % 200 == 0;
+      const uint32_t status = (bad && seq % 400 == 0) ? 0x0006U : 0x1007U;  // not valid / valid, M
+      const bool fresh = !(bad && seq % 400 == 200);
+      out << r.truth.t_ns << ",0,0,0,0,0,0,0,0,0,0,0,0," << r.truth.phi << ',' << (bad ? 1e3 : r.truth.phi_dot) << ','
+          << r.truth.phi_ddot << ',' << r.truth.theta << ',' << status << ',' << seq << ','
           << r.truth.wheel_speed << ',' << r.torque_nm << ",0," << (fresh ? 1 : 0) << '\n';
     }
   }
   const CommandRun r =
-      run(cubeid_ + " fit --config " + source_ + "/config/sim.toml --in " + path + " --settle-ms 0 --no-write");
+      run(cubeid_ + " fit --config " + source_ + "/config/sim.toml --in " + path + " --no-write");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("J = Theta_K + m_w l^2 = 0.01424"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(std::to_string(rows.size() / 10) + " left out"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("J = Theta_K + m_w l^2 = 0.01425"), std::string::npos) << r.output;
+  // Each bad row ends a run of 199 good ones: 9 whole windows of 20 samples a second.
+  EXPECT_NE(r.output.find("cubeid fit: 270 windows"), std::string::npos) << r.output;
 
   // A raw log without the estimate columns is refused, naming what is missing.
   const std::string raw_only = (dir_ / "raw.csv").string();

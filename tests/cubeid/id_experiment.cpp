@@ -11,7 +11,8 @@
 namespace cubed::cubeid::testing {
 
 std::vector<ExperimentRow> run_experiment(const sim::PlantParams& plant, const sim::SensorModelParams& sensors,
-                                          int64_t period_ns, double duration_s, uint64_t seed) {
+                                          int64_t period_ns, double duration_s, uint64_t seed,
+                                          const Observer& observe) {
   constexpr int64_t kStartNs = 10'000'000'000;  // past 2^32 ns, as cube-sim
   constexpr double kDeg = std::numbers::pi / 180.0;
   // Cycle: fall with the motor off until |phi| > 4° (~0.2 s from 0.5°), then 2.5 s of balancing
@@ -38,7 +39,12 @@ std::vector<ExperimentRow> run_experiment(const sim::PlantParams& plant, const s
     row.torque_nm = applied;
     rows.push_back(row);
 
-    const sim::Truth& t = row.truth;
+    sim::Truth t = row.truth;
+    if (observe) {
+      const logfmt::Motion seen = observe(row);
+      t.phi = seen.phi;
+      t.phi_dot = seen.phi_dot;
+    }
     if (falling && std::fabs(t.phi) > kCatchRad) {
       falling = false;
       balance_start_ns = edge_ns;

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -122,7 +123,7 @@ int run(const std::string& command, std::string& output) {
 // real-time chain makes the balancer fault as it must (stale state), and the cube falls; what was
 // recorded until then is still good (cubeid leaves out what follows).
 bool record_identification(int attempt, const std::string& balancer_config, const std::string& recording,
-                           std::string& why) {
+                           int record_s, std::string& why) {
   const std::string shm = "/cubed.opchain." + std::to_string(::getpid()) + "." + std::to_string(attempt);
   Chain chain(shm, source_dir() + "/config/sim.toml", balancer_config, true, "identify");
   if (!chain.reader || !chain.balancer) {
@@ -130,7 +131,9 @@ bool record_identification(int attempt, const std::string& balancer_config, cons
     return false;
   }
   std::string out;
-  const int status = run(std::string(CUBESTAT_EXE) + " --shm " + shm + " --record " + recording + " --duration 16", out);
+  const int status = run(std::string(CUBESTAT_EXE) + " --shm " + shm + " --record " + recording + " --duration " +
+                                   std::to_string(record_s),
+                         out);
   if (status != 0) {
     why = "cubestat --record exited " + std::to_string(status) + ": " + out + chain.logs();
     return false;
@@ -149,14 +152,19 @@ bool record_identification(int attempt, const std::string& balancer_config, cons
 
 TEST(OperatorChain, IdentifyWithTheBalancerFitWithCubeidThenRunTheModelModeLive) {
   const std::string dir = work_dir();
-  // An experiment of 12 s (2 cycles of steps and a fall) inside the 16 s recording.
+  // The README's experiment: the shipped balancer.toml's 60 s (12 cycles of steps and a fall)
+  // inside a 70 s recording. Under an emulator 12 s inside 16 s (2 cycles): the whole chain runs
+  // several times slower there, and the README's figure is the native one.
+  const bool emulated = std::getenv("CUBED_TEST_EMULATOR") != nullptr;
   const std::string balancer_config =
-      write_config_copy("config/balancer.toml", {{"duration_s", "12.0"}}, dir + "/chain_balancer.toml");
+      emulated ? write_config_copy("config/balancer.toml", {{"duration_s", "12.0"}}, dir + "/chain_balancer.toml")
+               : source_dir() + "/config/balancer.toml";
+  const int record_s = emulated ? 16 : 70;
   const std::string recording = dir + "/chain_recording.csv";
   bool recorded = false;
   for (int attempt = 1; attempt <= 4 && !recorded; ++attempt) {
     std::string why;
-    recorded = record_identification(attempt, balancer_config, recording, why);
+    recorded = record_identification(attempt, balancer_config, recording, record_s, why);
     if (!recorded) std::printf("trial %d failed: %s\n", attempt, why.c_str());
   }
   ASSERT_TRUE(recorded) << "four identification runs failed";
@@ -177,15 +185,24 @@ TEST(OperatorChain, IdentifyWithTheBalancerFitWithCubeidThenRunTheModelModeLive)
   const double true_j = p.body_inertia_kg_m2 + p.wheel_mass_kg * p.wheel_distance_m * p.wheel_distance_m;
   const double true_ml = p.body_mass_kg * p.body_com_distance_m + p.wheel_mass_kg * p.wheel_distance_m;
   const double j = fitted.estimator.model.inertia_kg_m2, ml = fitted.estimator.model.mass_distance_kg_m;
-  std::printf("fitted J %.6f kg m^2 (plant %.6f, %+.1f %%), m l %.5f kg m (plant %.5f, %+.1f %%)\n", j, true_j,
-              100 * (j / true_j - 1), ml, true_ml, 100 * (ml / true_ml - 1));
-  // From the estimator's phi_ddot in closed loop over 7-12 s. The closed loop's torque follows
-  // the estimate's own errors, which biases J high: measured +6.5 to +8.9 % on x86 and +11.3 %
-  // under qemu (aarch64), m l within 2 %. The bound is the chain's (a model good enough to
-  // balance on), not the fit's accuracy: that is cubeid_test's, against known parameters
-  // (J within 0.4 % there).
-  EXPECT_NEAR(j / true_j, 1.0, 0.15);
-  EXPECT_NEAR(ml / true_ml, 1.0, 0.10);
+  // The fit's own standard errors, from its report ("J = ... = value +- error kg m^2").
+  const auto stated_error = [&](const std::string& label) {
+    const std::size_t at = fit_output.find(label);
+    const std::size_t pm = at == std::string::npos ? at : fit_output.find("+- ", at);
+    return pm == std::string::npos ? 0.0 : std::stod(fit_output.substr(pm + 3));
+  };
+  const double se_j = stated_error("J = Theta_K"), se_ml = stated_error("m l = m_K");
+  std::printf("fitted J %.6f +- %.6f kg m^2 (plant %.6f, %+.2f %%, %+.1f standard errors), m l %.5f +- %.5f kg m "
+              "(plant %.5f, %+.2f %%, %+.1f standard errors)\n",
+              j, se_j, true_j, 100 * (j / true_j - 1), se_j > 0 ? (j - true_j) / se_j : 0.0, ml, se_ml, true_ml,
+              100 * (ml / true_ml - 1), se_ml > 0 ? (ml - true_ml) / se_ml : 0.0);
+  // From the estimator's state in closed loop (the balancer's torque follows the estimate's own
+  // errors). Regressed on the estimated phi_ddot sample by sample, J came out 6.5-11 % high here;
+  // integrated over windows, within 2 % (docs/calibration.md, "What to expect").
+  EXPECT_NEAR(j / true_j, 1.0, 0.02);
+  EXPECT_NEAR(ml / true_ml, 1.0, 0.02);
+  EXPECT_GT(se_j, 0.0) << fit_output;
+  EXPECT_GT(se_ml, 0.0) << fit_output;
 
   // Step 3: the model mode with the fitted table, live.
   std::map<std::string, std::string> model_keys = {{"mode", "\"model\""}};
