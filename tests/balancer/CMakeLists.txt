@@ -62,3 +62,9 @@ cubed_add_gtest(NAME balancer_safe_off_binary_test SOURCES safe_off_binary_test.
 target_compile_definitions(balancer_safe_off_binary_test PRIVATE CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>")
 add_dependencies(balancer_safe_off_binary_test cube-balancer)
 cubed_tests_spawn(balancer_safe_off_binary_test)
+# cube-balancer-lqr, the shipped binary: --model, --write, and its refusals.
+cubed_add_gtest(NAME balancer_lqr_cli_test SOURCES lqr_cli_test.cpp LIBS cubed_balancer cubed_test_support TIMEOUT 60)
+target_compile_definitions(balancer_lqr_cli_test PRIVATE CUBE_BALANCER_LQR_EXE="$<TARGET_FILE:cube-balancer-lqr>"
+                           CUBE_BALANCER_EXE="$<TARGET_FILE:cube-balancer>")
+add_dependencies(balancer_lqr_cli_test cube-balancer-lqr cube-balancer)
+cubed_tests_spawn(balancer_lqr_cli_test)
