@@ -379,6 +379,10 @@ cube-bridge)
 
 cube-balancer-lqr|cube-sim|cube-replay)
   rewrite_args "$@"
+  # --write puts the gains beside the default /etc/cubed/balancer.toml: the scratch root's.
+  if [[ $me == cube-balancer-lqr ]] && has --write && ! has --balancer-config; then
+    args+=(--balancer-config "$RT_ROOT/etc/cubed/balancer.toml")
+  fi
   exec "$(tool_path "$me")" "${args[@]}" ;;
 
 *) die "not a faked command" ;;
