@@ -19,7 +19,7 @@
 namespace cubed::cubestat {
 
 struct ChannelRow {
-  std::string name;                // "/cubed.command"
+  std::string name;                // "/cubed.state.command"
   std::string kind;                // "state", "MOTORCMD", ...
   std::string role;                // what it carries, for a reader who does not know the kinds
   bool present = false;            // mapped and valid

@@ -95,6 +95,7 @@ nlohmann::ordered_json json_report(const shm::SegmentReader& reader, const Snaps
   j["stale"] = is_stale(snap.live);
   j["verdict"] = verdict_name(snap.verdict);
   j["healthy"] = snap.verdict == Verdict::ok;
+  j["recent"] = {{"samples", snap.recent_samples}, {"polled", snap.recent_polled}};
   j["liveness"] = liveness_name(snap.live.liveness);
   j["age_ns"] = snap.live.age_ns >= 0 ? nlohmann::ordered_json(snap.live.age_ns) : nlohmann::ordered_json(nullptr);
   j["edge_time_ns"] = have_sample ? nlohmann::ordered_json(s.edge_time_ns) : nlohmann::ordered_json(nullptr);

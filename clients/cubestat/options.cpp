@@ -42,9 +42,11 @@ COLUMNS (default and --once; the table fits 80 columns, --wide adds the ones mar
 * theta_deg  tilt towards the sensor z axis, degrees
   status     the letters of the set status bits (below), "+" for a set bit without a
              letter; --wide: every letter position and the whole mask in hex
-  state      ok | INVALID (latest sample not valid: faulted or warming up) |
-             STARTING (no sample yet) | STALE (no new sample within 2 periods) |
-             BUSY (writer died mid-write) | STOPPED (writer shut down)
+  state      ok | POLLED (valid, but most of the last 40 samples came without a
+             data-ready edge, E: the line does not fire; check [data_ready] chip and
+             line, and the wire) | INVALID (latest sample not valid: faulted or
+             warming up) | STARTING (no sample yet) | STALE (no new sample within 2
+             periods) | BUSY (writer died mid-write) | STOPPED (writer shut down)
   wk99_us    wake-up latency (data-ready edge to the loop running), p99 of the last
 * wkmax_us   second, and its maximum, microseconds
   pr99_us    processing time (wake-up to published), p99 and maximum of the last
@@ -65,7 +67,8 @@ JSON (--json, one object per line; --once --json prints exactly one)
   seq, rate_hz, phi_rad, phi_dot_rad_s, phi_ddot_rad_s2, theta_rad, wheel_speed_rad_s,
   motor_torque_nm, drive_fresh (the motor driver's report, M), status (the mask),
   status_hex, status_letters, valid, stale (true when no new sample is coming: stale,
-  busy, stopped or starting), verdict (the state column), healthy, liveness, age_ns,
+  busy, stopped or starting), verdict (the state column), healthy, recent {samples,
+  polled} (the last 40 samples and how many had E), liveness, age_ns,
   edge_time_ns, publish_time_ns, missed_edges, writer {state, pid, generation,
   period_ns, flags [rt_degraded, simulated, model_estimator, idle_states_allowed (the
   writer could not hold /dev/cpu_dma_latency)]}, rate_window {window_ns, periods, rate_hz, period_mean_ns,
@@ -169,9 +172,11 @@ CONTROLLER
 
 EXIT STATUS
   0  healthy: the writer is running, a new sample arrived within 2 nominal periods,
-     and the latest sample has the V (valid) bit.
+     the latest sample has the V (valid) bit, and at most half of the last 40 came
+     without a data-ready edge.
   1  stale or faulted: no new sample within 2 periods, the writer stopped or died
-     mid-write, no sample yet, or the latest sample is not valid. In interval mode and
+     mid-write, no sample yet, the latest sample is not valid, or the data-ready line
+     does not fire (POLLED). In interval mode and
      with --watch, the exit status is the worst seen over the whole run (a single bad
      line makes it 1), also when Ctrl-C ends it. With --record: 1 if any sample was lost.
   2  usage or segment error: bad command line, no such segment, not readable, ABI

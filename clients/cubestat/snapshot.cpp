@@ -1,9 +1,27 @@
 #include "snapshot.hpp"
 
 #include <cubed/shm/clock.hpp>
+#include <cubed/shm/ring_cursor.hpp>
 #include <cubed/shm/segment_error.hpp>
 
 namespace cubed::cubestat {
+namespace {
+
+// Reads the ring's samples up to `latest` (at most kRecentSamples) and counts the polled ones.
+void count_recent(const shm::SegmentReader& reader, uint64_t latest, Snapshot& s) noexcept {
+  const uint64_t first = latest > kRecentSamples ? latest - kRecentSamples + 1 : 1;
+  shm::RingCursor cursor = reader.ring_cursor_from(first);
+  shm::RingSample sample{};
+  for (uint32_t i = 0; i < 2 * kRecentSamples && cursor.next_seq() <= latest; ++i) {
+    const shm::RingNext next = cursor.next(sample);
+    if (next.status == shm::RingStatus::none_yet) break;
+    if (next.status != shm::RingStatus::sample) continue;
+    ++s.recent_samples;
+    if (sample.state.status & shm::kEdgeMissed) ++s.recent_polled;
+  }
+}
+
+}  // namespace
 
 Snapshot take_snapshot(const shm::SegmentReader& reader) noexcept {
   Snapshot s;
@@ -21,6 +39,8 @@ Snapshot take_snapshot(const shm::SegmentReader& reader) noexcept {
       s.verdict = s.state_ok && (s.state.status & shm::kValid) ? Verdict::ok : Verdict::invalid;
       break;
   }
+  if (s.state_ok && s.state.sample_seq > 0) count_recent(reader, s.state.sample_seq, s);
+  if (s.verdict == Verdict::ok && 2 * s.recent_polled > s.recent_samples) s.verdict = Verdict::polled;
   return s;
 }
 
@@ -38,6 +58,7 @@ bool follow_restart(shm::SegmentReader& reader, const Snapshot& snap) {
 const char* verdict_name(Verdict v) noexcept {
   switch (v) {
     case Verdict::ok: return "ok";
+    case Verdict::polled: return "POLLED";
     case Verdict::invalid: return "INVALID";
     case Verdict::starting: return "STARTING";
     case Verdict::stale: return "STALE";

@@ -11,6 +11,8 @@ namespace cubed::cubestat {
 // Why the state is or is not healthy, worst last. Exit status: ok -> 0, all others -> 1.
 enum class Verdict : uint8_t {
   ok,        // running, and the latest sample has Status::kValid
+  polled,    // running and valid, but most recent samples came without a data-ready edge
+             // (kEdgeMissed): the line does not fire (wrong [data_ready] chip or line, a wire)
   invalid,   // running, but the latest sample is not valid (faulted, warming up)
   starting,  // the writer has published no sample yet
   stale,     // no new sample within 2 nominal periods (writer hangs or died)
@@ -26,8 +28,15 @@ struct Snapshot {
   bool stats_ok = false;   // `stats` is a consistent read
   shm::LivenessReport live{};
   shm::WriterState writer_state{};
+  // Of the last kRecentSamples samples in the ring (fewer just after a start), how many were
+  // read and how many of them polled for want of an edge.
+  uint32_t recent_samples = 0, recent_polled = 0;
   Verdict verdict = Verdict::starting;
 };
+
+// 0.2 s at 200 Hz. More than half of them polled makes the verdict `polled`: an edge lost now and
+// then (a fault the loop rides through, counted in missed_edges) does not.
+inline constexpr uint32_t kRecentSamples = 40;
 
 [[nodiscard]] Snapshot take_snapshot(const shm::SegmentReader& reader) noexcept;
 

@@ -76,6 +76,10 @@ std::string frame_text(const shm::SegmentReader& reader, const Snapshot& snap, c
   const RateStats rate = rate_over_window(reader.segment(), s.sample_seq, opt.window_ns);
   const std::string age = snap.live.age_ns >= 0 ? fmt::format("{:.1f} ms", static_cast<double>(snap.live.age_ns) / 1e6) : "-";
   line(f, fmt::format("sample {}  age {}  state {}", s.sample_seq, age, verdict_name(snap.verdict)));
+  if (snap.verdict == Verdict::polled)
+    line(f, fmt::format("NO DATA-READY EDGES: {} of the last {} samples polled (check [data_ready] chip and line, "
+                        "the wire)",
+                        snap.recent_polled, snap.recent_samples));
   if (rate.periods > 0)
     line(f, fmt::format("rate {:.2f} Hz over {:.1f} s; period us: mean {:.1f} min {:.1f} max {:.1f} sd {:.1f}",
                         rate.rate_hz, static_cast<double>(opt.window_ns) / 1e9, rate.period_mean_ns / 1e3,

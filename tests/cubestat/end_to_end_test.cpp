@@ -2,8 +2,12 @@
 // LSM9DS0 bus, timerfd data-ready) publishing into its own segment. Asserts what holds on a
 // loaded CI machine without real-time priority: samples arrive, the recorder gets a
 // consecutive run of them with nothing lost, the rate is roughly 200 Hz, and when the
-// service exits the segment is gone (exit status 2).
+// service exits the segment is gone (exit status 2). And a data-ready line that never fires is
+// not called healthy.
+#include <signal.h>
+
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <thread>
@@ -85,6 +89,41 @@ TEST(CubestatEndToEnd, ReadsAndRecordsTheRealService) {
   EXPECT_EQ(done.exit_status, 0) << done.err;
   const Output after = run({"--shm", name, "--once"});
   EXPECT_EQ(after.exit_status, 2) << "the service removed its segment: " << after.out;
+}
+
+// The dead data-ready line of a bring-up, on the real service: every edge lost (as a wrong
+// [data_ready] line or a broken wire loses them), set by a drop-in as an operator would. cubed
+// polls and publishes valid samples; `cubestat --once` must not call that healthy.
+TEST(CubestatEndToEnd, ADeadDataReadyLineIsNotHealthy) {
+  const std::string name = unique_name("deadline");
+  boost::interprocess::shared_memory_object::remove(name.c_str());
+  const std::string dir =
+      std::string(std::getenv("CUBED_BINARY_DIR") ? std::getenv("CUBED_BINARY_DIR") : "/tmp") + "/cubestat_dead_line";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/cubed.toml.d");
+  std::filesystem::copy_file(CUBED_SIM_CONFIG, dir + "/cubed.toml");
+  std::ofstream(dir + "/cubed.toml.d/90-dead-line.toml") << "[data_ready]\ndrop_every_nth = 1\n";
+  Child cubed(CUBED_SERVICE_BINARY, {"--config", dir + "/cubed.toml", "--shm", name, "--allow-non-rt", "--cycles", "1000"});
+  nlohmann::json seen;
+  int status = -1;
+  for (int i = 0; i < 100; ++i) {  // until 40 samples are in the ring
+    const Output o = run({"--shm", name, "--once", "--json"});
+    if (o.exit_status != 2) {
+      seen = nlohmann::json::parse(o.out);
+      status = o.exit_status;
+      if (!seen.at("seq").is_null() && seen.at("seq").get<uint64_t>() > 60) break;
+    }
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_TRUE(seen.is_object() && !seen.at("seq").is_null()) << "cubed did not come up: " << cubed.finish(5000).err;
+  EXPECT_TRUE(seen.at("valid").get<bool>()) << seen.dump() << ": the polled samples are good ones";
+  EXPECT_EQ(seen.at("verdict"), "POLLED") << seen.dump();
+  EXPECT_EQ(status, 1) << seen.dump();
+  EXPECT_GT(seen.at("recent").at("polled").get<int>(), 20) << seen.dump();
+  const Output watch = run_in_pty({"--shm", name, "--watch"}, 600, SIGINT);
+  EXPECT_NE(watch.out.find("NO DATA-READY EDGES"), std::string::npos) << watch.out << watch.err;
+  cubed.finish(60'000);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -73,6 +73,34 @@ TEST(CubestatExit, FaultedStateIsOne) {
   EXPECT_TRUE(contains(o.out, " 1I      INVALID ")) << o.out;
 }
 
+// A data-ready line that never fires: cubed polls on its own clock and every sample is valid,
+// with E. That is not healthy: the bring-up check must fail, and say why.
+TEST(CubestatExit, SamplesWithoutDataReadyEdgesAreOneAndSaySo) {
+  FixedSegment seg("polled");
+  for (uint64_t seq = 401; seq <= 440; ++seq)
+    publish_sample(seg.writer, seq, seg.first_edge_ns + static_cast<int64_t>(seq - 1) * kGrid, kHealthy | shm::kEdgeMissed);
+  const Output o = run({"--shm", seg.name, "--once"});
+  EXPECT_EQ(o.exit_status, 1) << o.out << o.err;
+  EXPECT_TRUE(contains(o.out, "POLLED")) << o.out;
+  const Output j = run({"--shm", seg.name, "--once", "--json"});
+  EXPECT_EQ(j.exit_status, 1) << j.out << j.err;
+  EXPECT_TRUE(contains(j.out, "\"verdict\":\"POLLED\"")) << j.out;
+  EXPECT_TRUE(contains(j.out, "\"recent\":{\"samples\":40,\"polled\":40}")) << j.out;
+}
+
+// An edge lost now and then (the loop polls that one and goes on) stays healthy.
+TEST(CubestatExit, AnEdgeLostNowAndThenIsHealthy) {
+  FixedSegment seg("onelost");
+  for (uint64_t seq = 401; seq <= 440; ++seq) {
+    const uint32_t status = seq % 10 == 0 ? kHealthy | shm::kEdgeMissed : kHealthy;
+    publish_sample(seg.writer, seq, seg.first_edge_ns + static_cast<int64_t>(seq - 1) * kGrid, status);
+  }
+  const Output j = run({"--shm", seg.name, "--once", "--json"});
+  EXPECT_EQ(j.exit_status, 0) << j.out << j.err;
+  EXPECT_TRUE(contains(j.out, "\"verdict\":\"ok\"")) << j.out;
+  EXPECT_TRUE(contains(j.out, "\"recent\":{\"samples\":40,\"polled\":4}")) << j.out;
+}
+
 TEST(CubestatExit, StoppedWriterIsOne) {
   FixedSegment seg("stopped");
   seg.writer.mark_stopped();
