@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <filesystem>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -12,6 +13,7 @@
 
 #include <cubed/shm/names.hpp>
 
+#include "config/config.hpp"
 #include "config/config_error.hpp"
 #include "config/config_file.hpp"
 #include "config/config_layers.hpp"
@@ -221,6 +223,46 @@ void check_hardware_against_limits(TableReader& actuator, const HardwareParams& 
                " (a stuck speed reading would never be found)");
 }
 
+// One pin, one use: a line driven as the enable, the brake or the heartbeat is no other's,
+// neither the balancer's own other outputs nor cubed's data-ready input ([data_ready] of the
+// cubed.toml beside this file, when there is one: /etc/cubed/cubed.toml). A chip is compared by
+// its name as written, "/dev/" left out: "gpiochip0" and "/dev/gpiochip0" are one chip.
+std::string chip_name(const std::string& chip) { return chip.rfind("/dev/", 0) == 0 ? chip.substr(5) : chip; }
+
+struct PinUse {
+  std::string key;  // the balancer's key, or cubed's file and key
+  std::string chip;
+  int64_t line;
+};
+
+void check_pins(TableReader& actuator, const HardwareParams& h, const std::string& balancer_path) {
+  std::vector<PinUse> uses = {{"enable_line", h.enable_chip, h.enable_line},
+                              {"brake_line", h.brake_chip, h.brake_line}};
+  if (h.heartbeat_line >= 0) uses.push_back({"heartbeat_line", h.heartbeat_chip, h.heartbeat_line});
+  const std::string cubed_path = (std::filesystem::path(balancer_path).parent_path() / "cubed.toml").string();
+  std::error_code ec;
+  if (std::filesystem::exists(cubed_path, ec)) {
+    try {
+      const config::Config cubed = config::load_config(cubed_path);
+      if (cubed.data_ready.kind == config::DataReadyParams::Kind::gpio)
+        uses.push_back({cubed_path + "'s data_ready.line (cubed's data-ready input)", cubed.data_ready.chip,
+                        cubed.data_ready.line});
+    } catch (const std::exception&) {
+      // cubed's own file, for cubed --check-config to judge: nothing to compare against.
+    }
+  }
+  TableReader t = actuator.table("hardware");
+  for (std::size_t j = 1; j < uses.size(); ++j)
+    for (std::size_t i = 0; i < j; ++i)
+      if (uses[i].line == uses[j].line && chip_name(uses[i].chip) == chip_name(uses[j].chip)) {
+        const bool ours = j < 2 || uses[j].key.rfind("heartbeat", 0) == 0;
+        const PinUse& blamed = ours ? uses[j] : uses[i];
+        const PinUse& other = ours ? uses[i] : uses[j];
+        t.fail(blamed.key, std::to_string(blamed.line),
+               fmt::format("expected a line other than {} ({} line {}): one pin, one use", other.key, other.chip, other.line));
+      }
+}
+
 // --safe-off's reading (balancer_config.hpp, SafeOffConfig): each key on its own.
 constexpr int kMaxDroppedLines = 32;
 
@@ -309,7 +351,10 @@ BalancerConfig read(const toml::table& root_table, const std::string& name) {
   actuator.choice("kind", c.actuator,
                   {{"simulator", BalancerConfig::ActuatorKind::simulator}, {"hardware", BalancerConfig::ActuatorKind::hardware}});
   read_hardware(actuator, c.hardware, c.actuator == BalancerConfig::ActuatorKind::hardware);
-  if (c.actuator == BalancerConfig::ActuatorKind::hardware) check_hardware_against_limits(actuator, c.hardware, c.limits);
+  if (c.actuator == BalancerConfig::ActuatorKind::hardware) {
+    check_hardware_against_limits(actuator, c.hardware, c.limits);
+    check_pins(actuator, c.hardware, name);
+  }
   actuator.finish();
   root.finish();
   check_channel_names(c);

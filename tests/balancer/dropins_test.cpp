@@ -1,5 +1,6 @@
 // balancer.toml's drop-ins (balancer.toml.d/*.toml), read as cubed.toml's are: by the balancer,
 // by its --safe-off (which must see pins a drop-in moved), and by cube-bridge for bridge.toml.
+// And the pins the merged file drives: one pin, one use, cubed's data-ready input included.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -94,6 +95,50 @@ TEST(BalancerDropins, AKindLeftOutWhereALineWasLostIsTheCube) {
   const balancer::SafeOffConfig c = balancer::read_safe_off_config(d.main());
   EXPECT_TRUE(c.hardware);
   EXPECT_FALSE(c.problems.empty());
+}
+
+constexpr const char* kHardware =
+    "[actuator]\nkind = \"hardware\"\n[actuator.hardware]\nwheel_speed_path = \"/sys/bus/x/speed\"\n"
+    "enable_chip = \"gpiochip0\"\nenable_line = 22\nbrake_chip = \"gpiochip0\"\nbrake_line = 27\n";
+
+std::string refusal(const std::string& path) {
+  try {
+    (void)balancer::load_balancer_config(path);
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(BalancerPins, TheEnableTheBrakeAndTheHeartbeatAreThreeLines) {
+  const ConfigDir d("pins");
+  d.write("balancer.toml", kHardware);
+  EXPECT_EQ(refusal(d.main()), "") << "22 and 27";
+  const std::string same = d.write("70-brake.toml", "[actuator.hardware]\nbrake_chip = \"/dev/gpiochip0\"\nbrake_line = 22\n");
+  std::string why = refusal(d.main());
+  EXPECT_NE(why.find("actuator.hardware.brake_line"), std::string::npos) << why;
+  EXPECT_NE(why.find("enable_line"), std::string::npos) << why;
+  EXPECT_NE(why.find("one pin, one use"), std::string::npos) << why;
+  fs::remove(same);
+  d.write("70-heartbeat.toml", "[actuator.hardware]\nheartbeat_chip = \"gpiochip0\"\nheartbeat_line = 27\n");
+  why = refusal(d.main());
+  EXPECT_NE(why.find("actuator.hardware.heartbeat_line"), std::string::npos) << why;
+  EXPECT_NE(why.find("brake_line"), std::string::npos) << why;
+}
+
+// cubed.toml beside balancer.toml (as in /etc/cubed): its data-ready input is not an output.
+TEST(BalancerPins, CubedsDataReadyLineIsNotAnOutput) {
+  const ConfigDir d("pins_cubed");
+  d.write("balancer.toml", std::string(kHardware) + "heartbeat_line = 17\n");
+  EXPECT_EQ(refusal(d.main()), "") << "no cubed.toml here: nothing to compare with";
+  const std::string cubed = (d.dir / "cubed.toml").string();
+  std::ofstream(cubed) << "[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"gpio\"\nchip = \"gpiochip0\"\nline = 17\n";
+  const std::string why = refusal(d.main());
+  EXPECT_NE(why.find("actuator.hardware.heartbeat_line"), std::string::npos) << why;
+  EXPECT_NE(why.find(cubed + "'s data_ready.line"), std::string::npos) << why;
+  // On another chip it is another pin.
+  std::ofstream(cubed) << "[bus]\nkind = \"fake\"\n[data_ready]\nkind = \"gpio\"\nchip = \"gpiochip1\"\nline = 17\n";
+  EXPECT_EQ(refusal(d.main()), "");
 }
 
 }  // namespace
