@@ -117,10 +117,25 @@ class RunAsUnit : public ::testing::Test {
     base_id_ = free_ids();
     ASSERT_NE(base_id_, 0u) << "no free numeric ids in 61100..62000";
     unit_ = read_unit(source_dir() + "/systemd/cubed.service.in");
-    dir_ = binary_dir() + "/tests/systemd/run_as_unit." + std::to_string(getpid());
-    fs::create_directories(dir_);
-    fs::permissions(dir_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                              fs::perms::others_read | fs::perms::others_exec);
+    // Outside the checkout: a checkout in a directory other users cannot enter (root's home,
+    // mode 0700) would keep the unit's user from cubed and its config. What that user runs is
+    // copied here: cubed with its simulated-hardware plug-in (looked for beside the executable)
+    // and cubestat.
+    dir_ = (fs::temp_directory_path() / ("cubed.run_as_unit." + std::to_string(getpid()))).string();
+    fs::remove_all(dir_);
+    const fs::perms world_readable = fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                     fs::perms::others_read | fs::perms::others_exec;
+    fs::create_directories(dir_ + "/bin");
+    fs::permissions(dir_, world_readable);
+    fs::permissions(dir_ + "/bin", world_readable);
+    const fs::path cubed_exe(CUBED_EXE);
+    for (const fs::path& file : {cubed_exe, cubed_exe.parent_path() / "cubed-sim-hardware.so", fs::path(CUBESTAT_EXE)}) {
+      ASSERT_TRUE(fs::exists(file)) << file;
+      fs::copy_file(file, dir_ + "/bin/" + file.filename().string(), fs::copy_options::overwrite_existing);
+      fs::permissions(dir_ + "/bin/" + file.filename().string(), world_readable);
+    }
+    cubed_ = dir_ + "/bin/" + cubed_exe.filename().string();
+    cubestat_ = dir_ + "/bin/" + fs::path(CUBESTAT_EXE).filename().string();
     // RuntimeDirectory=, as systemd makes it: owned by the service's user, the unit's mode, and
     // named to the service by $RUNTIME_DIRECTORY (where cubed keeps its writer lock).
     ASSERT_TRUE(unit_.count("RuntimeDirectory")) << "the unit gives cubed no directory for its lock";
@@ -184,7 +199,7 @@ class RunAsUnit : public ::testing::Test {
     // LimitRTPRIO= / LimitMEMLOCK= raise limits this sandbox may not raise (no CAP_SYS_RESOURCE);
     // the unit's CAP_SYS_NICE and CAP_IPC_LOCK make cubed independent of both, so the lower
     // limits here are only stricter than the unit.
-    return cmd + " -- " + prefix + CUBED_EXE + " --config " + config_;
+    return cmd + " -- " + prefix + cubed_ + " --config " + config_;
   }
 
   void start_service(const std::string& prefix = "") {
@@ -245,13 +260,13 @@ class RunAsUnit : public ::testing::Test {
     const std::string id = std::to_string(uid);
     return run_command("setpriv --reuid=" + id + " --regid=" + id +
                        (in_service_group ? " --groups=" + std::to_string(service_id()) : std::string(" --clear-groups")) +
-                       " -- " + CUBESTAT_EXE + " --shm " + name_ + " --writer " + std::to_string(service_id()) +
+                       " -- " + cubestat_ + " --shm " + name_ + " --writer " + std::to_string(service_id()) +
                        " --once --json");
   }
 
   std::map<std::string, std::vector<std::string>> unit_;
   uid_t base_id_ = 0;
-  std::string dir_, run_dir_, name_, config_, log_;
+  std::string dir_, run_dir_, name_, config_, log_, cubed_, cubestat_;
   pid_t pid_ = -1;
 };
 
