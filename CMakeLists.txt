@@ -103,6 +103,10 @@ install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} OPTIONAL)
 # The README links to docs/: install them beside it, so the links hold on the cube.
 file(GLOB CUBED_DOC_PAGES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
 install(FILES ${CUBED_DOC_PAGES} DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs OPTIONAL)
+# ... and to the balancer's hardware and safety manual and the segment's contract, which the
+# README, balancer.toml and the tools' --help point to, at the same relative paths.
+install(FILES clients/balancer/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/clients/balancer OPTIONAL)
+install(FILES shm/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/shm OPTIONAL)
 
 # The cubed::shm package (cubedConfig.cmake, exported targets) is installed by shm/CMakeLists.txt.
 

@@ -55,7 +55,8 @@ expect "$work/cubed.list" /usr/bin/cubed /usr/bin/cubestat /usr/bin/cube-balance
   /usr/lib/sysusers.d/cube-bridge.conf /usr/share/doc/cubed/docs/foxglove-layout.json /usr/share/doc/cubed/docs/calibration.md \
   /usr/lib/systemd/system/cubed.service /usr/lib/systemd/system/cube-balancer.service \
   /usr/lib/sysusers.d/cubed.conf /usr/lib/udev/rules.d/60-cubed.rules \
-  /usr/share/doc/cubed/copyright /usr/share/doc/cubed/changelog.Debian.gz /usr/share/doc/cubed/README.md
+  /usr/share/doc/cubed/copyright /usr/share/doc/cubed/changelog.Debian.gz /usr/share/doc/cubed/README.md \
+  /usr/share/doc/cubed/clients/balancer/README.md /usr/share/doc/cubed/shm/README.md
 for tool in cubed cubestat cube-balancer cube-balancer-lqr cube-bridge cubecal cubeid cube-sim cube-replay; do
   expect "$work/cubed.list" "/usr/share/man/man1/$tool.1.gz" "/usr/share/bash-completion/completions/$tool"
 done
