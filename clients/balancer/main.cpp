@@ -153,7 +153,7 @@ int main(int argc, char** argv) {
       "nothing in the PWM or the GPIO lines does (they keep their last state): the unit's\n"
       "ExecStopPost= runs --safe-off after every exit, and WatchdogSec= kills a hung loop\n"
       "(WATCHDOG=1 is sent only while the loop's cycles advance). For a stopped Pi, see the\n"
-      "heartbeat line in clients/balancer/README.md.\n"
+      "heartbeat line in /usr/share/doc/cubed/clients/balancer/README.md.\n"
       "On the cube ([actuator] kind = \"hardware\"): every motor-off (idle, a fault, a stop, the\n"
       "exit) puts the brake at [actuator.hardware] brake_safe; only the jump-up's brake phase\n"
       "engages it whatever that says. A wheel speed reading that has not changed for\n"

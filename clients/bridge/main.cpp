@@ -88,7 +88,8 @@ constexpr const char* kDescription =
     "is, and motor_enabled, brake, torque (and the command's and driver's likewise) are null,\n"
     "not the dead controller's last \"motor on\".\n\n"
     "If cubed is not running yet, it waits, looking for the segment once a second; when cubed\n"
-    "restarts, it maps the new segment and goes on (clients stay connected). A controller or\n"
+    "restarts, it maps the new segment and goes on, its clients connected. Under its systemd\n"
+    "unit (PartOf=cubed.service) it is restarted with cubed instead, and clients reconnect. A controller or\n"
     "driver that is gone or stopped is looked for once a second: a restarted one is followed.\n\n"
     "Exit status: 0 after SIGTERM/SIGINT (--check-config: the file is valid); 1 the address\n"
     "cannot be bound, or another failure; 2 usage or configuration error.";

@@ -1,9 +1,9 @@
 #pragma once
 // The two messages between a controller and the motor driver, each carried by its own
 // Channel<T> (channel.hpp):
-//   MotorCommand  controller -> driver  (cube-balancer writes "/cubed.command"; the simulated
+//   MotorCommand  controller -> driver  (cube-balancer writes "<state>.command"; the simulated
 //                 driver inside cubed reads it; a real driver would get the same over its bus)
-//   MotorReport   driver -> controller  (the simulated driver writes "/cubed.motor": the wheel
+//   MotorReport   driver -> controller  (the motor driver writes "<state>.motor": the wheel
 //                 speed as a real driver reports it to the controller, not through cubed's state)
 // Both carry their own write time: the reader's watchdog judges freshness from it (the clock is
 // CLOCK_MONOTONIC, shared by processes on one machine). Bump kChannelVersion on any change.
@@ -14,8 +14,9 @@
 
 namespace cubed::shm {
 
-inline constexpr const char* kDefaultCommandChannel = "/cubed.command";
-inline constexpr const char* kDefaultMotorChannel = "/cubed.motor";
+// The names derived from the default state segment, "/cubed.state" ([shm] name).
+inline constexpr const char* kDefaultCommandChannel = "/cubed.state.command";
+inline constexpr const char* kDefaultMotorChannel = "/cubed.state.motor";
 // The user cube-balancer runs as (systemd/cubed.sysusers.conf, in group cubed): the one writer
 // of the command channel, and on the cube (its hardware actuator) of the motor report. On the
 // simulated cube cubed itself writes the motor report: its readers there are cubed (itself)
