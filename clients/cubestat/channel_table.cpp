@@ -76,7 +76,11 @@ struct Probe {
     const shm::ChannelView<T> seen = watch.read(now_ns);
     ChannelRow row = empty_row(watch.name(), kind_text(T::kChannelKind), role);
     const shm::ChannelReader<T>* reader = watch.reader();
-    if (reader == nullptr) return row;
+    if (reader == nullptr) {
+      row.refused = watch.refused();
+      if (!row.refused.empty()) row.writer_user = owner_of(watch.name());
+      return row;
+    }
     const shm::ChannelHeader& h = reader->header();
     if (h.generation != owner_generation) {
       owner_generation = h.generation;
@@ -150,7 +154,9 @@ std::vector<std::string> channel_lines(const std::vector<ChannelRow>& rows) {
                             "rate Hz", "age ms"));
   for (const ChannelRow& r : rows) {
     if (!r.present) {
-      out.push_back(fmt::format("{:<23} {:<8} {:<21} {:<8} {:>8} {:>7}", cut_front(r.name, 23), r.kind, "-", "absent", "-", "-"));
+      const bool refused = !r.refused.empty();
+      out.push_back(fmt::format("{:<23} {:<8} {:<21} {:<8} {:>8} {:>7}", cut_front(r.name, 23), r.kind,
+                                refused ? cut(r.writer_user, 21) : "-", refused ? "REFUSED" : "absent", "-", "-"));
       continue;
     }
     const std::string writer = cut(fmt::format("{} ({})", r.writer_user, r.writer_pid), 21);
@@ -158,6 +164,8 @@ std::vector<std::string> channel_lines(const std::vector<ChannelRow>& rows) {
     const std::string age = r.age_ns ? fmt::format("{:.1f}", static_cast<double>(*r.age_ns) / 1e6) : "-";
     out.push_back(fmt::format("{:<23} {:<8} {:<21} {:<8} {:>8} {:>7}", cut_front(r.name, 23), r.kind, writer, r.writer, rate, age));
   }
+  for (const ChannelRow& r : rows)
+    if (!r.present && !r.refused.empty()) out.push_back("refused: " + r.refused);
   return out;
 }
 
@@ -171,7 +179,8 @@ nlohmann::ordered_json channels_json(const std::vector<ChannelRow>& rows) {
     j["present"] = r.present;
     j["writer_user"] = r.present ? nlohmann::ordered_json(r.writer_user) : nlohmann::ordered_json();
     j["writer_pid"] = r.present ? nlohmann::ordered_json(r.writer_pid) : nlohmann::ordered_json();
-    j["writer"] = r.present ? r.writer : "absent";
+    j["writer"] = r.present ? r.writer : (r.refused.empty() ? "absent" : "refused");
+    j["refused"] = r.refused.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(r.refused);
     j["rate_hz"] = r.rate_hz ? nlohmann::ordered_json(*r.rate_hz) : nlohmann::ordered_json();
     j["age_ns"] = r.age_ns ? nlohmann::ordered_json(*r.age_ns) : nlohmann::ordered_json();
     j["messages"] = r.messages;

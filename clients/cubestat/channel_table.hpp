@@ -29,6 +29,7 @@ struct ChannelRow {
   std::optional<double> rate_hz;   // publishes per second since the last look
   std::optional<int64_t> age_ns;   // now - newest message's own time
   uint64_t messages = 0;           // publishes since the writer created it
+  std::string refused;             // not present although something has the name: why (its owner)
 };
 
 class ChannelTable {
@@ -51,7 +52,8 @@ class ChannelTable {
   std::unique_ptr<Probes> probes_;
 };
 
-// The table as text: a header line and one line per channel, each at most 80 columns.
+// The table as text: a header line and one line per channel, each at most 80 columns; then, per
+// refused channel, a line with the reason (an untrusted writer named).
 [[nodiscard]] std::vector<std::string> channel_lines(const std::vector<ChannelRow>& rows);
 [[nodiscard]] nlohmann::ordered_json channels_json(const std::vector<ChannelRow>& rows);
 

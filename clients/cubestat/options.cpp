@@ -141,15 +141,16 @@ CHANNELS (--channels; also in --watch, and as "channels" in --json)
   the object's owner and the writer's pid; state: running | starting (nothing
   published yet) | late (nothing new for 10 of its periods, at least 50 ms, its process
   alive: it hangs) | stopped (shut down cleanly) | gone (its process died: kill -9, a
-  crash) | absent (no such channel, or not written by a trusted user: cube-balancer for
-  the channels, and for the motor report also the --writer user, cubed on the
-  simulated cube); rate: publishes per second since the previous table (--once: over
+  crash) | absent (no such channel) | REFUSED (written by a user it does not trust:
+  cube-balancer for the channels, and for the motor report also the --writer user,
+  cubed on the simulated cube; its owner is shown, and a line under the table says
+  why); rate: publishes per second since the previous table (--once: over
   --poll seconds, default 0.2); age: now minus the newest message's own time stamp.
   This is the monitors' one rule (cube-bridge's too); --channels exits 1 while a channel
-  there is not running. A gone or stopped writer's channel is looked for again once a
-  second: a restarted writer's (a new generation) replaces its row.
+  there is not running, or is REFUSED. A gone or stopped writer's channel is looked for
+  again once a second: a restarted writer's (a new generation) replaces its row.
   JSON: channels [{name, kind, carries, present, writer_user, writer_pid, writer,
-  rate_hz, age_ns, messages}] (rate_hz is null on the first object).
+  refused, rate_hz, age_ns, messages}] (rate_hz is null on the first object).
 
 CONTROLLER
   A controller beside cubed (cube-balancer) publishes its status on <segment>.controller;

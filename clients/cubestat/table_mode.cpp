@@ -93,7 +93,7 @@ int run_channels(shm::SegmentReader& reader, const Options& opt) {
     if (k > 0 && follow_restart(reader, snap)) snap = take_snapshot(reader);
     const std::vector<ChannelRow> rows = channels.look(snap.now_ns);
     for (const ChannelRow& r : rows)
-      if (r.present && r.writer != "running") worst = kExitUnhealthy;
+      if ((r.present && r.writer != "running") || !r.refused.empty()) worst = kExitUnhealthy;
     if (opt.json) {
       nlohmann::ordered_json j;
       j["segment"] = reader.name();

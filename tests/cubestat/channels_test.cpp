@@ -115,6 +115,31 @@ TEST(CubestatChannels, TheTableFits80ColumnsAndNamesAnAbsentChannel) {
   EXPECT_TRUE(std::regex_search(o.out, std::regex(R"(\.motor +MOTORREP +- +absent +- +-)"))) << o.out;
 }
 
+// A motor report written by a user nobody trusts (as when the operator runs the balancer as
+// themselves): shown as REFUSED with its owner, and the reason under the table.
+TEST(CubestatChannels, AChannelOfAnUntrustedUserIsRefusedAndItsOwnerNamed) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root: the test gives the channel to another uid";
+  const FixedSegment seg("chuntrusted");
+  auto motor = shm::ChannelWriter<shm::MotorReport>::create(seg.name + ".motor", 5'000'000);
+  constexpr uid_t kStranger = 61999;  // no such user: an operator's own uid, say
+  ASSERT_EQ(::chown(("/dev/shm" + seg.name + ".motor").c_str(), kStranger, kStranger), 0);
+  const Output o = run({"--shm", seg.name, "--channels", "--once"});
+  EXPECT_EQ(o.exit_status, 1) << o.out << o.err;
+  EXPECT_TRUE(std::regex_search(o.out, std::regex(R"(\.motor +MOTORREP +61999 +REFUSED +- +-)"))) << o.out;
+  EXPECT_NE(o.out.find("refused: "), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("is owned by uid 61999"), std::string::npos) << o.out;
+  const Output j = run({"--shm", seg.name, "--channels", "--once", "--json"});
+  const auto channels = nlohmann::json::parse(j.out).at("channels");
+  bool seen = false;
+  for (const auto& c : channels) {
+    if (c.at("name") != seg.name + ".motor") continue;
+    seen = true;
+    EXPECT_EQ(c.at("writer"), "refused");
+    EXPECT_NE(c.at("refused").get<std::string>().find("61999"), std::string::npos) << c.dump();
+  }
+  EXPECT_TRUE(seen) << j.out;
+}
+
 TEST(CubestatChannels, AKilledWritersChannelIsGoneAndUnhealthy) {
   const FixedSegment seg("chgone");
   int ready[2];

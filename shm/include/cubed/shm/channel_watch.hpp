@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <cubed/shm/channel.hpp>
+#include <cubed/shm/segment_error.hpp>
 #include <cubed/shm/writer_view.hpp>
 
 namespace cubed::shm {
@@ -55,10 +56,15 @@ class ChannelWatch {
   // The channel mapped now (its header, its sequence), or null while there is none.
   [[nodiscard]] const ChannelReader<T>* reader() const noexcept { return reader_ ? &*reader_ : nullptr; }
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
+  // Why the last look mapped nothing although something has the name (another user's object, a
+  // header out of range: SegmentError's words, naming the owner); "" when it found the channel
+  // or nothing was there.
+  [[nodiscard]] const std::string& refused() const noexcept { return refused_; }
 
  private:
   void look(int64_t now_ns) {
     next_look_ns_ = now_ns + kLookAgainEveryNs;
+    std::string refused;
     for (const std::string& user : writer_users_) {
       try {
         ChannelReader<T> found = ChannelReader<T>::open(name_, user);
@@ -67,12 +73,17 @@ class ChannelWatch {
           last_.reset();
           watch_ = WriterWatch{};
         }
+        refused_.clear();
         return;
-      } catch (const std::exception&) {
+      } catch (const SegmentError& e) {
         // Absent, half-created, or not this user's: the next user; the old channel (if any)
         // stays shown as what it is (gone, stopped).
+        if (e.cause() == SegmentError::Cause::invalid) refused = e.what();
+      } catch (const std::exception& e) {
+        refused = e.what();
       }
     }
+    refused_ = refused;
   }
 
   std::string name_;
@@ -81,6 +92,7 @@ class ChannelWatch {
   std::optional<T> last_;
   WriterWatch watch_;
   int64_t next_look_ns_ = 0;
+  std::string refused_;
 };
 
 }  // namespace cubed::shm
