@@ -52,6 +52,15 @@ struct RateMeter {
   }
 };
 
+// now minus a message's own time. A message written between the clock read and the channel's
+// read is up to a read's length "younger" than now: that is age 0, not a negative age (seen
+// under an emulator). A stamp further ahead is shown as it is: a clock to look at.
+constexpr int64_t kReadRaceNs = 1'000'000;
+int64_t age_of(int64_t now_ns, int64_t time_ns) {
+  const int64_t age = now_ns - time_ns;
+  return age < 0 && age > -kReadRaceNs ? 0 : age;
+}
+
 ChannelRow empty_row(std::string name, std::string kind, std::string role) {
   ChannelRow r;
   r.name = std::move(name);
@@ -92,7 +101,7 @@ struct Probe {
     row.writer = writer_word(seen.writer);
     row.messages = reader->sequence() / 2;  // the seqlock's counter advances by 2 per publish
     row.rate_hz = rate.update(row.messages, h.generation, now_ns);
-    if (seen.last) row.age_ns = now_ns - seen.last->time_ns;
+    if (seen.last) row.age_ns = age_of(now_ns, seen.last->time_ns);
     return row;
   }
 };
@@ -136,7 +145,7 @@ std::vector<ChannelRow> ChannelTable::look(int64_t now_ns) {
     state.messages = s.sample_seq;
     if (s.sample_seq != 0) probes_->state_newest_ns = s.publish_time_ns;
   }
-  if (probes_->state_newest_ns) state.age_ns = now_ns - *probes_->state_newest_ns;
+  if (probes_->state_newest_ns) state.age_ns = age_of(now_ns, *probes_->state_newest_ns);
   state.writer = writer_word(probes_->state_watch.view(shm::writer_stamp(h), probes_->state_newest_ns, now_ns));
   state.rate_hz = probes_->state_rate.update(state.messages, h.generation, now_ns);
   return {state, probes_->command.look(now_ns), probes_->motor.look(now_ns), probes_->controller.look(now_ns)};
