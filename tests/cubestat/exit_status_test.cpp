@@ -73,12 +73,19 @@ TEST(CubestatExit, FaultedStateIsOne) {
   EXPECT_TRUE(contains(o.out, " 1I      INVALID ")) << o.out;
 }
 
+// `n` more samples on the segment's grid after its 400, every `polled_every`-th one polled (E).
+void publish_after(FixedSegment& seg, uint64_t n, uint64_t polled_every) {
+  for (uint64_t seq = 401; seq <= 400 + n; ++seq) {
+    const uint32_t status = seq % polled_every == 0 ? kHealthy | shm::kEdgeMissed : kHealthy;
+    publish_sample(seg.writer, seq, seg.first_edge_ns + static_cast<int64_t>(seq - 1) * kGrid, status);
+  }
+}
+
 // A data-ready line that never fires: cubed polls on its own clock and every sample is valid,
 // with E. That is not healthy: the bring-up check must fail, and say why.
 TEST(CubestatExit, SamplesWithoutDataReadyEdgesAreOneAndSaySo) {
   FixedSegment seg("polled");
-  for (uint64_t seq = 401; seq <= 440; ++seq)
-    publish_sample(seg.writer, seq, seg.first_edge_ns + static_cast<int64_t>(seq - 1) * kGrid, kHealthy | shm::kEdgeMissed);
+  publish_after(seg, 40, 1);
   const Output o = run({"--shm", seg.name, "--once"});
   EXPECT_EQ(o.exit_status, 1) << o.out << o.err;
   EXPECT_TRUE(contains(o.out, "POLLED")) << o.out;
@@ -91,10 +98,7 @@ TEST(CubestatExit, SamplesWithoutDataReadyEdgesAreOneAndSaySo) {
 // An edge lost now and then (the loop polls that one and goes on) stays healthy.
 TEST(CubestatExit, AnEdgeLostNowAndThenIsHealthy) {
   FixedSegment seg("onelost");
-  for (uint64_t seq = 401; seq <= 440; ++seq) {
-    const uint32_t status = seq % 10 == 0 ? kHealthy | shm::kEdgeMissed : kHealthy;
-    publish_sample(seg.writer, seq, seg.first_edge_ns + static_cast<int64_t>(seq - 1) * kGrid, status);
-  }
+  publish_after(seg, 40, 10);
   const Output j = run({"--shm", seg.name, "--once", "--json"});
   EXPECT_EQ(j.exit_status, 0) << j.out << j.err;
   EXPECT_TRUE(contains(j.out, "\"verdict\":\"ok\"")) << j.out;
